@@ -1,0 +1,107 @@
+#pragma once
+/// @file
+/// A contact law composed at compile time from its sub-models.
+
+#include <dem/contact/cohesion/none.h>
+#include <dem/contact/damping/critical_fraction.h>
+#include <dem/contact/normal/hertz.h>
+#include <dem/contact/normal/linear_lsdyna.h>
+#include <dem/contact/rolling/constant_torque.h>
+#include <dem/contact/tangential/coulomb.h>
+
+#include <algorithm>
+#include <string>
+#include <type_traits>
+
+namespace dem::contact
+{
+  /// What a kernel knows about one contact before the law is applied. Built by the stepper for a
+  /// particle pair or a particle–wall contact alike.
+  struct ContactInput
+  {
+    Vec3 normal;        ///< unit normal, pointing from the partner towards particle i
+    double overlap;     ///< d_int, eq. (1) [m], > 0
+    Vec3 v_rel;         ///< velocity of i's contact point relative to the partner's [m/s]
+    Vec3 omega_rel;     ///< ω_i − ω_partner [rad/s]; only read with a rolling model
+    double m_eff;       ///< m* = m₁m₂/(m₁+m₂), a wall: m* = m [kg]
+    double r_eff;       ///< R* = r₁r₂/(r₁+r₂), a plane: R* = r [m]
+    double parameter;   ///< the normal model's per-contact parameter (pair_/wall_parameter)
+    double dt;          ///< time step [s], for the incremental tangential spring
+  };
+
+  /// What a law returns: the force on particle i and the parts the stepper needs for torques.
+  struct ContactOutput
+  {
+    Vec3 force;          ///< total force on i [N]
+    Vec3 tangential;     ///< tangential part of force (acts at the contact point) [N]
+    Vec3 rolling_torque; ///< rolling-resistance torque on i [N m]; the partner gets the opposite
+    double normal_force; ///< total normal force, eqs. (5)+(6) [N]
+  };
+
+  /**
+   * `ContactLaw<Normal, Damping, Tangential, Rolling, Cohesion>`: one type per physics choice.
+   * Absent physics is the sub-model `None`; the compiler removes it entirely, including the
+   * rotational degrees of freedom when both tangential and rolling are `None`.
+   */
+  template <class NormalT, class DampingT, class TangentialT, class RollingT,
+            class CohesionT = cohesion::None>
+  struct ContactLaw
+  {
+    using Normal = NormalT;
+    using Damping = DampingT;
+    using Tangential = TangentialT;
+    using Rolling = RollingT;
+    using Cohesion = CohesionT;
+
+    static constexpr bool has_tangential = !std::is_same_v<Tangential, tangential::None>;
+    static constexpr bool has_rolling = !std::is_same_v<Rolling, rolling::None>;
+    /// 6 DOF when a contact can exert a torque, 3 otherwise.
+    static constexpr bool rotational = has_tangential || has_rolling;
+
+    static_assert(std::is_same_v<Cohesion, cohesion::None>, "only dry contacts exist yet");
+
+    /// e.g. "linear-lsdyna / critical-fraction / coulomb / constant-torque / none, 6 DOF"
+    static std::string composition()
+    {
+      return std::string(Normal::name) + " / " + Damping::name + " / " + Tangential::name + " / " +
+             Rolling::name + " / " + Cohesion::name + (rotational ? ", 6 DOF" : ", 3 DOF");
+    }
+
+    /// Evaluates the law; `xi` is the tangential history (untouched without a tangential model).
+    static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
+                         ContactOutput &out)
+    {
+      const normal::NormalResponse r = Normal::response(c, in.parameter, in.overlap);
+      const double v_n = in.v_rel.dot(in.normal);      // = −ḋ_int
+      const double d_n = Damping::normal(c, in.m_eff, r.normal_stiffness);
+      // eqs. (5) + (6): spring plus dashpot; the floor is 0 (repulsive only) or −∞
+      const double f_n = std::max(r.elastic_force - d_n * v_n, c.normal_force_floor);
+      out.normal_force = f_n;
+      out.force = f_n * in.normal;
+      if constexpr (has_tangential)
+        {
+          const Vec3 v_t = in.v_rel - v_n * in.normal;
+          const double d_t = Damping::tangential(c, in.m_eff, r.tangential_stiffness);
+          out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal, v_t, f_n,
+                                             in.dt, xi);
+          out.force += out.tangential;
+        }
+      if constexpr (has_rolling)
+        {
+          const Vec3 w_roll = in.omega_rel - in.omega_rel.dot(in.normal) * in.normal;
+          out.rolling_torque = Rolling::torque(c, in.r_eff, f_n, w_roll);
+        }
+    }
+
+    /// Elastic energy held by the contact (normal spring and, if any, tangential spring) [J].
+    static double elastic_energy(const InteractionCoefficients &c, const ContactInput &in,
+                                 const Vec3 &xi)
+    {
+      double e = Normal::energy(c, in.parameter, in.overlap);
+      if constexpr (has_tangential)
+        e += 0.5 * Normal::response(c, in.parameter, in.overlap).tangential_stiffness *
+             xi.squaredNorm();
+      return e;
+    }
+  };
+} // namespace dem::contact

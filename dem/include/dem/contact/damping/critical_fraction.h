@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// Viscous damping as a fraction of critical, eq. (7) of the LS-DYNA law.
+
+#include <dem/contact/interaction_coefficients.h>
+
+#include <cmath>
+
+namespace dem::contact::damping
+{
+  /// D_{n/t} = 2·DAMP·sqrt(m* K_{n/t}), eq. (7), with m* = m₁m₂/(m₁+m₂) (a wall: m* = m).
+  struct CriticalFraction
+  {
+    static constexpr const char *name = "critical-fraction";
+    static double normal(const InteractionCoefficients &c, const double m_eff, const double k_n)
+    {
+      return c.normal_damping * std::sqrt(m_eff * k_n); // eq. (7)
+    }
+    static double tangential(const InteractionCoefficients &c, const double m_eff,
+                             const double k_t)
+    {
+      return c.tangential_damping * std::sqrt(m_eff * k_t); // eq. (7)
+    }
+  };
+
+  /**
+   * Tsuji-type viscoelastic damping for Hertz: D = 2√(5/6)·|β|·sqrt(m* S), S the tangent stiffness
+   * (∝ d^{1/4}, so the restitution does not depend on the impact velocity), with
+   * β = ln e / sqrt(ln² e + π²). The coefficient is set up in make_coefficients().
+   */
+  struct Tsuji
+  {
+    static constexpr const char *name = "tsuji";
+    static double normal(const InteractionCoefficients &c, const double m_eff, const double s_n)
+    {
+      return c.normal_damping * std::sqrt(m_eff * s_n);
+    }
+    static double tangential(const InteractionCoefficients &c, const double m_eff,
+                             const double s_t)
+    {
+      return c.tangential_damping * std::sqrt(m_eff * s_t);
+    }
+  };
+} // namespace dem::contact::damping

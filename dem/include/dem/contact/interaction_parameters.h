@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// The user-facing contact parameters: LS-DYNA's `*CONTROL_DISCRETE_ELEMENT` card for particle
+/// pairs and `*DEFINE_DE_TO_SURFACE_COUPLING` for walls, plus the Hertz–Mindlin restitution.
+
+namespace dem
+{
+  /// Which normal force law a scene uses. The rest of the composition follows from the parameters.
+  enum class NormalModel
+  {
+    linear_lsdyna, ///< eq. (5): F_n = K_n d_int, K_n from NORMK, damping eq. (7) from NDAMP/TDAMP
+    hertz          ///< Hertz F_n = 4/3 E* √R* d^{3/2}, Mindlin tangential, Tsuji damping from e
+  };
+
+  /**
+   * Whether the total normal force (spring + dashpot, eqs. 5 and 6) may become attractive while the
+   * spheres still overlap but separate quickly.
+   *
+   * Default: repulsive_only. A contact that pulls two dry spheres together is not physical, and
+   * with NDAMP near 1 the tensile dashpot glues spheres (restitution → 0), which users then
+   * misread as a property of the material. Both have a closed-form restitution; see
+   * restitution_linear().
+   */
+  enum class NormalForceSign
+  {
+    repulsive_only, ///< F_n = max(K d + D ḋ, 0): contact ends when the force vanishes
+    tensile_allowed ///< F_n = K d + D ḋ until d_int = 0: e = exp(−πζ/√(1−ζ²))
+  };
+
+  /**
+   * Parameters of one kind of interaction: particle–particle (the `*CONTROL_DISCRETE_ELEMENT`
+   * card) or particle–wall (`*DEFINE_DE_TO_SURFACE_COUPLING`). Each law reads the fields it
+   * needs; fields of the other law are ignored.
+   */
+  struct InteractionParameters
+  {
+    double ndamp = 0.0;   ///< NDAMP [-]: fraction of critical normal damping, eq. (7); 0 ≤ NDAMP ≤ 1
+    double tdamp = 0.0;   ///< TDAMP [-]: fraction of critical tangential damping; 0 ≤ TDAMP ≤ 1
+    double fric = 0.0;    ///< FRIC μ [-]: Coulomb friction, eq. (8); μ ≥ 0
+    double fricr = 0.0;   ///< FRICR μ_r [-]: rolling friction, eq. (9); μ_r ≥ 0
+    double normk = 0.01;  ///< NORMK [-] (> 0: scale of eq. 5) or [N/m] (< 0: |NORMK| is K_n); ≠ 0
+    double sheark = 2.0 / 7.0; ///< SHEARK [-]: K_t = SHEARK·K_n; 0 < SHEARK ≤ 1
+    double restitution = 0.5;  ///< e [-] (Hertz–Mindlin only): normal restitution; 0 < e ≤ 1
+
+    /// Throws InvalidParameter naming the parameter (prefixed by `context`, e.g. "wall 2") and its
+    /// valid range.
+    void validate(const NormalModel model, const char *context) const;
+  };
+
+  /// The scene's choice of law and the particle–particle parameters.
+  struct ContactModel
+  {
+    NormalModel normal = NormalModel::linear_lsdyna;
+    NormalForceSign sign = NormalForceSign::repulsive_only;
+    InteractionParameters particle;  ///< particle–particle parameters
+  };
+} // namespace dem

@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// Tangential sub-models: none, and the incremental spring–dashpot capped by Coulomb, eq. (8).
+
+#include <dem/contact/interaction_coefficients.h>
+#include <dem/core/types.h>
+
+#include <cmath>
+
+namespace dem::contact::tangential
+{
+  /// No tangential force: a central force system (with no rolling model, 3 DOF per particle).
+  struct None
+  {
+    static constexpr const char *name = "none";
+    static constexpr bool has_history = false;
+  };
+
+  /**
+   * Incremental tangential spring with history ξ (the elastic tangential displacement):
+   * each step ξ is rotated into the current contact plane (projected and rescaled to its length),
+   * then ξ += v_t Δt and F_t = −k_t ξ − D_t v_t. If |F_t| > μ|F_n| (eq. 8, F_n the total normal
+   * force of eqs. 5 and 6) the force is capped to μ|F_n| and ξ is reset so that the spring alone
+   * carries the capped force minus the dashpot: ξ = −(F_t + D_t v_t)/k_t.
+   */
+  struct Coulomb
+  {
+    static constexpr const char *name = "coulomb";
+    static constexpr bool has_history = true;
+
+    /// Returns the tangential force on particle i; updates the history `xi` in place.
+    static Vec3 force(const InteractionCoefficients &c, const double k_t, const double d_t,
+                      const Vec3 &normal, const Vec3 &v_t, const double f_n, const double dt,
+                      Vec3 &xi)
+    {
+      // rotate the spring into the current tangent plane, keeping its length
+      const double old_norm2 = xi.squaredNorm();
+      xi -= xi.dot(normal) * normal;
+      const double new_norm2 = xi.squaredNorm();
+      if (new_norm2 > 0.0)
+        xi *= std::sqrt(old_norm2 / new_norm2);
+      xi += dt * v_t;
+
+      Vec3 f_t = -k_t * xi - d_t * v_t;
+      const double f_max = c.fric * std::abs(f_n); // eq. (8)
+      const double f_t2 = f_t.squaredNorm();
+      if (f_t2 > f_max * f_max)
+        {
+          f_t *= f_max / std::sqrt(f_t2);
+          xi = -(f_t + d_t * v_t) / k_t;
+        }
+      return f_t;
+    }
+  };
+} // namespace dem::contact::tangential

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Advancing a System in time: the run-time interface, and the factory that turns the scene's
+/// physics choice into one compile-time contact law, once per scene.
+
+#include <dem/core/types.h>
+#include <dem/system/time_step.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dem
+{
+  struct System;
+
+  /// How a stepper runs.
+  struct StepperOptions
+  {
+    /// Δt [s]; if 0, Δt = time_step_fraction × the critical step.
+    double time_step = 0.0;
+    /// Fraction of the critical step used when time_step is 0; 0 < fraction ≤ 1.
+    double time_step_fraction = 0.1;
+    /// Verlet skin [m]; if 0, 0.1 × the smallest particle diameter.
+    double skin = 0.0;
+    /// Threads of the force loop; 0 means all the OpenMP runtime offers. Results are bitwise
+    /// identical for any value.
+    unsigned int n_threads = 0;
+    /// A contact whose overlap exceeds this fraction of the smaller radius stops the run with a
+    /// BlowUp error naming the pair, the time and Δt against the critical step; 0 < f ≤ 1.
+    double max_overlap_fraction = 0.5;
+  };
+
+  /// Wall-clock seconds spent per phase since the stepper was made.
+  struct PhaseTimes
+  {
+    double force = 0.0;     ///< contact forces, walls, gathering
+    double neighbor = 0.0;  ///< neighbour list rebuilds, re-sorting and history carry-over
+    double integrate = 0.0; ///< velocity-Verlet kicks and drift
+    unsigned long n_rebuilds = 0;
+  };
+
+  /// One particle–particle contact, for tests and probes (stable ids, not slots).
+  struct PairContactRecord
+  {
+    ParticleId id_i, id_j;
+    double overlap;
+    Vec3 force_on_i;
+    Vec3 tangential_history;
+  };
+
+  /**
+   * Advances a System with velocity Verlet: half kick, drift, neighbour check (rebuild when the
+   * largest displacement since the last build exceeds half the skin, re-sorting particles along a
+   * Z-curve and carrying contact history over), contact forces, half kick. Walls move with their
+   * prescribed motion and report their load after every step.
+   *
+   * The System must not gain or lose particles while a stepper holds it.
+   */
+  class Stepper
+  {
+  public:
+    virtual ~Stepper() = default;
+
+    /// Advances by n steps of time_step().
+    virtual void step(const unsigned long n_steps = 1) = 0;
+
+    /// Δt in use [s].
+    virtual double time_step() const = 0;
+    /// The scene's critical step, computed when the stepper was made.
+    virtual const CriticalTimeStep &critical_time_step() const = 0;
+    /// e.g. "linear-lsdyna / critical-fraction / coulomb / constant-torque / none, 6 DOF".
+    virtual std::string composition() const = 0;
+    /// True when rotations are integrated (6 DOF).
+    virtual bool rotational() const = 0;
+
+    /// Number of particle–particle pairs currently overlapping.
+    virtual std::size_t n_contacts() const = 0;
+    /// Elastic energy in all particle–particle and particle–wall contacts [J].
+    virtual double contact_elastic_energy() const = 0;
+    /// The overlapping particle–particle pairs.
+    virtual std::vector<PairContactRecord> pair_contacts() const = 0;
+    /// Entries of the neighbour list (overlapping or within the skin).
+    virtual std::size_t n_neighbor_entries() const = 0;
+    virtual const PhaseTimes &phase_times() const = 0;
+  };
+
+  /// Validates the system, computes the critical step, refuses a Δt above it (the message states
+  /// both), and returns the stepper instantiated for the scene's physics: normal model from
+  /// ContactModel, tangential = Coulomb when any friction is > 0, rolling = constant torque when any
+  /// rolling friction is > 0; with neither, 3 DOF.
+  std::unique_ptr<Stepper> make_stepper(System &system, const StepperOptions &options = {});
+} // namespace dem

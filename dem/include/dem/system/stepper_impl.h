@@ -1,0 +1,504 @@
+#pragma once
+/// @file
+/// The stepper for one compile-time contact law. Included by the factory (and by benchmarks that
+/// time a fixed composition); users go through make_stepper().
+
+#include <dem/contact/contact_law.h>
+#include <dem/contact/interaction_coefficients.h>
+#include <dem/core/error.h>
+#include <dem/neighbor/neighbor_list.h>
+#include <dem/system/stepper.h>
+#include <dem/system/system.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace dem
+{
+  template <class Law>
+  class StepperImpl final : public Stepper
+  {
+  public:
+    StepperImpl(System &system, const CriticalTimeStep &critical, const double dt,
+                const double skin, const unsigned int n_threads, const double max_overlap_fraction)
+      : system_(system), p_(system.particles), critical_(critical), dt_(dt), skin_(skin),
+        n_threads_(n_threads), max_overlap_fraction_(max_overlap_fraction)
+    {
+      const std::size_t n_mat = system.materials.size();
+      pair_table_ = make_pair_table(system.contact, system.materials);
+      const unsigned int n_walls = system.walls.n_walls();
+      wall_table_.resize(std::size_t(n_walls) * n_mat);
+      for (unsigned int w = 0; w < n_walls; ++w)
+        {
+          const WallCommon &wall = system.walls.common(w);
+          const Material *wm = wall.material >= 0 ? &system.materials[wall.material] : nullptr;
+          for (std::size_t m = 0; m < n_mat; ++m)
+            wall_table_[w * n_mat + m] =
+              make_coefficients(system.contact, wall.coupling, system.materials[m], wm);
+        }
+      if constexpr (Law::has_tangential)
+        wall_history_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
+    }
+
+    void step(const unsigned long n_steps) override
+    {
+      using clock = std::chrono::steady_clock;
+      if (!initialized_)
+        {
+          const auto t0 = clock::now();
+          rebuild();
+          const auto t1 = clock::now();
+          compute_forces();
+          times_.neighbor += seconds(t1 - t0);
+          times_.force += seconds(clock::now() - t1);
+          initialized_ = true;
+        }
+      const Index n = p_.n_particles();
+      const double half = 0.5 * dt_;
+      for (unsigned long s = 0; s < n_steps; ++s)
+        {
+          const auto t0 = clock::now();
+          double max_disp2 = 0.0;
+          bool finite = true;
+#pragma omp parallel for schedule(static) num_threads(n_threads_) reduction(max : max_disp2) reduction(&& : finite)
+          for (Index i = 0; i < n; ++i)
+            {
+              p_.velocity[i] += (half * p_.inverse_mass[i]) * p_.force[i];
+              if constexpr (Law::rotational)
+                p_.angular_velocity[i] += (half * p_.inverse_inertia[i]) * p_.torque[i];
+              p_.position[i] += dt_ * p_.velocity[i];
+              const double d2 = (p_.position[i] - x_at_build_[i]).squaredNorm();
+              max_disp2 = std::max(max_disp2, d2);
+              finite = finite && std::isfinite(d2);
+            }
+          if (!finite)
+            report_non_finite();
+          for (PlaneWall &w : system_.walls.planes)
+            w.advance(dt_);
+          for (CylinderWall &w : system_.walls.cylinders)
+            w.advance(dt_);
+          system_.time += dt_;
+          const auto t1 = clock::now();
+          if (4.0 * max_disp2 > skin_ * skin_)
+            rebuild();
+          const auto t2 = clock::now();
+          compute_forces();
+          const auto t3 = clock::now();
+#pragma omp parallel for schedule(static) num_threads(n_threads_)
+          for (Index i = 0; i < n; ++i)
+            {
+              p_.velocity[i] += (half * p_.inverse_mass[i]) * p_.force[i];
+              if constexpr (Law::rotational)
+                p_.angular_velocity[i] += (half * p_.inverse_inertia[i]) * p_.torque[i];
+            }
+          const auto t4 = clock::now();
+          times_.integrate += seconds(t1 - t0) + seconds(t4 - t3);
+          times_.neighbor += seconds(t2 - t1);
+          times_.force += seconds(t3 - t2);
+        }
+    }
+
+    double time_step() const override { return dt_; }
+    const CriticalTimeStep &critical_time_step() const override { return critical_; }
+    std::string composition() const override { return Law::composition(); }
+    bool rotational() const override { return Law::rotational; }
+    std::size_t n_neighbor_entries() const override { return list_.n_entries(); }
+    const PhaseTimes &phase_times() const override { return times_; }
+
+    std::size_t n_contacts() const override
+    {
+      std::size_t count = 0;
+      for_each_pair_contact([&](std::size_t, Index, Index, const contact::ContactInput &) { ++count; });
+      return count;
+    }
+
+    double contact_elastic_energy() const override
+    {
+      double e = 0.0;
+      const std::size_t n_mat = system_.materials.size();
+      for_each_pair_contact([&](const std::size_t k, const Index i, const Index j,
+                                const contact::ContactInput &in) {
+        const auto &c = pair_table_[p_.material[i] * n_mat + p_.material[j]];
+        e += Law::elastic_energy(c, in, history_entry(k));
+      });
+      for (Index i = 0; i < p_.n_particles(); ++i)
+        for_each_wall(i, [&](const unsigned int w, const WallCommon &, const WallContact &wc) {
+          const auto &c = wall_table_[w * n_mat + p_.material[i]];
+          contact::ContactInput in;
+          in.overlap = wc.overlap;
+          in.parameter = Law::Normal::wall_parameter(c, p_.radius[i], wc.effective_radius);
+          Vec3 zero = Vec3::Zero();
+          e += Law::elastic_energy(c, in, Law::has_tangential ? wall_history_[w * p_.n_particles() + i] : zero);
+        });
+      return e;
+    }
+
+    std::vector<PairContactRecord> pair_contacts() const override
+    {
+      std::vector<PairContactRecord> out;
+      for_each_pair_contact([&](const std::size_t k, const Index i, const Index j,
+                                const contact::ContactInput &in) {
+        out.push_back({p_.id[i], p_.id[j], in.overlap, pair_force_[k], history_entry(k)});
+      });
+      return out;
+    }
+
+  private:
+    static double seconds(const std::chrono::steady_clock::duration d)
+    {
+      return std::chrono::duration<double>(d).count();
+    }
+
+    Vec3 history_entry(const std::size_t k) const
+    {
+      if constexpr (Law::has_tangential)
+        return history_[k];
+      else
+        return Vec3::Zero();
+    }
+
+    /// Calls f(k, i, j, geometry-only input) for every overlapping entry (diagnostics, not hot).
+    template <class F>
+    void for_each_pair_contact(F &&f) const
+    {
+      const std::size_t n_mat = system_.materials.size();
+      for (Index i = 0; i < list_.n_rows(); ++i)
+        for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
+          {
+            const Index j = list_.neighbor[k];
+            const double rsum = p_.radius[i] + p_.radius[j];
+            const double dist = (p_.position[i] - p_.position[j]).norm();
+            if (dist >= rsum)
+              continue;
+            contact::ContactInput in;
+            in.overlap = rsum - dist;
+            in.parameter = Law::Normal::pair_parameter(
+              pair_table_[p_.material[i] * n_mat + p_.material[j]], p_.radius[i], p_.radius[j]);
+            f(k, i, j, in);
+          }
+    }
+
+    /// Calls f(w, wall, contact) for every wall particle i touches.
+    template <class F>
+    void for_each_wall(const Index i, F &&f) const
+    {
+      WallContact wc;
+      unsigned int w = 0;
+      for (const PlaneWall &wall : system_.walls.planes)
+        {
+          if (wall.contact(p_.position[i], p_.radius[i], wc))
+            f(w, wall, wc);
+          ++w;
+        }
+      for (const CylinderWall &wall : system_.walls.cylinders)
+        {
+          if (wall.contact(p_.position[i], p_.radius[i], wc))
+            f(w, wall, wc);
+          ++w;
+        }
+    }
+
+    /// Re-sorts the particles along the Z-curve, rebuilds the list and carries the history over.
+    void rebuild()
+    {
+      const Index n = p_.n_particles();
+      const std::vector<Index> order =
+        NeighborList::space_filling_order(p_, grid_cell_size(p_, skin_));
+      p_.permute(order);
+      if constexpr (Law::has_tangential)
+        {
+          const unsigned int n_walls = system_.walls.n_walls();
+          std::vector<Vec3> h(wall_history_.size());
+          for (unsigned int w = 0; w < n_walls; ++w)
+            for (Index k = 0; k < n; ++k)
+              h[std::size_t(w) * n + k] = wall_history_[std::size_t(w) * n + order[k]];
+          wall_history_.swap(h);
+        }
+      NeighborList fresh;
+      fresh.build(p_, skin_, n_threads_);
+      if constexpr (Law::has_tangential)
+        {
+          const std::vector<std::int64_t> match = fresh.match_entries(list_, order);
+          std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
+          for (std::size_t k = 0; k < h.size(); ++k)
+            if (match[k] >= 0)
+              h[k] = history_[match[k]];
+            else if (match[k] != NeighborList::no_match)
+              h[k] = -history_[-match[k] - 1]; // the pair's orientation flipped
+          history_.swap(h);
+        }
+      list_ = std::move(fresh);
+      pair_force_.resize(list_.n_entries());
+      if constexpr (Law::rotational)
+        {
+          pair_torque_i_.resize(list_.n_entries());
+          pair_torque_j_.resize(list_.n_entries());
+        }
+      x_at_build_ = p_.position;
+      ++times_.n_rebuilds;
+    }
+
+    void compute_forces()
+    {
+      const Index n = p_.n_particles();
+      const std::size_t n_mat = system_.materials.size();
+      double worst = 0.0; // largest overlap / smaller radius
+
+      // 1. every neighbour entry: the force on i (and torques), stored per entry
+#pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) reduction(max : worst)
+      for (Index i = 0; i < n; ++i)
+        {
+          const Vec3 xi = p_.position[i];
+          const Vec3 vi = p_.velocity[i];
+          const double ri = p_.radius[i];
+          const double inv_mi = p_.inverse_mass[i];
+          const InteractionCoefficients *row = &pair_table_[p_.material[i] * n_mat];
+          for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
+            {
+              const Index j = list_.neighbor[k];
+              const Vec3 d = xi - p_.position[j];
+              const double rj = p_.radius[j];
+              const double rsum = ri + rj;
+              const double dist2 = d.squaredNorm();
+              if (dist2 >= rsum * rsum)
+                {
+                  pair_force_[k].setZero();
+                  if constexpr (Law::has_tangential)
+                    history_[k].setZero();
+                  if constexpr (Law::rotational)
+                    {
+                      pair_torque_i_[k].setZero();
+                      pair_torque_j_[k].setZero();
+                    }
+                  continue;
+                }
+              const double dist = std::sqrt(dist2);
+              const InteractionCoefficients &c = row[p_.material[j]];
+              contact::ContactInput in;
+              in.normal = d / dist;
+              in.overlap = rsum - dist; // eq. (1)
+              worst = std::max(worst, in.overlap / std::min(ri, rj));
+              in.m_eff = 1.0 / (inv_mi + p_.inverse_mass[j]); // m* = m₁m₂/(m₁+m₂)
+              in.parameter = Law::Normal::pair_parameter(c, ri, rj);
+              in.dt = dt_;
+              in.v_rel = vi - p_.velocity[j];
+              double a_i = 0.0, a_j = 0.0;
+              if constexpr (Law::rotational)
+                {
+                  a_i = ri - 0.5 * in.overlap; // centre to contact point
+                  a_j = rj - 0.5 * in.overlap;
+                  const Vec3 &wi = p_.angular_velocity[i], &wj = p_.angular_velocity[j];
+                  in.v_rel -= (a_i * wi + a_j * wj).cross(in.normal);
+                  in.omega_rel = wi - wj;
+                }
+              if constexpr (Law::has_rolling)
+                in.r_eff = ri * rj / rsum;
+              contact::ContactOutput out;
+              Law::evaluate(c, in, history_slot(k), out);
+              pair_force_[k] = out.force;
+              if constexpr (Law::rotational)
+                {
+                  Vec3 t = Vec3::Zero();
+                  if constexpr (Law::has_tangential)
+                    t = -in.normal.cross(out.tangential);
+                  Vec3 roll = Vec3::Zero();
+                  if constexpr (Law::has_rolling)
+                    roll = out.rolling_torque;
+                  pair_torque_i_[k] = a_i * t + roll;
+                  pair_torque_j_[k] = a_j * t - roll;
+                }
+            }
+        }
+
+      // 2. per particle, in a fixed order: gather entries, walls, body force
+      const unsigned int n_walls = system_.walls.n_walls();
+      const std::size_t n_blocks = (std::size_t(n) + block_size - 1) / block_size;
+      block_wall_force_.assign(n_blocks * n_walls, Vec3::Zero());
+      block_wall_torque_.assign(n_blocks * n_walls, Vec3::Zero());
+      const Vec3 g = system_.gravity;
+#pragma omp parallel for schedule(static) num_threads(n_threads_) reduction(max : worst)
+      for (std::size_t b = 0; b < n_blocks; ++b)
+        {
+          const Index end = static_cast<Index>(std::min<std::size_t>(n, (b + 1) * block_size));
+          for (Index i = static_cast<Index>(b * block_size); i < end; ++i)
+            {
+              Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+              for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
+                {
+                  f += pair_force_[k];
+                  if constexpr (Law::rotational)
+                    t += pair_torque_i_[k];
+                }
+              for (std::size_t s = list_.column_start[i]; s < list_.column_start[i + 1]; ++s)
+                {
+                  const std::size_t k = list_.column_entry[s];
+                  f -= pair_force_[k];
+                  if constexpr (Law::rotational)
+                    t += pair_torque_j_[k];
+                }
+              if (p_.inverse_mass[i] != 0.0)
+                {
+                  f += p_.mass[i] * g;
+                  if (n_walls > 0)
+                    wall_forces(i, b, n_mat, f, t, worst);
+                }
+              p_.force[i] = f;
+              if constexpr (Law::rotational)
+                p_.torque[i] = t;
+            }
+        }
+      for (unsigned int w = 0; w < n_walls; ++w)
+        {
+          WallCommon &wall = system_.walls.common(w);
+          wall.force.setZero();
+          wall.torque.setZero();
+          for (std::size_t b = 0; b < n_blocks; ++b)
+            {
+              wall.force += block_wall_force_[b * n_walls + w];
+              wall.torque += block_wall_torque_[b * n_walls + w];
+            }
+        }
+      if (worst > max_overlap_fraction_)
+        report_overlap(worst);
+    }
+
+    Vec3 &history_slot(const std::size_t k)
+    {
+      if constexpr (Law::has_tangential)
+        return history_[k];
+      else
+        return scratch_;
+    }
+
+    /// Forces of every wall on movable particle i; block partial sums of the wall loads.
+    void wall_forces(const Index i, const std::size_t b, const std::size_t n_mat, Vec3 &f, Vec3 &t,
+                     double &worst)
+    {
+      const unsigned int n_walls = system_.walls.n_walls();
+      const Vec3 x = p_.position[i];
+      const double r = p_.radius[i];
+      auto one = [&](const unsigned int w, const WallCommon &wall, const WallContact &wc,
+                     const Vec3 &surface_velocity) {
+        const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
+        contact::ContactInput in;
+        in.normal = wc.normal;
+        in.overlap = wc.overlap;
+        worst = std::max(worst, wc.overlap / r);
+        in.m_eff = p_.mass[i]; // a wall: m* = m
+        in.parameter = Law::Normal::wall_parameter(c, r, wc.effective_radius);
+        in.dt = dt_;
+        Vec3 v_wall = wall.velocity_at(wc.point);
+        v_wall += surface_velocity - surface_velocity.dot(wc.normal) * wc.normal;
+        in.v_rel = p_.velocity[i] - v_wall;
+        const double a = r - wc.overlap;
+        if constexpr (Law::rotational)
+          {
+            in.v_rel -= a * p_.angular_velocity[i].cross(wc.normal);
+            in.omega_rel = p_.angular_velocity[i] - wall.angular_velocity;
+          }
+        if constexpr (Law::has_rolling)
+          in.r_eff = wc.effective_radius;
+        contact::ContactOutput out;
+        Vec3 &xi = Law::has_tangential ? wall_history_[std::size_t(w) * p_.n_particles() + i]
+                                       : scratch_wall_;
+        Law::evaluate(c, in, xi, out);
+        f += out.force;
+        Vec3 reaction_torque = (wc.point - wall.pivot).cross(-out.force);
+        if constexpr (Law::rotational)
+          {
+            Vec3 tq = Vec3::Zero();
+            if constexpr (Law::has_tangential)
+              tq = -a * wc.normal.cross(out.tangential);
+            if constexpr (Law::has_rolling)
+              {
+                tq += out.rolling_torque;
+                reaction_torque -= out.rolling_torque;
+              }
+            t += tq;
+          }
+        block_wall_force_[b * n_walls + w] -= out.force;
+        block_wall_torque_[b * n_walls + w] += reaction_torque;
+      };
+      WallContact wc;
+      unsigned int w = 0;
+      for (const PlaneWall &wall : system_.walls.planes)
+        {
+          if (wall.contact(x, r, wc))
+            one(w, wall, wc, wall.surface_velocity);
+          else if constexpr (Law::has_tangential)
+            wall_history_[std::size_t(w) * p_.n_particles() + i].setZero();
+          ++w;
+        }
+      for (const CylinderWall &wall : system_.walls.cylinders)
+        {
+          if (wall.contact(x, r, wc))
+            one(w, wall, wc, Vec3::Zero());
+          else if constexpr (Law::has_tangential)
+            wall_history_[std::size_t(w) * p_.n_particles() + i].setZero();
+          ++w;
+        }
+    }
+
+    [[noreturn]] void report_non_finite() const
+    {
+      for (Index i = 0; i < p_.n_particles(); ++i)
+        if (!p_.position[i].allFinite() || !p_.velocity[i].allFinite())
+          {
+            std::ostringstream s;
+            s << "blow-up at t = " << system_.time << " s: particle " << p_.id[i]
+              << " has a non-finite position or velocity (NaN/Inf). Likely cause: Δt = " << dt_
+              << " s against the critical step " << critical_.limit << " s ("
+              << critical_.governing << "), or a non-finite input";
+            throw BlowUp(s.str());
+          }
+      throw BlowUp("blow-up: non-finite displacement at t = " + std::to_string(system_.time));
+    }
+
+    [[noreturn]] void report_overlap(const double worst) const
+    {
+      std::ostringstream s;
+      s.precision(6);
+      s << "blow-up at t = " << system_.time << " s: an overlap reached " << worst
+        << " of the smaller radius (limit " << max_overlap_fraction_ << ")";
+      for_each_pair_contact([&](std::size_t, const Index i, const Index j,
+                                const contact::ContactInput &in) {
+        if (in.overlap / std::min(p_.radius[i], p_.radius[j]) >= worst * (1 - 1e-12))
+          s << " between particles " << p_.id[i] << " and " << p_.id[j] << " at ("
+            << p_.position[i].transpose() << "), overlap " << in.overlap << " m";
+      });
+      for (Index i = 0; i < p_.n_particles(); ++i)
+        for_each_wall(i, [&](const unsigned int, const WallCommon &wall, const WallContact &wc) {
+          if (wc.overlap / p_.radius[i] >= worst * (1 - 1e-12))
+            s << " between particle " << p_.id[i] << " and wall '" << wall.name << "' at ("
+              << p_.position[i].transpose() << "), overlap " << wc.overlap << " m";
+        });
+      s << ". Likely cause: Δt = " << dt_ << " s against the critical step " << critical_.limit
+        << " s, or impact speeds too high for the contact stiffness";
+      throw BlowUp(s.str());
+    }
+
+    static constexpr std::size_t block_size = 512;
+
+    System &system_;
+    ParticleStore &p_;
+    CriticalTimeStep critical_;
+    double dt_, skin_;
+    unsigned int n_threads_;
+    double max_overlap_fraction_;
+    bool initialized_ = false;
+
+    std::vector<InteractionCoefficients> pair_table_; ///< [m_i · n_mat + m_j]
+    std::vector<InteractionCoefficients> wall_table_; ///< [wall · n_mat + m]
+    NeighborList list_;
+    std::vector<Vec3> history_;      ///< tangential spring ξ per entry
+    std::vector<Vec3> wall_history_; ///< tangential spring ξ per [wall · n + slot]
+    std::vector<Vec3> pair_force_;   ///< force on i per entry
+    std::vector<Vec3> pair_torque_i_, pair_torque_j_;
+    std::vector<Vec3> x_at_build_;
+    std::vector<Vec3> block_wall_force_, block_wall_torque_;
+    Vec3 scratch_ = Vec3::Zero(), scratch_wall_ = Vec3::Zero();
+    PhaseTimes times_;
+  };
+} // namespace dem

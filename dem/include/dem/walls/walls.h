@@ -1,0 +1,107 @@
+#pragma once
+/// @file
+/// Analytic walls: planes (infinite or bounded rectangles) and cylinders (inside or outside).
+/// Walls are ordinary contact partners with their own `*DEFINE_DE_TO_SURFACE_COUPLING` parameters.
+
+#include <dem/contact/interaction_parameters.h>
+#include <dem/core/types.h>
+
+#include <string>
+#include <vector>
+
+namespace dem
+{
+  /// Where a sphere touches a wall.
+  struct WallContact
+  {
+    Vec3 normal;           ///< unit, from the wall towards the sphere centre
+    Vec3 point;            ///< contact point on the wall surface [m]
+    double overlap;        ///< r − distance(centre, surface) [m]
+    double effective_radius; ///< R* of the sphere against the surface's curvature [m]
+  };
+
+  /// What all walls share: coupling parameters, prescribed rigid motion and the reported load.
+  struct WallCommon
+  {
+    std::string name;                 ///< for messages and output
+    InteractionParameters coupling;   ///< `*DEFINE_DE_TO_SURFACE_COUPLING` (friction, rolling friction, damping, stiffness)
+    int material = -1;                ///< index of the wall material (Hertz); −1: rigid
+    Vec3 velocity = Vec3::Zero();     ///< prescribed translation velocity [m/s]
+    Vec3 angular_velocity = Vec3::Zero(); ///< prescribed rotation [rad/s] about `pivot`
+    Vec3 pivot = Vec3::Zero();        ///< point the rotation is about; moves with `velocity` [m]
+    /// Conveyor surface velocity [m/s]: the surface material moves in its own plane while the
+    /// geometry stays; only its tangential part acts. Planes only (a cylinder's is its spin).
+    Vec3 surface_velocity = Vec3::Zero();
+
+    // reported each step
+    Vec3 force = Vec3::Zero();   ///< total force the particles exert on the wall [N]
+    Vec3 torque = Vec3::Zero();  ///< total torque about `pivot` the particles exert [N m]
+
+    /// Velocity of the wall material at a surface point [m/s].
+    Vec3 velocity_at(const Vec3 &point) const
+    {
+      return velocity + angular_velocity.cross(point - pivot);
+    }
+  };
+
+  /**
+   * A plane through `origin` with unit `normal`; particles live on the side the normal points to.
+   * Infinite planes push back any sphere whose centre is closer than its radius to the plane,
+   * or behind it. A bounded plane is the rectangle origin + s·u + t·v, |s| ≤ half_extent[0],
+   * |t| ≤ half_extent[1] (u, v unit, orthogonal to the normal), touched from either side, with
+   * its edges and corners as contact points.
+   */
+  struct PlaneWall : WallCommon
+  {
+    Vec3 origin = Vec3::Zero();
+    Vec3 normal = Vec3::UnitZ();
+    bool bounded = false;
+    Vec3 u = Vec3::UnitX(), v = Vec3::UnitY();
+    double half_extent[2] = {0.0, 0.0};
+
+    /// Infinite plane.
+    static PlaneWall infinite(const Vec3 &origin, const Vec3 &normal);
+    /// Rectangle centred at `centre`, with edge directions u, v and half extents a, b.
+    static PlaneWall rectangle(const Vec3 &centre, const Vec3 &u, const Vec3 &v, double a,
+                               double b);
+
+    /// True (and `c` filled) when the sphere overlaps the wall.
+    bool contact(const Vec3 &x, const double r, WallContact &c) const;
+    /// Moves the plane rigidly by its prescribed motion over dt.
+    void advance(const double dt);
+    /// Throws InvalidParameter for a degenerate geometry.
+    void validate() const;
+  };
+
+  /// A cylinder of `radius` around the axis through `axis_point` along unit `axis`; particles are
+  /// inside (a drum) or outside (a roller). Its spin about its own axis is `angular_velocity`
+  /// with `pivot` on the axis.
+  struct CylinderWall : WallCommon
+  {
+    enum class Side
+    {
+      inside,
+      outside
+    };
+    Vec3 axis_point = Vec3::Zero();
+    Vec3 axis = Vec3::UnitZ();
+    double radius = 1.0;
+    Side side = Side::inside;
+
+    bool contact(const Vec3 &x, const double r, WallContact &c) const;
+    void advance(const double dt);
+    void validate() const;
+  };
+
+  /// All analytic walls of a scene, grouped by type so kernels loop without virtual calls.
+  struct WallSet
+  {
+    std::vector<PlaneWall> planes;
+    std::vector<CylinderWall> cylinders;
+
+    unsigned int n_walls() const { return static_cast<unsigned int>(planes.size() + cylinders.size()); }
+    /// Common part of wall w (planes first, then cylinders).
+    WallCommon &common(const unsigned int w);
+    const WallCommon &common(const unsigned int w) const;
+  };
+} // namespace dem

@@ -1,0 +1,78 @@
+#include <dem/contact/interaction_coefficients.h>
+#include <dem/contact/restitution.h>
+#include <dem/core/error.h>
+#include <dem/materials/material.h>
+
+#include <cmath>
+#include <limits>
+
+namespace dem
+{
+  void InteractionParameters::validate(const NormalModel model, const char *context) const
+  {
+    const std::string c = std::string(context) + ": ";
+    require_in_range(c + "NDAMP", ndamp, 0.0, 1.0, "0 <= NDAMP <= 1");
+    require_in_range(c + "TDAMP", tdamp, 0.0, 1.0, "0 <= TDAMP <= 1");
+    require_in_range(c + "FRIC", fric, 0.0, 1e6, "FRIC >= 0");
+    require_in_range(c + "FRICR", fricr, 0.0, 1e6, "FRICR >= 0");
+    if (model == NormalModel::linear_lsdyna)
+      {
+        if (!std::isfinite(normk) || normk == 0.0)
+          throw InvalidParameter(c + "NORMK", normk,
+                                 "NORMK != 0 (> 0: scale of eq. (5); < 0: |NORMK| = K_n in N/m)");
+        if (!(sheark > 0.0 && sheark <= 1.0))
+          throw InvalidParameter(c + "SHEARK", sheark, "0 < SHEARK <= 1");
+      }
+    else
+      {
+        if (!(restitution > 0.0 && restitution <= 1.0))
+          throw InvalidParameter(c + "restitution", restitution, "0 < e <= 1");
+      }
+  }
+
+  InteractionCoefficients make_coefficients(const ContactModel &model,
+                                            const InteractionParameters &p, const Material &a,
+                                            const Material *b)
+  {
+    InteractionCoefficients c;
+    c.fric = p.fric;
+    c.fricr = p.fricr;
+    c.normal_force_floor = model.sign == NormalForceSign::tensile_allowed
+                             ? -std::numeric_limits<double>::infinity()
+                             : 0.0;
+    if (model.normal == NormalModel::linear_lsdyna)
+      {
+        c.normk = p.normk;
+        c.kappa_i = a.bulk_modulus(); // κ = E/(3(1−2ν)), eq. (5)
+        c.kappa_j = b ? b->bulk_modulus() : std::numeric_limits<double>::infinity();
+        c.sheark = p.sheark;
+        c.normal_damping = 2.0 * p.ndamp;     // eq. (7)
+        c.tangential_damping = 2.0 * p.tdamp; // eq. (7)
+      }
+    else
+      {
+        const double ca = (1.0 - a.poisson_ratio * a.poisson_ratio) / a.young_modulus;
+        const double cb = b ? (1.0 - b->poisson_ratio * b->poisson_ratio) / b->young_modulus : 0.0;
+        c.e_star = 1.0 / (ca + cb);
+        const double ga = 2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.young_modulus;
+        const double gb =
+          b ? 2.0 * (2.0 - b->poisson_ratio) * (1.0 + b->poisson_ratio) / b->young_modulus : 0.0;
+        c.g_star = 1.0 / (ga + gb);
+        const double d = 2.0 * std::sqrt(5.0 / 6.0) * std::abs(tsuji_beta(p.restitution));
+        c.normal_damping = d;
+        c.tangential_damping = d;
+      }
+    return c;
+  }
+
+  std::vector<InteractionCoefficients> make_pair_table(const ContactModel &model,
+                                                       const std::vector<Material> &materials)
+  {
+    const std::size_t n = materials.size();
+    std::vector<InteractionCoefficients> t(n * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j)
+        t[i * n + j] = make_coefficients(model, model.particle, materials[i], &materials[j]);
+    return t;
+  }
+} // namespace dem

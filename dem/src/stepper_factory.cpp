@@ -1,0 +1,82 @@
+#include <dem/core/error.h>
+#include <dem/system/stepper_impl.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <sstream>
+
+namespace dem
+{
+  namespace
+  {
+    using namespace contact;
+
+    template <class Normal, class Damping, class Tangential, class Rolling>
+    std::unique_ptr<Stepper> make(System &s, const CriticalTimeStep &c, double dt, double skin,
+                                  unsigned int threads, double overlap)
+    {
+      using Law = ContactLaw<Normal, Damping, Tangential, Rolling>;
+      return std::make_unique<StepperImpl<Law>>(s, c, dt, skin, threads, overlap);
+    }
+
+    template <class Normal, class Damping>
+    std::unique_ptr<Stepper> with_friction(const bool friction, const bool rolling, System &s,
+                                           const CriticalTimeStep &c, double dt, double skin,
+                                           unsigned int threads, double overlap)
+    {
+      if (friction && rolling)
+        return make<Normal, Damping, tangential::Coulomb, rolling::ConstantTorque>(s, c, dt, skin, threads, overlap);
+      if (friction)
+        return make<Normal, Damping, tangential::Coulomb, rolling::None>(s, c, dt, skin, threads, overlap);
+      if (rolling)
+        return make<Normal, Damping, tangential::None, rolling::ConstantTorque>(s, c, dt, skin, threads, overlap);
+      return make<Normal, Damping, tangential::None, rolling::None>(s, c, dt, skin, threads, overlap);
+    }
+  } // namespace
+
+  std::unique_ptr<Stepper> make_stepper(System &system, const StepperOptions &o)
+  {
+    system.validate();
+    const CriticalTimeStep critical = critical_time_step(system);
+
+    double dt = o.time_step;
+    if (dt == 0.0)
+      {
+        require_in_range("time step fraction", o.time_step_fraction, 1e-12, 1.0,
+                         "0 < fraction <= 1 of the critical step");
+        dt = o.time_step_fraction * critical.limit;
+      }
+    if (!(dt > 0.0) || !std::isfinite(dt))
+      throw InvalidParameter("time step", dt, "dt > 0 [s]");
+    if (dt > critical.limit)
+      {
+        std::ostringstream range;
+        range.precision(6);
+        range << "0 < dt <= " << critical.limit << " s, the critical step (" << critical.governing
+              << "); dt is " << dt / critical.limit << " times the limit";
+        throw InvalidParameter("time step", dt, range.str());
+      }
+    require_in_range("max overlap fraction", o.max_overlap_fraction, 1e-12, 1.0,
+                     "0 < max overlap fraction <= 1");
+    const auto &r = system.particles.radius;
+    const double r_min = *std::min_element(r.begin(), r.end());
+    const double skin = o.skin > 0.0 ? o.skin : 0.2 * r_min;
+    require_in_range("skin", o.skin, 0.0, 1e300, "skin >= 0 [m] (0: 0.1 x smallest diameter)");
+    const unsigned int threads =
+      o.n_threads > 0 ? o.n_threads : static_cast<unsigned int>(omp_get_max_threads());
+
+    bool friction = system.contact.particle.fric > 0.0;
+    bool rolling = system.contact.particle.fricr > 0.0;
+    for (unsigned int w = 0; w < system.walls.n_walls(); ++w)
+      {
+        friction = friction || system.walls.common(w).coupling.fric > 0.0;
+        rolling = rolling || system.walls.common(w).coupling.fricr > 0.0;
+      }
+    if (system.contact.normal == NormalModel::linear_lsdyna)
+      return with_friction<normal::LinearLsDyna, damping::CriticalFraction>(
+        friction, rolling, system, critical, dt, skin, threads, o.max_overlap_fraction);
+    return with_friction<normal::Hertz, damping::Tsuji>(friction, rolling, system, critical, dt,
+                                                        skin, threads, o.max_overlap_fraction);
+  }
+} // namespace dem
