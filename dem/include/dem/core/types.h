@@ -3,6 +3,7 @@
 /// Basic numeric types shared by the whole DEM library.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry> // cross products
 
 #include <cstdint>
 
