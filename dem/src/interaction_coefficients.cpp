@@ -58,7 +58,7 @@ namespace dem
         const double gb =
           b ? 2.0 * (2.0 - b->poisson_ratio) * (1.0 + b->poisson_ratio) / b->young_modulus : 0.0;
         c.g_star = 1.0 / (ga + gb);
-        const double d = 2.0 * std::sqrt(5.0 / 6.0) * std::abs(tsuji_beta(p.restitution));
+        const double d = tsuji_damping_coefficient(p.restitution, model.sign);
         c.normal_damping = d;
         c.tangential_damping = d;
       }

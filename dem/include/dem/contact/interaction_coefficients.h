@@ -24,8 +24,8 @@ namespace dem
     double e_star = 0.0;     ///< effective modulus E* = 1/((1−ν₁²)/E₁ + (1−ν₂²)/E₂) [Pa]
     double g_star = 0.0;     ///< effective shear modulus G* = 1/(2(2−ν₁)(1+ν₁)/E₁ + …) [Pa]
     // damping: D = coefficient · sqrt(m* k) for both laws
-    double normal_damping = 0.0;     ///< 2·NDAMP (eq. 7) or 2√(5/6)·|β(e)| (Tsuji form)
-    double tangential_damping = 0.0; ///< 2·TDAMP (eq. 7) or 2√(5/6)·|β(e)|
+    double normal_damping = 0.0;     ///< 2·NDAMP (eq. 7) or γ(e) of tsuji_damping_coefficient()
+    double tangential_damping = 0.0; ///< 2·TDAMP (eq. 7) or the same γ(e)
     // friction
     double fric = 0.0;       ///< μ, eq. (8)
     double fricr = 0.0;      ///< μ_r, eq. (9)

@@ -41,4 +41,20 @@ namespace dem
 
   /// β of the Tsuji form, ln e / √(ln² e + π²) (negative for e < 1).
   double tsuji_beta(const double restitution);
+
+  /**
+   * Restitution of a Hertz contact with Tsuji-form damping D = γ·sqrt(m* S_n), S_n = 2E*√(R*d).
+   * The impact is self-similar: in units of d₀ = (m* v₀²/K)^{2/5}, K = 4/3 E*√R*, it reads
+   * x'' = −x^{3/2} − γ√(3/2)·x^{1/4}x', x(0) = 0, x'(0) = 1, so e depends on γ alone. Solved with
+   * RK4 (error about 1e-6, limited by the x^{1/4} kinks at impact and separation); with
+   * repulsive_only the force is clipped at zero.
+   */
+  double restitution_hertz_tsuji(const double gamma, const NormalForceSign sign);
+
+  /**
+   * The γ that makes restitution_hertz_tsuji() equal e, 0 < e ≤ 1. With tensile_allowed this is
+   * the closed form 2√(5/6)·|β(e)|, which is exact for this model; with repulsive_only, where that
+   * closed form would give a larger e (0.550 instead of 0.5), γ is found by bisection.
+   */
+  double tsuji_damping_coefficient(const double restitution, const NormalForceSign sign);
 } // namespace dem

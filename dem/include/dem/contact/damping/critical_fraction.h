@@ -24,9 +24,11 @@ namespace dem::contact::damping
   };
 
   /**
-   * Tsuji-type viscoelastic damping for Hertz: D = 2√(5/6)·|β|·sqrt(m* S), S the tangent stiffness
-   * (∝ d^{1/4}, so the restitution does not depend on the impact velocity), with
-   * β = ln e / sqrt(ln² e + π²). The coefficient is set up in make_coefficients().
+   * Tsuji-type viscoelastic damping for Hertz: D = γ·sqrt(m* S), S the tangent stiffness
+   * (∝ d^{1/4}, so the restitution does not depend on the impact velocity). γ is chosen once per
+   * pairing by tsuji_damping_coefficient() so that the normal restitution is exactly e:
+   * 2√(5/6)·|β(e)|, β = ln e / sqrt(ln² e + π²), when tension is allowed, and a calibrated value
+   * when the force is repulsive only.
    */
   struct Tsuji
   {
