@@ -1,6 +1,8 @@
 #include <dem/neighbor/neighbor_list.h>
 #include <dem/particles/particle_store.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -170,8 +172,10 @@ namespace dem
   }
 
   std::vector<std::int64_t> NeighborList::match_entries(const NeighborList &old,
-                                                        const std::vector<Index> &new_to_old) const
+                                                        const std::vector<Index> &new_to_old,
+                                                        const unsigned int n_threads) const
   {
+    const int threads = n_threads > 0 ? static_cast<int>(n_threads) : omp_get_max_threads();
     std::vector<std::int64_t> match(neighbor.size(), no_match);
     const Index n = n_rows();
     auto find = [&](const Index row, const Index col) -> std::int64_t {
@@ -182,7 +186,7 @@ namespace dem
           return static_cast<std::int64_t>(k);
       return -1;
     };
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
     for (Index i = 0; i < n; ++i)
       for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
         {

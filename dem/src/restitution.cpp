@@ -37,6 +37,8 @@ namespace dem
                              sign == NormalForceSign::tensile_allowed
                                ? "0 <= e <= 1"
                                : "exp(-2) = 0.1353 <= e <= 1 (repulsive-only linear law)");
+    if (e == e_min)
+      return 1.0; // tensile e(ζ) underflows to 0 from ζ ≈ 0.99999 on; bisection would stop there
     double lo = 0.0, hi = 1.0; // e decreases monotonically with NDAMP
     for (int k = 0; k < 200 && hi - lo > 1e-15; ++k)
       {

@@ -21,8 +21,14 @@ namespace dem::contact
   {
     Vec3 normal;        ///< unit normal, pointing from the partner towards particle i
     double overlap;     ///< d_int, eq. (1) [m], > 0
-    Vec3 v_rel;         ///< velocity of i's contact point relative to the partner's [m/s]
-    Vec3 omega_rel;     ///< ω_i − ω_partner [rad/s]; only read with a rolling model
+    /// Velocity of i's contact point relative to the partner's at t^{n+1} [m/s], predicted from
+    /// the half-step velocity and the last force: read by the dashpots and the rolling model.
+    Vec3 v_rel;
+    /// The same at t^{n+1/2}, the velocity that moved the positions: increments the tangential
+    /// spring, which is a displacement and so lives at the positions' time level. Only read with a
+    /// tangential model.
+    Vec3 v_rel_mid;
+    Vec3 omega_rel;     ///< predicted ω_i − ω_partner [rad/s]; only read with a rolling model
     double m_eff;       ///< m* = m₁m₂/(m₁+m₂), a wall: m* = m [kg]
     double r_eff;       ///< R* = r₁r₂/(r₁+r₂), a plane: R* = r [m]
     double parameter;   ///< the normal model's per-contact parameter (pair_/wall_parameter)
@@ -72,8 +78,9 @@ namespace dem::contact
                          ContactOutput &out)
     {
       const normal::NormalResponse r = Normal::response(c, in.parameter, in.overlap);
-      const double v_n = in.v_rel.dot(in.normal);      // = −ḋ_int
-      const double d_n = Damping::normal(c, in.m_eff, r.normal_stiffness);
+      const double v_n = in.v_rel.dot(in.normal); // = −ḋ_int
+      const double w = onset_weight(in.overlap, -v_n, in.dt);
+      const double d_n = w * Damping::normal(c, in.m_eff, r.normal_stiffness);
       // eqs. (5) + (6): spring plus dashpot; the floor is 0 (repulsive only) or −∞
       const double f_n = std::max(r.elastic_force - d_n * v_n, c.normal_force_floor);
       out.normal_force = f_n;
@@ -81,9 +88,10 @@ namespace dem::contact
       if constexpr (has_tangential)
         {
           const Vec3 v_t = in.v_rel - v_n * in.normal;
-          const double d_t = Damping::tangential(c, in.m_eff, r.tangential_stiffness);
-          out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal, v_t, f_n,
-                                             in.dt, xi);
+          const Vec3 v_t_mid = in.v_rel_mid - in.v_rel_mid.dot(in.normal) * in.normal;
+          const double d_t = w * Damping::tangential(c, in.m_eff, r.tangential_stiffness);
+          out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal, v_t_mid,
+                                             v_t, f_n, in.dt, xi);
           out.force += out.tangential;
         }
       if constexpr (has_rolling)
@@ -91,6 +99,21 @@ namespace dem::contact
           const Vec3 w_roll = in.omega_rel - in.omega_rel.dot(in.normal) * in.normal;
           out.rolling_torque = Rolling::torque(c, in.r_eff, f_n, w_roll);
         }
+    }
+
+    /**
+     * Share of a step's impulse window [t^{n+1/2}, t^{n+3/2}] that the dashpots act over at the
+     * onset of a contact. The dashpot force jumps from 0 to D·ḋ when the spheres touch, at a time
+     * t* = t^{n+1} − d/ḋ inside the last step; sampling it at t^{n+1} as if it had acted over the
+     * whole window (and not at all in the one before) is an O(Δt) error in the impulse, and so in
+     * the restitution. The weight 1/2 + d/(Δt ḋ) ∈ (1/2, 3/2] gives the window the impulse
+     * D ḋ·(t^{n+3/2} − t*) exactly to first order. Stateless: only the first step of a contact
+     * has d < Δt ḋ.
+     */
+    static double onset_weight(const double overlap, const double overlap_rate, const double dt)
+    {
+      const double reach = dt * overlap_rate;
+      return overlap < reach ? 0.5 + overlap / reach : 1.0;
     }
 
     /// Elastic energy held by the contact (normal spring and, if any, tangential spring) [J].

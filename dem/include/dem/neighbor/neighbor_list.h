@@ -36,8 +36,10 @@ namespace dem
     /// For every entry of this list, the entry of `old` describing the same pair of stable
     /// particles (old slots are mapped with `new_to_old`): k ≥ 0 same orientation, −k−1 for the
     /// pair found with i and j swapped (history vectors change sign), and INT64_MIN when new.
+    /// Runs on `n_threads` threads (0: the OpenMP default).
     std::vector<std::int64_t> match_entries(const NeighborList &old,
-                                            const std::vector<Index> &new_to_old) const;
+                                            const std::vector<Index> &new_to_old,
+                                            const unsigned int n_threads = 0) const;
 
     std::size_t n_entries() const { return neighbor.size(); }
     Index n_rows() const { return static_cast<Index>(row_start.size() ? row_start.size() - 1 : 0); }

@@ -48,6 +48,8 @@ namespace dem
       if (!initialized_)
         {
           const auto t0 = clock::now();
+          v_pred_ = p_.velocity;
+          w_pred_ = p_.angular_velocity;
           rebuild();
           const auto t1 = clock::now();
           compute_forces();
@@ -69,6 +71,10 @@ namespace dem
               if constexpr (Law::rotational)
                 p_.angular_velocity[i] += (half * p_.inverse_inertia[i]) * p_.torque[i];
               p_.position[i] += dt_ * p_.velocity[i];
+              // predicted v^{n+1} for the dashpots: half-step velocity plus the last force
+              v_pred_[i] = p_.velocity[i] + (half * p_.inverse_mass[i]) * p_.force[i];
+              if constexpr (Law::rotational)
+                w_pred_[i] = p_.angular_velocity[i] + (half * p_.inverse_inertia[i]) * p_.torque[i];
               const double d2 = (p_.position[i] - x_at_build_[i]).squaredNorm();
               max_disp2 = std::max(max_disp2, d2);
               finite = finite && std::isfinite(d2);
@@ -146,6 +152,14 @@ namespace dem
     }
 
   private:
+    static void permute_array(std::vector<Vec3> &a, const std::vector<Index> &order)
+    {
+      std::vector<Vec3> b(a.size());
+      for (std::size_t k = 0; k < order.size(); ++k)
+        b[k] = a[order[k]];
+      a.swap(b);
+    }
+
     static double seconds(const std::chrono::steady_clock::duration d)
     {
       return std::chrono::duration<double>(d).count();
@@ -207,6 +221,9 @@ namespace dem
       const std::vector<Index> order =
         NeighborList::space_filling_order(p_, grid_cell_size(p_, skin_));
       p_.permute(order);
+      permute_array(v_pred_, order);
+      if constexpr (Law::rotational)
+        permute_array(w_pred_, order);
       if constexpr (Law::has_tangential)
         {
           const unsigned int n_walls = system_.walls.n_walls();
@@ -220,7 +237,7 @@ namespace dem
       fresh.build(p_, skin_, n_threads_);
       if constexpr (Law::has_tangential)
         {
-          const std::vector<std::int64_t> match = fresh.match_entries(list_, order);
+          const std::vector<std::int64_t> match = fresh.match_entries(list_, order, n_threads_);
           std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
           for (std::size_t k = 0; k < h.size(); ++k)
             if (match[k] >= 0)
@@ -251,7 +268,7 @@ namespace dem
       for (Index i = 0; i < n; ++i)
         {
           const Vec3 xi = p_.position[i];
-          const Vec3 vi = p_.velocity[i];
+          const Vec3 vi = v_pred_[i];
           const double ri = p_.radius[i];
           const double inv_mi = p_.inverse_mass[i];
           const InteractionCoefficients *row = &pair_table_[p_.material[i] * n_mat];
@@ -283,16 +300,20 @@ namespace dem
               in.m_eff = 1.0 / (inv_mi + p_.inverse_mass[j]); // m* = m₁m₂/(m₁+m₂)
               in.parameter = Law::Normal::pair_parameter(c, ri, rj);
               in.dt = dt_;
-              in.v_rel = vi - p_.velocity[j];
+              in.v_rel = vi - v_pred_[j];
               double a_i = 0.0, a_j = 0.0;
               if constexpr (Law::rotational)
                 {
                   a_i = ri - 0.5 * in.overlap; // centre to contact point
                   a_j = rj - 0.5 * in.overlap;
-                  const Vec3 &wi = p_.angular_velocity[i], &wj = p_.angular_velocity[j];
+                  const Vec3 &wi = w_pred_[i], &wj = w_pred_[j];
                   in.v_rel -= (a_i * wi + a_j * wj).cross(in.normal);
                   in.omega_rel = wi - wj;
                 }
+              if constexpr (Law::has_tangential)
+                in.v_rel_mid = p_.velocity[i] - p_.velocity[j] -
+                               (a_i * p_.angular_velocity[i] + a_j * p_.angular_velocity[j])
+                                 .cross(in.normal);
               if constexpr (Law::has_rolling)
                 in.r_eff = ri * rj / rsum;
               contact::ContactOutput out;
@@ -391,13 +412,16 @@ namespace dem
         in.dt = dt_;
         Vec3 v_wall = wall.velocity_at(wc.point);
         v_wall += surface_velocity - surface_velocity.dot(wc.normal) * wc.normal;
-        in.v_rel = p_.velocity[i] - v_wall;
+        in.v_rel = v_pred_[i] - v_wall;
         const double a = r - wc.overlap;
         if constexpr (Law::rotational)
           {
-            in.v_rel -= a * p_.angular_velocity[i].cross(wc.normal);
-            in.omega_rel = p_.angular_velocity[i] - wall.angular_velocity;
+            in.v_rel -= a * w_pred_[i].cross(wc.normal);
+            in.omega_rel = w_pred_[i] - wall.angular_velocity;
           }
+        if constexpr (Law::has_tangential)
+          in.v_rel_mid =
+            p_.velocity[i] - v_wall - a * p_.angular_velocity[i].cross(wc.normal);
         if constexpr (Law::has_rolling)
           in.r_eff = wc.effective_radius;
         contact::ContactOutput out;
@@ -497,6 +521,7 @@ namespace dem
     std::vector<Vec3> pair_force_;   ///< force on i per entry
     std::vector<Vec3> pair_torque_i_, pair_torque_j_;
     std::vector<Vec3> x_at_build_;
+    std::vector<Vec3> v_pred_, w_pred_; ///< predicted v^{n+1}, ω^{n+1} (dashpots, rolling)
     std::vector<Vec3> block_wall_force_, block_wall_torque_;
     Vec3 scratch_ = Vec3::Zero(), scratch_wall_ = Vec3::Zero();
     PhaseTimes times_;

@@ -19,7 +19,7 @@ namespace dem::contact::tangential
   /**
    * Incremental tangential spring with history ξ (the elastic tangential displacement):
    * each step ξ is rotated into the current contact plane (projected and rescaled to its length),
-   * then ξ += v_t Δt and F_t = −k_t ξ − D_t v_t. If |F_t| > μ|F_n| (eq. 8, F_n the total normal
+   * then ξ += v_t^{n+1/2} Δt and F_t = −k_t ξ − D_t v_t^{n+1}. If |F_t| > μ|F_n| (eq. 8, F_n the total normal
    * force of eqs. 5 and 6) the force is capped to μ|F_n| and ξ is reset so that the spring alone
    * carries the capped force minus the dashpot: ξ = −(F_t + D_t v_t)/k_t.
    */
@@ -29,9 +29,11 @@ namespace dem::contact::tangential
     static constexpr bool has_history = true;
 
     /// Returns the tangential force on particle i; updates the history `xi` in place.
+    /// `v_t_mid`: tangential slip velocity at t^{n+1/2} (moves the spring); `v_t`: at t^{n+1}
+    /// (the dashpot).
     static Vec3 force(const InteractionCoefficients &c, const double k_t, const double d_t,
-                      const Vec3 &normal, const Vec3 &v_t, const double f_n, const double dt,
-                      Vec3 &xi)
+                      const Vec3 &normal, const Vec3 &v_t_mid, const Vec3 &v_t, const double f_n,
+                      const double dt, Vec3 &xi)
     {
       // rotate the spring into the current tangent plane, keeping its length
       const double old_norm2 = xi.squaredNorm();
@@ -39,7 +41,7 @@ namespace dem::contact::tangential
       const double new_norm2 = xi.squaredNorm();
       if (new_norm2 > 0.0)
         xi *= std::sqrt(old_norm2 / new_norm2);
-      xi += dt * v_t;
+      xi += dt * v_t_mid;
 
       Vec3 f_t = -k_t * xi - d_t * v_t;
       const double f_max = c.fric * std::abs(f_n); // eq. (8)
