@@ -144,7 +144,7 @@ namespace dem
     };
 
     row_start.assign(std::size_t(n) + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256) num_threads(n_threads)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(n_threads) if (n_threads > 1)
     for (Index i = 0; i < n; ++i)
       {
         std::size_t count = 0;
@@ -153,7 +153,7 @@ namespace dem
       }
     std::partial_sum(row_start.begin(), row_start.end(), row_start.begin());
     neighbor.resize(row_start.back());
-#pragma omp parallel for schedule(dynamic, 256) num_threads(n_threads)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(n_threads) if (n_threads > 1)
     for (Index i = 0; i < n; ++i)
       {
         std::size_t k = row_start[i];
@@ -186,7 +186,7 @@ namespace dem
           return static_cast<std::int64_t>(k);
       return -1;
     };
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (threads > 1)
     for (Index i = 0; i < n; ++i)
       for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
         {

@@ -63,8 +63,15 @@ namespace dem
     const double r_min = *std::min_element(r.begin(), r.end());
     const double skin = o.skin > 0.0 ? o.skin : 0.2 * r_min;
     require_in_range("skin", o.skin, 0.0, 1e300, "skin >= 0 [m] (0: 0.1 x smallest diameter)");
+    // All cores by default, but a small scene runs serially: a thread team costs a few µs per
+    // parallel region, more than a step of a few thousand particles gains. An explicit count is
+    // honoured as given.
+    constexpr Index min_parallel_particles = 4096;
     const unsigned int threads =
-      o.n_threads > 0 ? o.n_threads : static_cast<unsigned int>(omp_get_max_threads());
+      o.n_threads > 0 ? o.n_threads
+      : system.particles.n_particles() >= min_parallel_particles
+        ? static_cast<unsigned int>(omp_get_max_threads())
+        : 1u;
 
     bool friction = system.contact.particle.fric > 0.0;
     bool rolling = system.contact.particle.fricr > 0.0;

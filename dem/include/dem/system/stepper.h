@@ -23,8 +23,8 @@ namespace dem
     double time_step_fraction = 0.1;
     /// Verlet skin [m]; if 0, 0.1 × the smallest particle diameter.
     double skin = 0.0;
-    /// Threads of the force loop; 0 means all the OpenMP runtime offers. Results are bitwise
-    /// identical for any value.
+    /// Threads of the force loop; 0 means all the OpenMP runtime offers for scenes of 4096
+    /// particles or more, and 1 below. Results are bitwise identical for any value.
     unsigned int n_threads = 0;
     /// A contact whose overlap exceeds this fraction of the smaller radius stops the run with a
     /// BlowUp error naming the pair, the time and Δt against the critical step; 0 < f ≤ 1.

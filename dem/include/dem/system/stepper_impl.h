@@ -24,7 +24,8 @@ namespace dem
     StepperImpl(System &system, const CriticalTimeStep &critical, const double dt,
                 const double skin, const unsigned int n_threads, const double max_overlap_fraction)
       : system_(system), p_(system.particles), critical_(critical), dt_(dt), skin_(skin),
-        n_threads_(n_threads), max_overlap_fraction_(max_overlap_fraction)
+        n_threads_(n_threads), max_overlap_fraction_(max_overlap_fraction),
+        parallel_(n_threads > 1)
     {
       const std::size_t n_mat = system.materials.size();
       pair_table_ = make_pair_table(system.contact, system.materials);
@@ -64,7 +65,7 @@ namespace dem
           const auto t0 = clock::now();
           double max_disp2 = 0.0;
           bool finite = true;
-#pragma omp parallel for schedule(static) num_threads(n_threads_) reduction(max : max_disp2) reduction(&& : finite)
+#pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_) reduction(max : max_disp2) reduction(&& : finite)
           for (Index i = 0; i < n; ++i)
             {
               p_.velocity[i] += (half * p_.inverse_mass[i]) * p_.force[i];
@@ -92,7 +93,7 @@ namespace dem
           const auto t2 = clock::now();
           compute_forces();
           const auto t3 = clock::now();
-#pragma omp parallel for schedule(static) num_threads(n_threads_)
+#pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_)
           for (Index i = 0; i < n; ++i)
             {
               p_.velocity[i] += (half * p_.inverse_mass[i]) * p_.force[i];
@@ -264,7 +265,7 @@ namespace dem
       double worst = 0.0; // largest overlap / smaller radius
 
       // 1. every neighbour entry: the force on i (and torques), stored per entry
-#pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) reduction(max : worst)
+#pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) if (parallel_) reduction(max : worst)
       for (Index i = 0; i < n; ++i)
         {
           const Vec3 xi = p_.position[i];
@@ -339,7 +340,7 @@ namespace dem
       block_wall_force_.assign(n_blocks * n_walls, Vec3::Zero());
       block_wall_torque_.assign(n_blocks * n_walls, Vec3::Zero());
       const Vec3 g = system_.gravity;
-#pragma omp parallel for schedule(static) num_threads(n_threads_) reduction(max : worst)
+#pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_) reduction(max : worst)
       for (std::size_t b = 0; b < n_blocks; ++b)
         {
           const Index end = static_cast<Index>(std::min<std::size_t>(n, (b + 1) * block_size));
@@ -511,6 +512,7 @@ namespace dem
     double dt_, skin_;
     unsigned int n_threads_;
     double max_overlap_fraction_;
+    bool parallel_;
     bool initialized_ = false;
 
     std::vector<InteractionCoefficients> pair_table_; ///< [m_i · n_mat + m_j]
