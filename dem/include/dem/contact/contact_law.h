@@ -79,7 +79,8 @@ namespace dem::contact
     {
       const normal::NormalResponse r = Normal::response(c, in.parameter, in.overlap);
       const double v_n = in.v_rel.dot(in.normal); // = −ḋ_int
-      const double w = onset_weight(in.overlap, -v_n, in.dt);
+      const double f = onset_fraction(in.overlap, -v_n, in.dt);
+      const double w = f < 1.0 ? 0.5 + f : 1.0; // dashpot impulse weight at onset
       const double d_n = w * Damping::normal(c, in.m_eff, r.normal_stiffness);
       // eqs. (5) + (6): spring plus dashpot; the floor is 0 (repulsive only) or −∞
       const double f_n = std::max(r.elastic_force - d_n * v_n, c.normal_force_floor);
@@ -90,8 +91,9 @@ namespace dem::contact
           const Vec3 v_t = in.v_rel - v_n * in.normal;
           const Vec3 v_t_mid = in.v_rel_mid - in.v_rel_mid.dot(in.normal) * in.normal;
           const double d_t = w * Damping::tangential(c, in.m_eff, r.tangential_stiffness);
+          // the spring only slides over the part f of the first step that is in contact
           out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal, v_t_mid,
-                                             v_t, f_n, in.dt, xi);
+                                             v_t, f_n, f * in.dt, xi);
           out.force += out.tangential;
         }
       if constexpr (has_rolling)
@@ -102,18 +104,19 @@ namespace dem::contact
     }
 
     /**
-     * Share of a step's impulse window [t^{n+1/2}, t^{n+3/2}] that the dashpots act over at the
-     * onset of a contact. The dashpot force jumps from 0 to D·ḋ when the spheres touch, at a time
-     * t* = t^{n+1} − d/ḋ inside the last step; sampling it at t^{n+1} as if it had acted over the
-     * whole window (and not at all in the one before) is an O(Δt) error in the impulse, and so in
-     * the restitution. The weight 1/2 + d/(Δt ḋ) ∈ (1/2, 3/2] gives the window the impulse
-     * D ḋ·(t^{n+3/2} − t*) exactly to first order. Stateless: only the first step of a contact
-     * has d < Δt ḋ.
+     * Part f = d/(Δt ḋ) of the last step that a contact has been in touch, when it began during
+     * that step (d < Δt ḋ), else 1. Stateless: only the first step of a contact has d < Δt ḋ.
+     *
+     * Two O(Δt) errors at onset use it. The dashpot force jumps from 0 to D·ḋ at first touch,
+     * t* = t^{n+1} − d/ḋ; sampling it at t^{n+1} as if it had acted over the whole impulse window
+     * [t^{n+1/2}, t^{n+3/2}] (and not in the one before) misses D ḋ·(t^{n+1/2} − t*), so the
+     * dashpots are weighted by 1/2 + f ∈ (1/2, 3/2], which gives the window D ḋ·(t^{n+3/2} − t*).
+     * And the tangential spring is incremented by v_t·fΔt, the slip since touch, not v_t·Δt.
      */
-    static double onset_weight(const double overlap, const double overlap_rate, const double dt)
+    static double onset_fraction(const double overlap, const double overlap_rate, const double dt)
     {
       const double reach = dt * overlap_rate;
-      return overlap < reach ? 0.5 + overlap / reach : 1.0;
+      return overlap < reach ? overlap / reach : 1.0;
     }
 
     /// Elastic energy held by the contact (normal spring and, if any, tangential spring) [J].

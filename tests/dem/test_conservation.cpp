@@ -1,0 +1,197 @@
+// Conservation laws of the integrator and the contact laws:
+// (a) an elastic gas (linear law, NDAMP = FRIC = FRICR = 0) in a box of six infinite planes keeps
+//     its total energy, kinetic + contact elastic, and runs with 3 DOF;
+// (b) a free cluster with friction, rolling resistance and damping (6 DOF) keeps its linear and
+//     angular momentum to round-off.
+#include <dem/system/stepper.h>
+#include <dem/system/system.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+namespace
+{
+  bool ends_with(const std::string &s, const std::string &tail)
+  {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  }
+} // namespace
+
+namespace
+{
+  /// 1000 equal spheres, packing fraction 0.2, random velocities (seed fixed), in a closed box of
+  /// six inward-facing infinite planes; runs for `duration` [s] at Δt = fraction × t_crit and
+  /// returns the largest |E − E0|/E0 of E = KE + contact elastic energy, sampled every 500 steps.
+  double elastic_gas_energy_error(const double fraction, const double duration)
+  {
+    dem::System s;
+    const unsigned m = s.add_material({"glass", 1e7, 0.3, 2500.0});
+    dem::InteractionParameters law;
+    law.normk = -1.0e5; // K_n [N/m]
+    law.ndamp = 0.0;
+    law.tdamp = 0.0;
+    law.fric = 0.0;
+    law.fricr = 0.0;
+    s.contact.particle = law;
+
+    const int n_side = 10;
+    const double r = 0.01;
+    const double phi = 0.2;
+    const double box = std::cbrt(n_side * n_side * n_side * 4.0 / 3.0 * M_PI * r * r * r / phi);
+    const double spacing = box / n_side; // 2.76 d: the lattice starts without contacts
+    std::mt19937_64 rng(20240611);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < n_side; ++i)
+      for (int j = 0; j < n_side; ++j)
+        for (int k = 0; k < n_side; ++k)
+          s.add_particle(dem::Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing),
+                         r, m, dem::Vec3(u(rng), u(rng), u(rng)));
+    for (int d = 0; d < 3; ++d)
+      for (const double side : {0.0, 1.0})
+        {
+          dem::Vec3 origin = dem::Vec3::Zero(), normal = dem::Vec3::Zero();
+          origin[d] = side * box;
+          normal[d] = side == 0.0 ? 1.0 : -1.0; // facing inward
+          dem::PlaneWall w = dem::PlaneWall::infinite(origin, normal);
+          w.name = "box " + std::to_string(2 * d + int(side));
+          w.coupling = law;
+          s.walls.planes.push_back(w);
+        }
+
+    dem::StepperOptions o;
+    o.time_step_fraction = fraction;
+    o.n_threads = 1;
+    auto stepper = dem::make_stepper(s, o);
+    // a frictionless scene without rolling resistance is a central force system: 3 DOF
+    EXPECT_FALSE(stepper->rotational());
+    EXPECT_TRUE(ends_with(stepper->composition(), "3 DOF")) << stepper->composition();
+
+    const double e0 = s.particles.kinetic_energy() + stepper->contact_elastic_energy();
+    double worst = 0.0;
+    std::size_t contacts_seen = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const unsigned long chunk = 500;
+    const unsigned long n_steps =
+      chunk * static_cast<unsigned long>(std::ceil(duration / stepper->time_step() / chunk));
+    for (unsigned long done = 0; done < n_steps; done += chunk)
+      {
+        stepper->step(chunk);
+        const double e = s.particles.kinetic_energy() + stepper->contact_elastic_energy();
+        worst = std::max(worst, std::abs(e - e0) / e0);
+        contacts_seen += stepper->n_contacts();
+      }
+    const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const dem::PhaseTimes &pt = stepper->phase_times();
+    std::printf("elastic gas: %lu steps of %.3g s (%.3g t_crit), %.2f s wall clock (force %.2f, "
+                "neighbour %.2f, integrate %.2f), %lu rebuilds, mean contacts %.1f, largest "
+                "|E - E0|/E0 = %.2e\n",
+                n_steps, stepper->time_step(), fraction, seconds, pt.force, pt.neighbor,
+                pt.integrate, pt.n_rebuilds, double(contacts_seen) / (n_steps / chunk), worst);
+    EXPECT_GT(contacts_seen, 0u); // the gas does collide
+    return worst;
+  }
+} // namespace
+
+// Without damping, friction or rolling resistance every force is conservative (the linear
+// spring, eq. 5, with energy ½K_n d²), so KE + Σ½K_n d² is constant up to the integrator's
+// error, which for velocity Verlet is O((ω Δt)²) of the energy held by the contacts.
+// Δt = 0.02 t_crit for 1e5 steps (0.92 s, ~80 collisions per sphere): drift below 1e-4
+// (measured 4.1e-5); the same time at 0.04 t_crit: 2.8e-4, i.e. the error shrinks by ~7× when
+// Δt halves (second order or better; the chaotic gas follows different trajectories).
+TEST(Conservation, ElasticGasInClosedBoxKeepsTotalEnergy)
+{
+  const double duration = 100000 * 9.15e-6; // 1e5 steps at 0.02 t_crit
+  const double coarse = elastic_gas_energy_error(0.04, duration);
+  const double fine = elastic_gas_energy_error(0.02, duration);
+  // total energy KE + contact elastic energy: conserved to 1e-4 relative over 1e5 steps
+  EXPECT_LT(fine, 1e-4);
+  EXPECT_LT(coarse, 1e-3);
+  // and the error shrinks with Δt (second order would be a factor 4)
+  EXPECT_LT(fine, 0.5 * coarse);
+}
+
+// A free cluster (no walls, no gravity) of polydisperse spheres with Coulomb friction, rolling
+// resistance and normal/tangential damping, random velocities and spins. Every pair force acts
+// equal and opposite (linear momentum), and the torques balance: the tangential force on i acts
+// at a_i = r_i − δ/2 from x_i, the one on j at a_j = r_j − δ/2 from x_j, and
+// a_i + a_j = r_i + r_j − δ = |x_i − x_j|, so x_i×F + x_j×(−F) − a_i n×F_t − a_j n×F_t = 0;
+// the rolling torques are ±M_r. Velocity Verlet keeps Σ m x×v + I ω exactly (the kick adds
+// Δt/2 Σ (x×F + τ) = 0, the drift adds Δt Σ m v×v = 0), so both momenta are conserved to
+// round-off even though energy is dissipated.
+TEST(Conservation, FrictionalClusterKeepsLinearAndAngularMomentum)
+{
+  dem::System s;
+  const unsigned m = s.add_material({"sand", 1e7, 0.3, 2600.0});
+  s.contact.particle.normk = -2.0e4;
+  s.contact.particle.ndamp = 0.3;
+  s.contact.particle.tdamp = 0.2;
+  s.contact.particle.fric = 0.5;
+  s.contact.particle.fricr = 0.05;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), ur(0.7, 1.3);
+  const double r0 = 0.005, spacing = 2.0 * 1.3 * r0 * 1.02;
+  const int n_side = 6; // 216 spheres, gaps of at most 2 % of the largest diameter
+  const dem::Vec3 offset(0.2, -0.1, 0.05);
+  const dem::Vec3 centre = offset + 0.5 * (n_side - 1) * spacing * dem::Vec3::Ones();
+  for (int i = 0; i < n_side; ++i)
+    for (int j = 0; j < n_side; ++j)
+      for (int k = 0; k < n_side; ++k)
+        {
+          const dem::Vec3 x = spacing * dem::Vec3(i, j, k) + offset;
+          // converging on the centre (an implosion, so that most spheres collide) plus noise
+          const dem::Vec3 v = -20.0 * (x - centre) + 0.3 * dem::Vec3(u(rng), u(rng), u(rng));
+          const dem::Index slot = s.add_particle(x, ur(rng) * r0, m, v);
+          s.particles.angular_velocity[slot] = 200.0 * dem::Vec3(u(rng), u(rng), u(rng));
+        }
+  dem::StepperOptions o;
+  o.time_step_fraction = 0.1;
+  o.n_threads = 1;
+  auto stepper = dem::make_stepper(s, o);
+  EXPECT_TRUE(stepper->rotational());
+  EXPECT_TRUE(ends_with(stepper->composition(), "6 DOF")) << stepper->composition();
+
+  const dem::ParticleStore &p = s.particles;
+  auto momenta = [&](dem::Vec3 &linear, dem::Vec3 &angular, double &linear_scale,
+                     double &angular_scale) {
+    linear = angular = dem::Vec3::Zero();
+    linear_scale = angular_scale = 0.0;
+    for (dem::Index i = 0; i < p.n_particles(); ++i)
+      {
+        const dem::Vec3 mv = p.mass[i] * p.velocity[i];
+        const dem::Vec3 iw = p.angular_velocity[i] / p.inverse_inertia[i];
+        linear += mv;
+        angular += p.position[i].cross(mv) + iw;
+        linear_scale += mv.norm();
+        angular_scale += p.position[i].norm() * mv.norm() + iw.norm();
+      }
+  };
+  dem::Vec3 p0, l0;
+  double p_scale0, l_scale0;
+  momenta(p0, l0, p_scale0, l_scale0);
+  const double ke0 = p.kinetic_energy();
+  std::size_t contacts_seen = 0;
+  for (int chunk = 0; chunk < 20; ++chunk)
+    {
+      stepper->step(250);
+      contacts_seen += stepper->n_contacts();
+    }
+  dem::Vec3 p1, l1;
+  double p_scale1, l_scale1;
+  momenta(p1, l1, p_scale1, l_scale1);
+  const double dp = (p1 - p0).norm() / p_scale0, dl = (l1 - l0).norm() / l_scale0;
+  std::printf("frictional cluster: 5000 steps, mean contacts %.1f, KE %.3g -> %.3g J, "
+              "|dP|/sum m|v| = %.2e, |dL|/sum(|x| m|v| + I|w|) = %.2e\n",
+              contacts_seen / 20.0, ke0, p.kinetic_energy(), dp, dl);
+  EXPECT_GT(contacts_seen, 100u);                // many collisions took place
+  EXPECT_LT(p.kinetic_energy(), 0.9 * ke0);      // and dissipated energy
+  // linear momentum Σ m v: conserved to round-off, 1e-12 of Σ m|v|
+  EXPECT_LT(dp, 1e-12);
+  // angular momentum Σ m x×v + I ω about the origin: conserved to round-off, 1e-12 of its scale
+  EXPECT_LT(dl, 1e-12);
+}
