@@ -6,6 +6,8 @@ add_library(demfem_dem
   src/interaction_coefficients.cpp
   src/neighbor_list.cpp
   src/walls.cpp
+  src/mesh_wall.cpp
+  src/stl_reader.cpp
   src/time_step.cpp
   src/system.cpp
   src/stepper_factory.cpp

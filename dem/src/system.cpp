@@ -47,6 +47,8 @@ namespace dem
       w.validate();
     for (const CylinderWall &w : walls.cylinders)
       w.validate();
+    for (const MeshWall &w : walls.meshes)
+      w.validate();
     for (unsigned int w = 0; w < walls.n_walls(); ++w)
       {
         const WallCommon &c = walls.common(w);

@@ -1,10 +1,11 @@
 #include <dem/core/error.h>
-#include <dem/walls/walls.h>
+#include <dem/walls/wall_set.h>
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace dem
 {
@@ -157,15 +158,15 @@ namespace dem
 
   WallCommon &WallSet::common(const unsigned int w)
   {
-    if (w < planes.size())
-      return planes[w];
-    return cylinders.at(w - planes.size());
+    return const_cast<WallCommon &>(std::as_const(*this).common(w));
   }
 
   const WallCommon &WallSet::common(const unsigned int w) const
   {
     if (w < planes.size())
       return planes[w];
-    return cylinders.at(w - planes.size());
+    if (w < planes.size() + cylinders.size())
+      return cylinders[w - planes.size()];
+    return meshes.at(w - planes.size() - cylinders.size());
   }
 } // namespace dem

@@ -11,7 +11,10 @@
 #include <dem/system/system.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <sstream>
 
@@ -41,6 +44,12 @@ namespace dem
         }
       if constexpr (Law::has_tangential)
         wall_history_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
+      const std::size_t n_mesh_slots =
+        std::size_t(p_.n_particles()) * system.walls.meshes.size() * mesh_history_slots;
+      mesh_history_point_.assign(n_mesh_slots, Vec3::Zero());
+      mesh_history_xi_.assign(Law::has_tangential ? n_mesh_slots : 0, Vec3::Zero());
+      mesh_history_count_.assign(std::size_t(p_.n_particles()) * system.walls.meshes.size(), 0);
+      max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
     }
 
     void step(const unsigned long n_steps) override
@@ -51,6 +60,11 @@ namespace dem
           const auto t0 = clock::now();
           v_pred_ = p_.velocity;
           w_pred_ = p_.angular_velocity;
+          for (MeshWall &m : system_.walls.meshes)
+            {
+              m.advance(0.0); // sets the rigid node velocities of a prescribed motion
+              m.update_broad_phase(max_radius_);
+            }
           rebuild();
           const auto t1 = clock::now();
           compute_forces();
@@ -86,6 +100,11 @@ namespace dem
             w.advance(dt_);
           for (CylinderWall &w : system_.walls.cylinders)
             w.advance(dt_);
+          for (MeshWall &m : system_.walls.meshes)
+            {
+              m.advance(dt_); // no-op for a surface an outside code moves
+              m.update_broad_phase(max_radius_);
+            }
           system_.time += dt_;
           const auto t1 = clock::now();
           if (4.0 * max_disp2 > skin_ * skin_)
@@ -137,7 +156,7 @@ namespace dem
           in.overlap = wc.overlap;
           in.parameter = Law::Normal::wall_parameter(c, p_.radius[i], wc.effective_radius);
           Vec3 zero = Vec3::Zero();
-          e += Law::elastic_energy(c, in, Law::has_tangential ? wall_history_[w * p_.n_particles() + i] : zero);
+          e += Law::elastic_energy(c, in, Law::has_tangential ? wall_history_[wall_slot(w, i)] : zero);
         });
       return e;
     }
@@ -147,7 +166,7 @@ namespace dem
       std::vector<PairContactRecord> out;
       for_each_pair_contact([&](const std::size_t k, const Index i, const Index j,
                                 const contact::ContactInput &in) {
-        out.push_back({p_.id[i], p_.id[j], in.overlap, pair_force_[k], history_entry(k)});
+        out.push_back({p_.id[i], p_.id[j], in.overlap, pair_force_[column_pos_[k]], history_entry(k)});
       });
       return out;
     }
@@ -213,6 +232,14 @@ namespace dem
             f(w, wall, wc);
           ++w;
         }
+      std::vector<MeshContact> found;
+      for (const MeshWall &wall : system_.walls.meshes)
+        {
+          wall.contacts(p_.position[i], p_.radius[i], found);
+          for (const MeshContact &c : found)
+            f(w, wall, WallContact{c.normal, c.point, c.overlap, c.effective_radius});
+          ++w;
+        }
     }
 
     /// Re-sorts the particles along the Z-curve, rebuilds the list and carries the history over.
@@ -229,10 +256,25 @@ namespace dem
         {
           const unsigned int n_walls = system_.walls.n_walls();
           std::vector<Vec3> h(wall_history_.size());
-          for (unsigned int w = 0; w < n_walls; ++w)
-            for (Index k = 0; k < n; ++k)
-              h[std::size_t(w) * n + k] = wall_history_[std::size_t(w) * n + order[k]];
+          for (Index k = 0; k < n; ++k)
+            for (unsigned int w = 0; w < n_walls; ++w)
+              h[std::size_t(k) * n_walls + w] = wall_history_[std::size_t(order[k]) * n_walls + w];
           wall_history_.swap(h);
+        }
+      if (const std::size_t n_meshes = system_.walls.meshes.size(); n_meshes > 0)
+        {
+          const std::size_t k_slots = n_meshes * mesh_history_slots;
+          auto permute_blocks = [&](auto &a, const std::size_t width) {
+            auto b = a;
+            for (Index k = 0; k < n; ++k)
+              std::copy_n(a.begin() + std::size_t(order[k]) * width, width,
+                          b.begin() + std::size_t(k) * width);
+            a.swap(b);
+          };
+          permute_blocks(mesh_history_point_, k_slots);
+          if constexpr (Law::has_tangential)
+            permute_blocks(mesh_history_xi_, k_slots);
+          permute_blocks(mesh_history_count_, n_meshes);
         }
       NeighborList fresh;
       fresh.build(p_, skin_, n_threads_);
@@ -248,13 +290,21 @@ namespace dem
           history_.swap(h);
         }
       list_ = std::move(fresh);
+      // entry k's results are stored at its position in the transpose, column_pos_[k], so that
+      // the gather reads each particle's column contiguously (the pair loop's stores scatter
+      // instead, which costs less than scattered loads)
+      column_pos_.resize(list_.n_entries());
+      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
+        column_pos_[list_.column_entry[s]] = s;
       pair_force_.resize(list_.n_entries());
+      row_force_.resize(n);
       if constexpr (Law::rotational)
         {
-          pair_torque_i_.resize(list_.n_entries());
+          row_torque_.resize(n);
           pair_torque_j_.resize(list_.n_entries());
         }
       x_at_build_ = p_.position;
+      update_plane_reach();
       ++times_.n_rebuilds;
     }
 
@@ -262,7 +312,8 @@ namespace dem
     {
       const Index n = p_.n_particles();
       const std::size_t n_mat = system_.materials.size();
-      double worst = 0.0; // largest overlap / smaller radius
+      double worst = 0.0; // largest overlap / smaller radius, where it is near the limit
+      const double overlap_guard = max_overlap_fraction_ * (1.0 - 1e-9);
 
       // 1. every neighbour entry: the force on i (and torques), stored per entry
 #pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) if (parallel_) reduction(max : worst)
@@ -273,6 +324,8 @@ namespace dem
           const double ri = p_.radius[i];
           const double inv_mi = p_.inverse_mass[i];
           const InteractionCoefficients *row = &pair_table_[p_.material[i] * n_mat];
+          // row sums in entry order: the gather starts from them (same terms, same order)
+          Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
           for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
             {
               const Index j = list_.neighbor[k];
@@ -282,14 +335,11 @@ namespace dem
               const double dist2 = d.squaredNorm();
               if (dist2 >= rsum * rsum)
                 {
-                  pair_force_[k].setZero();
+                  pair_force_[column_pos_[k]].setZero();
                   if constexpr (Law::has_tangential)
                     history_[k].setZero();
                   if constexpr (Law::rotational)
-                    {
-                      pair_torque_i_[k].setZero();
-                      pair_torque_j_[k].setZero();
-                    }
+                    pair_torque_j_[column_pos_[k]].setZero();
                   continue;
                 }
               const double dist = std::sqrt(dist2);
@@ -297,7 +347,8 @@ namespace dem
               contact::ContactInput in;
               in.normal = d / dist;
               in.overlap = rsum - dist; // eq. (1)
-              worst = std::max(worst, in.overlap / std::min(ri, rj));
+              if (in.overlap > overlap_guard * std::min(ri, rj)) // divide only near the limit
+                worst = std::max(worst, in.overlap / std::min(ri, rj));
               in.m_eff = 1.0 / (inv_mi + p_.inverse_mass[j]); // m* = m₁m₂/(m₁+m₂)
               in.parameter = Law::Normal::pair_parameter(c, ri, rj);
               in.dt = dt_;
@@ -319,7 +370,9 @@ namespace dem
                 in.r_eff = ri * rj / rsum;
               contact::ContactOutput out;
               Law::evaluate(c, in, history_slot(k), out);
-              pair_force_[k] = out.force;
+              const std::size_t s = column_pos_[k];
+              pair_force_[s] = out.force;
+              f_row += out.force;
               if constexpr (Law::rotational)
                 {
                   Vec3 t = Vec3::Zero();
@@ -328,17 +381,30 @@ namespace dem
                   Vec3 roll = Vec3::Zero();
                   if constexpr (Law::has_rolling)
                     roll = out.rolling_torque;
-                  pair_torque_i_[k] = a_i * t + roll;
-                  pair_torque_j_[k] = a_j * t - roll;
+                  t_row += a_i * t + roll;
+                  pair_torque_j_[s] = a_j * t - roll;
                 }
             }
+          row_force_[i] = f_row;
+          if constexpr (Law::rotational)
+            row_torque_[i] = t_row;
         }
 
       // 2. per particle, in a fixed order: gather entries, walls, body force
       const unsigned int n_walls = system_.walls.n_walls();
       const std::size_t n_blocks = (std::size_t(n) + block_size - 1) / block_size;
       block_wall_force_.assign(n_blocks * n_walls, Vec3::Zero());
+      for (std::size_t w = 0; w < plane_pose_.size(); ++w)
+        {
+          const PlaneWall &now = system_.walls.planes[w];
+          if (!now.velocity.isZero(0.0) || !now.angular_velocity.isZero(0.0) ||
+              !same_geometry(now, plane_pose_[w]))
+            planes_always_ |= std::uint64_t(1) << w; // until the next rebuild
+        }
       block_wall_torque_.assign(n_blocks * n_walls, Vec3::Zero());
+      block_mesh_loads_.resize(n_blocks);
+      for (auto &records : block_mesh_loads_)
+        records.clear();
       const Vec3 g = system_.gravity;
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_) reduction(max : worst)
       for (std::size_t b = 0; b < n_blocks; ++b)
@@ -346,19 +412,14 @@ namespace dem
           const Index end = static_cast<Index>(std::min<std::size_t>(n, (b + 1) * block_size));
           for (Index i = static_cast<Index>(b * block_size); i < end; ++i)
             {
-              Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-              for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
-                {
-                  f += pair_force_[k];
-                  if constexpr (Law::rotational)
-                    t += pair_torque_i_[k];
-                }
+              Vec3 f = row_force_[i], t = Vec3::Zero();
+              if constexpr (Law::rotational)
+                t = row_torque_[i];
               for (std::size_t s = list_.column_start[i]; s < list_.column_start[i + 1]; ++s)
                 {
-                  const std::size_t k = list_.column_entry[s];
-                  f -= pair_force_[k];
+                  f -= pair_force_[s];
                   if constexpr (Law::rotational)
-                    t += pair_torque_j_[k];
+                    t += pair_torque_j_[s];
                 }
               if (p_.inverse_mass[i] != 0.0)
                 {
@@ -382,8 +443,69 @@ namespace dem
               wall.torque += block_wall_torque_[b * n_walls + w];
             }
         }
+      // nodal loads of mesh walls, N_i·f, in a fixed order (blocks, then contacts)
+      for (MeshWall &mesh : system_.walls.meshes)
+        mesh.node_load.assign(mesh.node_position.size(), Vec3::Zero());
+      for (const auto &records : block_mesh_loads_)
+        for (const MeshLoad &l : records)
+          {
+            MeshWall &mesh = system_.walls.meshes[l.mesh];
+            const MeshFace &face = mesh.faces[l.face];
+            for (unsigned int q = 0; q < face.n_nodes; ++q)
+              mesh.node_load[face.nodes[q]] += l.shape[q] * l.force_on_wall;
+          }
       if (worst > max_overlap_fraction_)
         report_overlap(worst);
+    }
+
+    /**
+     * Which planes each particle can touch before the next rebuild. Between rebuilds a particle
+     * moves less than skin/2, and the distance to a plane (infinite or bounded) changes by at most
+     * as much, so a plane that a sphere of radius r + skin/2 does not touch now stays out of reach
+     * of the sphere of radius r while the plane does not move. Planes that move, or whose geometry
+     * changes, are checked for every particle until the next rebuild (planes_always_). Histories
+     * of planes out of reach are cleared here, as the per-step check would have cleared them.
+     * Only the first 64 planes are culled; cylinders are always checked.
+     */
+    void update_plane_reach()
+    {
+      const std::vector<PlaneWall> &planes = system_.walls.planes;
+      const std::size_t n_culled = std::min<std::size_t>(planes.size(), 64);
+      plane_pose_.assign(planes.begin(), planes.begin() + n_culled);
+      planes_always_ = 0;
+      const Index n = p_.n_particles();
+      plane_reach_.assign(n, 0);
+      const double margin = 0.5 * skin_;
+      WallContact wc;
+      for (Index i = 0; i < n; ++i)
+        for (std::size_t w = 0; w < n_culled; ++w)
+          {
+            if (planes[w].contact(p_.position[i], p_.radius[i] + margin, wc))
+              plane_reach_[i] |= std::uint64_t(1) << w;
+            else if constexpr (Law::has_tangential)
+              clear(wall_history_[wall_slot(static_cast<unsigned int>(w), i)]);
+          }
+    }
+
+    static bool same_geometry(const PlaneWall &a, const PlaneWall &b)
+    {
+      return a.origin == b.origin && a.normal == b.normal && a.bounded == b.bounded &&
+             a.u == b.u && a.v == b.v && a.half_extent[0] == b.half_extent[0] &&
+             a.half_extent[1] == b.half_extent[1];
+    }
+
+    /// Index of particle i's history against wall w in wall_history_.
+    std::size_t wall_slot(const unsigned int w, const Index i) const
+    {
+      return std::size_t(i) * system_.walls.n_walls() + w;
+    }
+
+    /// setZero(), without dirtying the cache line when v is already +0 (all bits 0).
+    static void clear(Vec3 &v)
+    {
+      if ((std::bit_cast<std::uint64_t>(v[0]) | std::bit_cast<std::uint64_t>(v[1]) |
+           std::bit_cast<std::uint64_t>(v[2])) != 0)
+        v.setZero();
     }
 
     Vec3 &history_slot(const std::size_t k)
@@ -401,18 +523,19 @@ namespace dem
       const unsigned int n_walls = system_.walls.n_walls();
       const Vec3 x = p_.position[i];
       const double r = p_.radius[i];
+      // one contact with wall w moving at v_wall at the contact point; `weight` is the mesh
+      // contact's Euler weight (1 for analytic walls). Returns the force on the particle.
       auto one = [&](const unsigned int w, const WallCommon &wall, const WallContact &wc,
-                     const Vec3 &surface_velocity) {
+                     const Vec3 &v_wall, Vec3 &xi, const double weight) -> Vec3 {
         const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
         contact::ContactInput in;
         in.normal = wc.normal;
         in.overlap = wc.overlap;
-        worst = std::max(worst, wc.overlap / r);
+        if (wc.overlap > max_overlap_fraction_ * (1.0 - 1e-9) * r) // divide only near the limit
+          worst = std::max(worst, wc.overlap / r);
         in.m_eff = p_.mass[i]; // a wall: m* = m
         in.parameter = Law::Normal::wall_parameter(c, r, wc.effective_radius);
         in.dt = dt_;
-        Vec3 v_wall = wall.velocity_at(wc.point);
-        v_wall += surface_velocity - surface_velocity.dot(wc.normal) * wc.normal;
         in.v_rel = v_pred_[i] - v_wall;
         const double a = r - wc.overlap;
         if constexpr (Law::rotational)
@@ -426,9 +549,13 @@ namespace dem
         if constexpr (Law::has_rolling)
           in.r_eff = wc.effective_radius;
         contact::ContactOutput out;
-        Vec3 &xi = Law::has_tangential ? wall_history_[std::size_t(w) * p_.n_particles() + i]
-                                       : scratch_wall_;
         Law::evaluate(c, in, xi, out);
+        if (weight != 1.0)
+          {
+            out.force *= weight;
+            out.tangential *= weight;
+            out.rolling_torque *= weight;
+          }
         f += out.force;
         Vec3 reaction_torque = (wc.point - wall.pivot).cross(-out.force);
         if constexpr (Law::rotational)
@@ -445,24 +572,104 @@ namespace dem
           }
         block_wall_force_[b * n_walls + w] -= out.force;
         block_wall_torque_[b * n_walls + w] += reaction_torque;
+        return out.force;
+      };
+      auto history = [&](const unsigned int w) -> Vec3 & {
+        if constexpr (Law::has_tangential)
+          return wall_history_[wall_slot(w, i)];
+        else
+          return scratch_wall_;
+      };
+      auto surface = [](const WallCommon &wall, const WallContact &wc) {
+        const Vec3 &s = wall.surface_velocity; // conveyor: only its tangential part acts
+        return Vec3(wall.velocity_at(wc.point) + s - s.dot(wc.normal) * wc.normal);
       };
       WallContact wc;
       unsigned int w = 0;
-      for (const PlaneWall &wall : system_.walls.planes)
-        {
-          if (wall.contact(x, r, wc))
-            one(w, wall, wc, wall.surface_velocity);
-          else if constexpr (Law::has_tangential)
-            wall_history_[std::size_t(w) * p_.n_particles() + i].setZero();
-          ++w;
-        }
+      const std::uint64_t reach = plane_reach_[i] | planes_always_;
+      if (reach == 0 && plane_pose_.size() == system_.walls.planes.size())
+        w = static_cast<unsigned int>(plane_pose_.size()); // the common case: no plane in reach
+      else
+        for (const PlaneWall &wall : system_.walls.planes)
+          {
+            if (w < plane_pose_.size() && !((reach >> w) & 1))
+              {
+                ++w; // out of reach until the next rebuild, and its history was cleared then
+                continue;
+              }
+            // an infinite plane out of reach: PlaneWall::contact's own first test, inlined
+            const bool out_of_reach = !wall.bounded && (x - wall.origin).dot(wall.normal) >= r;
+            if (!out_of_reach && wall.contact(x, r, wc))
+              one(w, wall, wc, surface(wall, wc), history(w), 1.0);
+            else if constexpr (Law::has_tangential)
+              clear(wall_history_[wall_slot(w, i)]);
+            ++w;
+          }
       for (const CylinderWall &wall : system_.walls.cylinders)
         {
           if (wall.contact(x, r, wc))
-            one(w, wall, wc, Vec3::Zero());
+            one(w, wall, wc, wall.velocity_at(wc.point), history(w), 1.0);
           else if constexpr (Law::has_tangential)
-            wall_history_[std::size_t(w) * p_.n_particles() + i].setZero();
+            clear(wall_history_[wall_slot(w, i)]);
           ++w;
+        }
+      if (system_.walls.meshes.empty())
+        return;
+      // Mesh walls: several contacts per particle. The tangential history of a contact is found
+      // again next step as the previous contact of the same particle nearest to it (within r/2),
+      // so it goes with the contact when the closest point moves on to the next face.
+      thread_local std::vector<MeshContact> found;
+      const std::size_t n_meshes = system_.walls.meshes.size();
+      for (std::size_t m = 0; m < n_meshes; ++m, ++w)
+        {
+          const MeshWall &mesh = system_.walls.meshes[m];
+          mesh.contacts(x, r, found);
+          const std::size_t base = (std::size_t(i) * n_meshes + m) * mesh_history_slots;
+          unsigned char &count = mesh_history_count_[std::size_t(i) * n_meshes + m];
+          std::array<Vec3, mesh_history_slots> new_point, new_xi;
+          unsigned int taken = 0; // bit q: old slot q already inherited
+          std::size_t n_new = 0;
+          for (const MeshContact &mc : found)
+            {
+              Vec3 xi = Vec3::Zero();
+              if constexpr (Law::has_tangential)
+                {
+                  double best = 0.25 * r * r;
+                  int from = -1;
+                  for (unsigned int q = 0; q < count; ++q)
+                    {
+                      const double d2 = (mesh_history_point_[base + q] - mc.point).squaredNorm();
+                      if (!((taken >> q) & 1) && d2 < best)
+                        {
+                          best = d2;
+                          from = static_cast<int>(q);
+                        }
+                    }
+                  if (from >= 0)
+                    {
+                      xi = mesh_history_xi_[base + from];
+                      taken |= 1u << from;
+                    }
+                }
+              const WallContact wc{mc.normal, mc.point, mc.overlap, mc.effective_radius};
+              const Vec3 f_on_particle =
+                one(w, mesh, wc, mesh.velocity_at(mc), xi, static_cast<double>(mc.weight));
+              block_mesh_loads_[b].push_back({static_cast<unsigned int>(m), mc.face, mc.shape,
+                                              Vec3(-f_on_particle)});
+              if (n_new < mesh_history_slots)
+                {
+                  new_point[n_new] = mc.point;
+                  new_xi[n_new] = xi;
+                  ++n_new;
+                }
+            }
+          for (std::size_t q = 0; q < n_new; ++q)
+            {
+              mesh_history_point_[base + q] = new_point[q];
+              if constexpr (Law::has_tangential)
+                mesh_history_xi_[base + q] = new_xi[q];
+            }
+          count = static_cast<unsigned char>(n_new);
         }
     }
 
@@ -519,12 +726,30 @@ namespace dem
     std::vector<InteractionCoefficients> wall_table_; ///< [wall · n_mat + m]
     NeighborList list_;
     std::vector<Vec3> history_;      ///< tangential spring ξ per entry
-    std::vector<Vec3> wall_history_; ///< tangential spring ξ per [wall · n + slot]
-    std::vector<Vec3> pair_force_;   ///< force on i per entry
-    std::vector<Vec3> pair_torque_i_, pair_torque_j_;
+    std::vector<Vec3> wall_history_; ///< tangential spring ξ per [slot · n_walls + wall]
+    std::vector<std::size_t> column_pos_; ///< entry k → its position in the transpose
+    std::vector<Vec3> pair_force_;   ///< force on i per entry, stored at column_pos_[k]
+    std::vector<Vec3> pair_torque_j_; ///< torque on j per entry, stored at column_pos_[k]
+    std::vector<Vec3> row_force_, row_torque_; ///< per particle: sum over its own row
+    std::vector<std::uint64_t> plane_reach_; ///< per particle: bit w = plane w in reach
+    std::vector<PlaneWall> plane_pose_;      ///< the culled planes as they were at the rebuild
+    std::uint64_t planes_always_ = 0;        ///< planes moved or changed since: always checked
     std::vector<Vec3> x_at_build_;
     std::vector<Vec3> v_pred_, w_pred_; ///< predicted v^{n+1}, ω^{n+1} (dashpots, rolling)
     std::vector<Vec3> block_wall_force_, block_wall_torque_;
+    /// A mesh-wall contact's force, for the nodal loads.
+    struct MeshLoad
+    {
+      unsigned int mesh, face;
+      std::array<double, 4> shape;
+      Vec3 force_on_wall;
+    };
+    std::vector<std::vector<MeshLoad>> block_mesh_loads_; ///< per block of particles
+    /// Tangential history of mesh contacts: per (particle, mesh) up to this many contacts.
+    static constexpr std::size_t mesh_history_slots = 6;
+    std::vector<Vec3> mesh_history_point_, mesh_history_xi_; ///< [(slot·n_meshes + m)·K + q]
+    std::vector<unsigned char> mesh_history_count_;          ///< [slot·n_meshes + m]
+    double max_radius_ = 0.0;
     Vec3 scratch_ = Vec3::Zero(), scratch_wall_ = Vec3::Zero();
     PhaseTimes times_;
   };

@@ -5,7 +5,7 @@
 #include <dem/contact/interaction_parameters.h>
 #include <dem/materials/material.h>
 #include <dem/particles/particle_store.h>
-#include <dem/walls/walls.h>
+#include <dem/walls/wall_set.h>
 
 #include <vector>
 

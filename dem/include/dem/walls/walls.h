@@ -7,7 +7,6 @@
 #include <dem/core/types.h>
 
 #include <string>
-#include <vector>
 
 namespace dem
 {
@@ -93,15 +92,4 @@ namespace dem
     void validate() const;
   };
 
-  /// All analytic walls of a scene, grouped by type so kernels loop without virtual calls.
-  struct WallSet
-  {
-    std::vector<PlaneWall> planes;
-    std::vector<CylinderWall> cylinders;
-
-    unsigned int n_walls() const { return static_cast<unsigned int>(planes.size() + cylinders.size()); }
-    /// Common part of wall w (planes first, then cylinders).
-    WallCommon &common(const unsigned int w);
-    const WallCommon &common(const unsigned int w) const;
-  };
 } // namespace dem

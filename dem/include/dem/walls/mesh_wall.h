@@ -1,0 +1,218 @@
+#pragma once
+/// @file
+/// Mesh walls: a surface of triangles and bilinear quads with moving nodes (a rigid STL drum or
+/// hopper, or the surface of a deforming structure), and the sphere–surface contact geometry.
+///
+/// <h3>Seams: one physical contact counts once</h3>
+/// Testing every face on its own double counts wherever a sphere overlaps several faces: twice
+/// near an edge, six times over a vertex of six triangles, and — the case that matters for a
+/// deforming structure — once per face around a node a particle has pressed into a dimple, where
+/// every face has its own closest point in its interior. Taking only the local minima of the
+/// distance fixes flat and convex surfaces but not concave ones: there the second face's contact
+/// appears with a finite overlap, so the force jumps.
+///
+/// MeshWall::contacts() therefore uses the Euler-characteristic (inclusion–exclusion) form of the
+/// contact. Let δ_σ = r − dist(x, σ) for every face, edge and vertex σ of the surface. For a
+/// conforming surface the faces F_i are closed sets, and the part of the surface inside a ball
+/// B(x, ρ) has Euler characteristic χ = Σ_S (−1)^{|S|+1} [∩S ∩ B ≠ ∅] over the sets S of faces
+/// (nerve theorem; every ∩S is a face, a shared edge, a shared vertex or empty). Grouped by cell:
+///   χ = Σ_faces [·] + Σ_edges (1 − k_e) [·] + Σ_vertices (1 − m_v + Σ_{e∋v} (k_e − 1)) [·],
+/// with k_e the number of faces on edge e and m_v the number on vertex v: −1 for an interior edge,
+/// +1 for an interior vertex, 0 for boundary edges and vertices. The contact is the Euler integral
+/// of the penetration, ∫_0^r χ(surface ∩ B(x, r − s)) ds = Σ_σ c_σ δ_σ, and its force
+/// Σ_σ c_σ F(δ_σ) n_σ. Terms of different cells at the same point (a face's closest point on its
+/// edge and that edge's closest point) cancel, so what remains is one term per critical point of
+/// the distance with its Morse sign:
+///   - a flat or convex surface: exactly one contact (weight +1), wherever the sphere is, with
+///     the analytic plane's overlap and normal (also over an edge or a vertex);
+///   - two faces in a concave valley touched on both sides (two separate contact patches): two
+///     contacts of weight +1;
+///   - a concave valley whose two patches join across the valley line, and a dimple: the face
+///     contacts (+1), the valley lines (−1) and the dimple's bottom vertex (+1). The total tends
+///     to one contact as the valley flattens, and no term appears or vanishes with a finite
+///     overlap: the force is continuous and derives from the potential Σ_σ c_σ U(δ_σ), so a
+///     sphere rolling over any seam keeps its energy.
+/// The stepper multiplies every force and torque of a contact by MeshContact::weight.
+///
+/// The mesh must be conforming: faces that touch share their nodes (read_stl() and
+/// merge_coincident_nodes() make it so). A seam whose two sides have separate nodes is a
+/// boundary on both sides and counts twice.
+
+#include <dem/core/types.h>
+#include <dem/walls/walls.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace dem
+{
+  /// A face of a mesh wall: a triangle, or a bilinear quad (nodes in cyclic order, may be
+  /// non-planar).
+  struct MeshFace
+  {
+    std::array<std::uint32_t, 4> nodes = {0, 0, 0, 0}; ///< indices into MeshWall::node_position
+    unsigned int n_nodes = 3;                          ///< 3 (triangle) or 4 (bilinear quad)
+    std::int64_t id = -1; ///< maps back to the owner's own face (the FEM face, the STL facet)
+  };
+
+  /**
+   * Local coordinates (ξ, η) of a face and its shape functions.
+   *
+   * - Triangle (nodes 0, 1, 2): x = N_0 x_0 + N_1 x_1 + N_2 x_2 with N = {1 − ξ − η, ξ, η},
+   *   ξ, η ≥ 0, ξ + η ≤ 1 (node 0 at (0, 0), node 1 at (1, 0), node 2 at (0, 1)).
+   * - Quad (nodes 0..3 in cyclic order): bilinear on the unit square [0, 1]², node 0 at (0, 0),
+   *   1 at (1, 0), 2 at (1, 1), 3 at (0, 1):
+   *   N = {(1 − ξ)(1 − η), ξ(1 − η), ξη, (1 − ξ)η}.
+   */
+  struct FacePoint
+  {
+    double xi = 0.0, eta = 0.0;
+    std::array<double, 4> shape = {0.0, 0.0, 0.0, 0.0}; ///< N_i at (ξ, η); sum 1; unused 0
+    Vec3 point = Vec3::Zero();    ///< the closest point Σ N_i x_i
+    double distance_squared = 0.0; ///< |p − point|²
+    bool on_boundary = false;     ///< the point lies on an edge or a vertex of the face
+  };
+
+  /// Exact closest point to p on the triangle (a, b, c), its interior, edges and vertices.
+  FacePoint closest_point_on_triangle(const Vec3 &p, const Vec3 &a, const Vec3 &b, const Vec3 &c);
+
+  /**
+   * Closest point to p on the bilinear patch through x[0..3] (cyclic order).
+   *
+   * The edges of a bilinear patch are straight, so the closest points on the four edges are
+   * exact. An interior minimum is a zero of the gradient of |x(ξ, η) − p|²; it is found by a
+   * projected Newton iteration on the unit square (Gauss–Newton where the Hessian is not positive
+   * definite, backtracking line search), started from the centre and from the best edge point,
+   * and converged to round-off. The best of these is returned.
+   */
+  FacePoint closest_point_on_quad(const Vec3 &p, const std::array<Vec3, 4> &x);
+
+  /// One contact of a sphere with a mesh wall (one term of the Euler sum, see the file comment).
+  struct MeshContact
+  {
+    unsigned int face = 0; ///< index into MeshWall::faces (for an edge or vertex: a face on it)
+    double xi = 0.0, eta = 0.0; ///< local coordinates of `point` on `face`, see FacePoint
+    std::array<double, 4> shape = {0.0, 0.0, 0.0, 0.0}; ///< N_i at `point` (sum 1), unused 0
+    Vec3 point = Vec3::Zero();  ///< contact point on the surface [m]
+    Vec3 normal = Vec3::UnitZ(); ///< unit, from the surface towards the sphere centre
+    double overlap = 0.0;          ///< r − distance(centre, point) [m], > 0
+    double effective_radius = 0.0; ///< R* = r: faces are flat
+    /// Multiplies every force and torque of the contact: +1 for an ordinary contact; −1 for the
+    /// line of a concave valley whose contact patches join across it (and other saddle points
+    /// of the distance); other integers only on non-manifold edges.
+    int weight = 1;
+  };
+
+  /**
+   * A wall made of triangles and bilinear quads. Touched from both sides: the normal of every
+   * contact points towards the sphere centre.
+   *
+   * Usage: fill node_position (and node_velocity) and faces; call update_broad_phase(reach)
+   * whenever the nodes have moved; then contacts() per particle (thread-safe, const).
+   *
+   * Motion: with `prescribed_motion` (the default, a rigid wall such as an STL drum), advance()
+   * moves all nodes by WallCommon::velocity and angular_velocity about the pivot and sets
+   * node_velocity to that rigid velocity; advance(0) initialises node_velocity without moving.
+   * Without it, an outside code (the structure the surface belongs to) sets node_position and
+   * node_velocity and advance() does nothing.
+   */
+  struct MeshWall : WallCommon
+  {
+    std::vector<Vec3> node_position; ///< [m]
+    std::vector<Vec3> node_velocity; ///< [m/s]; empty: all nodes at rest
+    std::vector<MeshFace> faces;
+    bool prescribed_motion = true; ///< advance() moves the nodes rigidly (see the class comment)
+    /// Load on every node from the last DEM step [N]: Σ over contacts of N_i(contact point) ×
+    /// the force the particles exert on the wall. Sums to `force` up to round-off. Written by
+    /// the stepper; read by the coupling.
+    std::vector<Vec3> node_load;
+
+    /**
+     * Rebuilds the broad phase — a uniform grid over the face bounding boxes, each grown by
+     * `reach` — for the current node positions. `reach` is the largest sphere radius that will
+     * be queried; larger spheres are still answered exactly, only more slowly. O(n_faces), no
+     * allocation once the sizes have settled: call it every step for a deforming surface.
+     * Rebuilds the face adjacency (edges, vertices and their Euler coefficients), after
+     * validate(), when the faces have changed since the last call.
+     */
+    void update_broad_phase(const double reach);
+
+    /**
+     * All contacts of the sphere (x, r) with the surface, seams resolved (see the file comment),
+     * in `out` (cleared first), ordered by face. Uses the node positions of the last
+     * update_broad_phase(). Thread-safe.
+     */
+    void contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out) const;
+
+    using WallCommon::velocity_at;
+    /// Velocity of the surface material at a contact [m/s]: Σ N_i v_i + the tangential part of
+    /// surface_velocity (a conveyor belt's surface moving in its own plane).
+    Vec3 velocity_at(const MeshContact &c) const;
+
+    /// Moves all nodes rigidly by the prescribed motion over dt and sets node_velocity to the
+    /// rigid velocity at the new positions (no-op without `prescribed_motion`).
+    void advance(const double dt);
+
+    /// Throws InvalidParameter for a node index out of range, n_nodes not 3 or 4, a degenerate
+    /// face (repeated node, zero area, a quad whose nodes are not in cyclic order), non-finite
+    /// node positions, or node_velocity neither empty nor one per node.
+    void validate() const;
+
+    /// Geometric unit normal of face f at (ξ, η) (right-hand rule in node order).
+    Vec3 face_normal(const unsigned int f, const double xi, const double eta) const;
+
+  private:
+    /// An edge shared by several faces, seen from its first face.
+    struct Edge
+    {
+      std::uint32_t a, b; ///< node indices, in the order of `face`
+      std::uint32_t face; ///< lowest-index face on the edge
+      std::uint8_t local; ///< edge a → b is the face's edge `local` (node local → local + 1)
+      std::int32_t coefficient; ///< Euler coefficient 1 − k (k faces on the edge)
+    };
+
+    void build_topology();
+    std::uint64_t topology_checksum() const;
+    void face_aabb(const unsigned int f, Vec3 &lo, Vec3 &hi) const;
+
+    // topology (rebuilt when the faces change)
+    bool topology_valid_ = false;
+    std::uint64_t topology_checksum_ = 0;
+    std::size_t topology_n_nodes_ = 0;
+    std::vector<Edge> edges_;
+    std::vector<std::array<std::uint32_t, 4>> face_edges_; ///< edge index of each local edge
+    std::vector<std::int32_t> node_coefficient_;           ///< 1 − m + Σ(k − 1); 0: skip
+    std::vector<std::uint32_t> node_face_;                 ///< lowest-index face on the node
+    std::vector<std::uint8_t> node_local_;                 ///< local index of the node there
+    std::vector<std::uint8_t> face_mask_; ///< bit k: edge k has a coefficient; bit 4 + k: node k
+
+    // broad phase
+    bool broad_phase_valid_ = false;
+    double reach_ = 0.0;   ///< face boxes are grown by this (reach plus round-off margin)
+    double cell_size_ = 1.0;
+    Vec3 grid_lo_ = Vec3::Zero();
+    std::array<std::int32_t, 3> n_cells_ = {0, 0, 0};
+    std::vector<std::uint32_t> cell_start_; ///< CSR: faces of cell c at [start[c], start[c+1])
+    std::vector<std::uint32_t> cell_faces_;
+    std::vector<std::array<double, 6>> face_box_; ///< node bounding box of each face (lo, hi)
+    std::vector<std::array<std::int32_t, 6>> face_cells_; ///< cell range of each grown box
+    std::vector<std::uint32_t> cell_cursor_;               ///< fill position while building
+  };
+
+  /// What merge_coincident_nodes() did.
+  struct NodeMergeReport
+  {
+    std::size_t nodes_removed = 0; ///< nodes merged into another one, or used by no face
+    std::size_t faces_removed = 0; ///< faces left with a repeated node, hence dropped
+  };
+
+  /**
+   * Merges nodes closer than `tolerance` (0: bit-identical coordinates) into one, renumbers the
+   * faces, drops the faces that collapse (a repeated node) and the nodes no face uses, and
+   * renumbers the remaining nodes in their old order (node_velocity follows). Makes a polygon
+   * soup (an STL file, separately meshed parts) a conforming surface.
+   */
+  NodeMergeReport merge_coincident_nodes(MeshWall &wall, const double tolerance);
+} // namespace dem

@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// All walls of a scene, grouped by type so that kernels loop over each type without virtual calls.
+
+#include <dem/walls/mesh_wall.h>
+#include <dem/walls/walls.h>
+
+#include <vector>
+
+namespace dem
+{
+  /// Every wall of a scene. Walls are numbered planes first, then cylinders, then meshes.
+  struct WallSet
+  {
+    std::vector<PlaneWall> planes;
+    std::vector<CylinderWall> cylinders;
+    std::vector<MeshWall> meshes;
+
+    unsigned int n_walls() const
+    {
+      return static_cast<unsigned int>(planes.size() + cylinders.size() + meshes.size());
+    }
+    /// Common part of wall w (planes first, then cylinders, then meshes).
+    WallCommon &common(const unsigned int w);
+    const WallCommon &common(const unsigned int w) const;
+  };
+} // namespace dem
