@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string_view>
 #include <vector>
 
@@ -223,14 +223,23 @@ namespace dem
   {
     require_in_range("STL file '" + path + "': merge tolerance", merge_tolerance, 0.0, 1e300,
                      "0 <= merge tolerance [m]");
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-      throw InvalidParameter(path, std::string("cannot open the STL file: ") +
-                                     std::strerror(errno));
-    std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad())
-      throw InvalidParameter(path, "cannot read the STL file");
-
+    std::string data;
+    {
+      std::error_code ec;
+      if (std::filesystem::is_directory(path, ec))
+        throw InvalidParameter(path, "cannot read the STL file: it is a directory");
+      std::ifstream in(path, std::ios::binary | std::ios::ate);
+      if (!in)
+        throw InvalidParameter(path, std::string("cannot open the STL file: ") +
+                                       std::strerror(errno));
+      const std::streamoff size = in.tellg();
+      in.seekg(0);
+      if (size < 0 || !in)
+        throw InvalidParameter(path, "cannot read the STL file");
+      data.resize(static_cast<std::size_t>(size));
+      if (!in.read(data.data(), size))
+        throw InvalidParameter(path, "cannot read the STL file");
+    }
     MeshWall wall;
     const std::size_t size = data.size();
     // binary if the size matches the triangle count exactly: a binary header may well begin

@@ -949,6 +949,12 @@ TEST(MeshStl, CubeAsciiAndBinaryShareNodes)
         }
     }
   EXPECT_EQ(dem::read_stl(dir / "cube.stl").name, "unit cube");
+  // trailing bytes after the announced triangles of a binary file are ignored
+  {
+    const std::string path = write_binary(dir / "padded.stl", tris);
+    std::ofstream(path, std::ios::binary | std::ios::app) << std::string(7, '\0');
+    EXPECT_EQ(dem::read_stl(path).faces.size(), 12u);
+  }
   EXPECT_EQ(dem::read_stl(dir / "cube_bin.stl").name, "cube_bin");
 
   // vertices off by 1e-9: exact merging keeps them apart, a tolerance merges them
@@ -994,6 +1000,9 @@ TEST(MeshStl, ErrorsNameFileAndLine)
   std::ofstream(cut) << "solid x\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n";
   e = error_of(cut);
   EXPECT_NE(e.find("end of file"), std::string::npos) << e;
+
+  e = error_of(dir.string()); // a directory
+  EXPECT_NE(e.find("directory"), std::string::npos) << e;
 
   const std::string junk = (dir / "junk.stl").string();
   std::ofstream(junk) << "hello";

@@ -48,6 +48,7 @@ namespace dem
         std::size_t(p_.n_particles()) * system.walls.meshes.size() * mesh_history_slots;
       mesh_history_point_.assign(n_mesh_slots, Vec3::Zero());
       mesh_history_xi_.assign(Law::has_tangential ? n_mesh_slots : 0, Vec3::Zero());
+      mesh_history_weight_.assign(n_mesh_slots, 0);
       mesh_history_count_.assign(std::size_t(p_.n_particles()) * system.walls.meshes.size(), 0);
       max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
     }
@@ -272,6 +273,7 @@ namespace dem
             a.swap(b);
           };
           permute_blocks(mesh_history_point_, k_slots);
+          permute_blocks(mesh_history_weight_, k_slots);
           if constexpr (Law::has_tangential)
             permute_blocks(mesh_history_xi_, k_slots);
           permute_blocks(mesh_history_count_, n_meshes);
@@ -617,7 +619,8 @@ namespace dem
         return;
       // Mesh walls: several contacts per particle. The tangential history of a contact is found
       // again next step as the previous contact of the same particle nearest to it (within r/2),
-      // so it goes with the contact when the closest point moves on to the next face.
+      // with the same Euler weight, so it goes with the contact when the closest point moves on to
+      // the next face (the face index switches, the point moves continuously).
       thread_local std::vector<MeshContact> found;
       const std::size_t n_meshes = system_.walls.meshes.size();
       for (std::size_t m = 0; m < n_meshes; ++m, ++w)
@@ -627,6 +630,7 @@ namespace dem
           const std::size_t base = (std::size_t(i) * n_meshes + m) * mesh_history_slots;
           unsigned char &count = mesh_history_count_[std::size_t(i) * n_meshes + m];
           std::array<Vec3, mesh_history_slots> new_point, new_xi;
+          std::array<signed char, mesh_history_slots> new_weight;
           unsigned int taken = 0; // bit q: old slot q already inherited
           std::size_t n_new = 0;
           for (const MeshContact &mc : found)
@@ -639,7 +643,8 @@ namespace dem
                   for (unsigned int q = 0; q < count; ++q)
                     {
                       const double d2 = (mesh_history_point_[base + q] - mc.point).squaredNorm();
-                      if (!((taken >> q) & 1) && d2 < best)
+                      if (!((taken >> q) & 1) && d2 < best &&
+                          mesh_history_weight_[base + q] == mc.weight)
                         {
                           best = d2;
                           from = static_cast<int>(q);
@@ -660,12 +665,14 @@ namespace dem
                 {
                   new_point[n_new] = mc.point;
                   new_xi[n_new] = xi;
+                  new_weight[n_new] = static_cast<signed char>(mc.weight);
                   ++n_new;
                 }
             }
           for (std::size_t q = 0; q < n_new; ++q)
             {
               mesh_history_point_[base + q] = new_point[q];
+              mesh_history_weight_[base + q] = new_weight[q];
               if constexpr (Law::has_tangential)
                 mesh_history_xi_[base + q] = new_xi[q];
             }
@@ -748,6 +755,7 @@ namespace dem
     /// Tangential history of mesh contacts: per (particle, mesh) up to this many contacts.
     static constexpr std::size_t mesh_history_slots = 6;
     std::vector<Vec3> mesh_history_point_, mesh_history_xi_; ///< [(slot·n_meshes + m)·K + q]
+    std::vector<signed char> mesh_history_weight_;           ///< Euler weight of each slot
     std::vector<unsigned char> mesh_history_count_;          ///< [slot·n_meshes + m]
     double max_radius_ = 0.0;
     Vec3 scratch_ = Vec3::Zero(), scratch_wall_ = Vec3::Zero();

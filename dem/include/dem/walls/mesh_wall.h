@@ -141,8 +141,15 @@ namespace dem
 
     /**
      * All contacts of the sphere (x, r) with the surface, seams resolved (see the file comment),
-     * in `out` (cleared first), ordered by face. Uses the node positions of the last
-     * update_broad_phase(). Thread-safe.
+     * in `out` (cleared first), ordered by face. The candidate faces come from the last
+     * update_broad_phase(), the geometry from the current node positions: rebuild the broad
+     * phase whenever the nodes have moved. Thread-safe (per-thread work space).
+     *
+     * Closest points of different cells closer than 1e-9 r + 1e-13 |x|_∞ are one point: far
+     * above the round-off of the same point reached through two cells (a few ulps of the
+     * coordinates), far below anything that changes the force (two distinct critical points
+     * that close have overlaps and normals equal to ~1e-9, and merging them keeps the force
+     * continuous).
      */
     void contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out) const;
 
