@@ -21,6 +21,7 @@ add_library(demfem_warnings INTERFACE)
 target_compile_options(demfem_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 add_subdirectory(dem)
+add_subdirectory(coupling)
 
 if(DEMFEM_BUILD_TESTS)
   enable_testing()

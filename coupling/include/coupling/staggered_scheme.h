@@ -1,0 +1,192 @@
+#pragma once
+/// @file
+/// The staggered explicit scheme that couples a DEM system to a structure: DEM sub-cycling within
+/// each structure step, nodal loads averaged over the step, interface energy bookkeeping and the
+/// coupled stable-step estimate.
+
+#include <coupling/structure_plugin.h>
+
+#include <dem/contact/interaction_parameters.h>
+#include <dem/core/types.h>
+#include <dem/system/stepper.h>
+
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dem
+{
+  struct System;
+  struct MeshWall;
+} // namespace dem
+
+namespace coupling
+{
+  /// What to do when the structure step exceeds the coupled stable-step estimate.
+  enum class OverLimit
+  {
+    refuse, ///< throw dem::InvalidParameter with both numbers
+    warn    ///< call StaggeredOptions::warning with both numbers and run
+  };
+
+  /// How a coupled scene runs, beyond the DEM stepper's own options.
+  struct StaggeredOptions
+  {
+    /// Δt_s [s]; if 0, structure_step_fraction × the plugin's stable step, or one DEM step when
+    /// the plugin reports none (+∞, e.g. prescribed motion).
+    double structure_step = 0.0;
+    /// Fraction of the plugin's stable step used when structure_step is 0; 0 < fraction ≤ 1.
+    double structure_step_fraction = 1.0;
+    /// `*DEFINE_DE_TO_SURFACE_COUPLING` of the coupled surface (friction, damping, stiffness).
+    dem::InteractionParameters surface;
+    /// Material of the surface for the Hertz law (index into System::materials); −1: rigid.
+    int surface_material = -1;
+    /// Name of the mesh wall the surface becomes (messages, output).
+    std::string surface_name = "structure";
+    /// Δt_s above the coupled stable step: refuse or warn.
+    OverLimit over_limit = OverLimit::refuse;
+    /// Hertz only: the tangent stiffness 2E*√(R* d) of the estimate is taken at d = this fraction
+    /// of the particle radius (the Hertz stiffness has no value without an overlap); 0 < f ≤ 1.
+    double hertz_reference_overlap = 0.01;
+    /// Receives the warning of OverLimit::warn; empty: written to std::cerr.
+    std::function<void(const std::string &)> warning;
+  };
+
+  /**
+   * The coupled stable step: the particle–surface contact springs against the lumped node masses.
+   *
+   * Node i, of mass m_i, is held by the contacts on the faces around it; a contact of stiffness K
+   * at shape value N_i adds N_i²·K to the node's stiffness (the load N_i·K·δ of a contact whose
+   * overlap the node's displacement u changes by N_i·u). Particles of the smallest radius r packed
+   * in a dense layer (one per 2√3 r²) over the faces around the node give the effective count
+   * n_i = max(1, Σ_f ∫_f N_i² dA / (2√3 r²)) — exactly 1 for a single contact at the node.
+   * With ω_i² = n_i K / m_i the central-difference limit of the damped oscillator is
+   * Δt_i = (2/ω_i)(√(1+ζ²) − ζ), ζ = NDAMP of the surface (as for the DEM's own critical step).
+   * The estimate is the smallest Δt_i over the nodes, and over the smallest and largest radius of
+   * every particle material. One side of the surface is counted: a thin structure touched from
+   * both sides sees up to twice the stiffness.
+   */
+  struct CoupledStableStep
+  {
+    double limit = 0.0;             ///< [s]; +∞ when every node mass is infinite
+    double node_mass = 0.0;         ///< m_i of the governing node [kg]
+    double contact_stiffness = 0.0; ///< K of the governing particle–surface contact [N/m]
+    double n_contacts = 0.0;        ///< its effective contact count n_i [-]
+    std::size_t node = 0;           ///< the governing node
+    std::string governing;          ///< all of the above in words, for messages
+  };
+
+  /// Work exchanged across the interface [J], cumulative since the scheme was made and for the
+  /// last structure step.
+  struct InterfaceEnergy
+  {
+    /// Work of the faces on the particles: Σ over DEM sub-steps of −Σ_i L_i·v_i Δt_d, with L_i the
+    /// nodal load the particles exert on the surface and v_i the node velocity.
+    double work_on_particles = 0.0;
+    /// Work of the averaged loads on the structure: Σ over structure steps of Σ_i L̄_i·(x_i^{n+1} −
+    /// x_i^n).
+    double work_on_structure = 0.0;
+    double step_work_on_particles = 0.0; ///< the same, last structure step only
+    double step_work_on_structure = 0.0;
+
+    /// Energy the interface created: the two works are by equal and opposite forces, so a perfect
+    /// interface gives 0; positive means the coupling injected energy.
+    double error() const { return work_on_particles + work_on_structure; }
+    double step_error() const { return step_work_on_particles + step_work_on_structure; }
+  };
+
+  /**
+   * The staggered explicit scheme of ARCHITECTURE.md. The plugin's surface becomes a dem::MeshWall
+   * appended to `system.walls.meshes`; then each structure step n of Δt_s
+   * 1. reads x^n, v^n from the plugin;
+   * 2. runs m = ceil(Δt_s / Δt_d) DEM sub-steps of Δt_s/m, each node moved with its v^n within
+   *    the step (x^n + v^n τ, τ the time since t^n at which the sub-step evaluates its forces),
+   *    accumulating the nodal loads L^k the DEM reports after each sub-step
+   *    (MeshWall::node_load) and the work −Σ_i L_i^k·v_i^n Δt_d;
+   * 3. hands the average L̄ = (1/m) Σ_k L^k to plugin.set_node_loads();
+   * 4. calls plugin.advance(Δt_s) and reads x^{n+1}, adding L̄·(x^{n+1} − x^n) to the work on the
+   *    structure.
+   *
+   * Δt_d is the DEM's step from `dem_options` (the fraction of the scene's critical step, which
+   * now includes the surface); the sub-step used is Δt_s/m ≤ Δt_d. The scheme owns the stepper; the
+   * System must not gain particles or walls while the scheme holds it.
+   *
+   * Throws dem::InvalidParameter when Δt_s exceeds the plugin's own stable step, or (with
+   * OverLimit::refuse) the coupled stable step; messages carry both numbers. A refused scheme
+   * leaves the System as it was; a scheme that was made leaves its mesh wall in the System when
+   * it is destroyed.
+   *
+   * The first-order error of step 2 (the structure moves by x^{n+1} − x^n, the surface the
+   * particles saw by v^n Δt_s) is what the interface energy measures: for a prescribed motion of
+   * constant acceleration a it is exactly ½ a Δt_s × the impulse, and it halves with Δt_s.
+   * write_csv_row() reports it with the loads, one row per call.
+   */
+  class StaggeredScheme
+  {
+  public:
+    StaggeredScheme(dem::System &system, StructurePlugin &plugin,
+                    const dem::StepperOptions &dem_options = {},
+                    const StaggeredOptions &options = {});
+    ~StaggeredScheme();
+    StaggeredScheme(const StaggeredScheme &) = delete;
+    StaggeredScheme &operator=(const StaggeredScheme &) = delete;
+
+    /// Advances by n structure steps.
+    void advance(const unsigned long n_steps = 1);
+
+    double structure_step() const { return structure_step_; }
+    /// m: DEM sub-steps per structure step.
+    unsigned long n_substeps() const { return n_substeps_; }
+    /// Δt_s / m [s].
+    double substep() const { return structure_step_ / double(n_substeps_); }
+    /// Number of structure steps taken.
+    unsigned long n_steps() const { return n_steps_; }
+    /// Structure time t^n = t⁰ + n Δt_s [s] (the DEM system's time agrees to round-off).
+    double time() const { return time_; }
+
+    const CoupledStableStep &coupled_stable_step() const { return coupled_; }
+    const InterfaceEnergy &energy() const { return energy_; }
+    /// L̄ of the last structure step [N], one per surface node.
+    const std::vector<dem::Vec3> &average_loads() const { return average_load_; }
+    /// Σ_i L̄_i of the last structure step [N].
+    dem::Vec3 total_average_load() const;
+
+    dem::Stepper &stepper() { return *stepper_; }
+    const dem::Stepper &stepper() const { return *stepper_; }
+    /// The mesh wall standing for the surface (in system.walls.meshes).
+    dem::MeshWall &surface();
+    const dem::MeshWall &surface() const;
+    std::size_t surface_index() const { return mesh_index_; }
+    const std::vector<SurfaceFace> &faces() const { return faces_; }
+
+    /// The diagnostics CSV: header line and one row for the current state (after advance()).
+    static void write_csv_header(std::ostream &out);
+    void write_csv_row(std::ostream &out) const;
+
+  private:
+    dem::System &system_;
+    StructurePlugin &plugin_;
+    std::size_t mesh_index_ = 0;
+    std::vector<SurfaceFace> faces_;
+    std::unique_ptr<dem::Stepper> stepper_;
+    double structure_step_ = 0.0;
+    unsigned long n_substeps_ = 1;
+    unsigned long n_steps_ = 0;
+    double time_ = 0.0;
+    CoupledStableStep coupled_;
+    InterfaceEnergy energy_;
+    std::vector<dem::Vec3> x_, v_, x_next_, sum_load_, average_load_;
+  };
+
+  /**
+   * The coupled stable step of `plugin`'s surface against the particles of `system` (see
+   * CoupledStableStep), for a surface with coupling parameters `surface` and material
+   * `surface_material`; `hertz_reference_overlap` as in StaggeredOptions.
+   */
+  CoupledStableStep coupled_stable_step(const dem::System &system, const StructurePlugin &plugin,
+                                        const dem::InteractionParameters &surface,
+                                        const int surface_material,
+                                        const double hertz_reference_overlap = 0.01);
+} // namespace coupling
