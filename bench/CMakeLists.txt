@@ -1,0 +1,11 @@
+# Benchmarks: Google Benchmark kernels (force_kernels) and the side-by-side scene benchmark
+# (settled_bed, compared against LIGGGHTS by scripts/bench-vs-liggghts).
+find_package(benchmark REQUIRED)
+
+add_executable(force_kernels force_kernels.cpp)
+target_link_libraries(force_kernels PRIVATE demfem::dem benchmark::benchmark demfem_warnings)
+target_compile_options(force_kernels PRIVATE $<$<CONFIG:Release>:-O3>)
+
+add_executable(settled_bed settled_bed.cpp)
+target_link_libraries(settled_bed PRIVATE demfem::dem demfem_warnings)
+target_compile_options(settled_bed PRIVATE $<$<CONFIG:Release>:-O3>)
