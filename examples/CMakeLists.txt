@@ -1,4 +1,5 @@
 # Example drivers; each writes its CSV/PNG output into the directory given by --output-dir.
 add_subdirectory(01_drop_test)
+add_subdirectory(03_rotating_drum)
 add_subdirectory(04_c_plugin)
 add_subdirectory(05_shaken_box)
