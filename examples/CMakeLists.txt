@@ -1,3 +1,6 @@
+# Shared helpers of the example drivers (examples/common/*.h).
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/common)
+
 # Example drivers; each writes its CSV/PNG output into the directory given by --output-dir.
 add_subdirectory(01_drop_test)
 add_subdirectory(03_rotating_drum)

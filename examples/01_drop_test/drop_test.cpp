@@ -7,6 +7,8 @@
 // DIR/restitution.csv (measured first-bounce restitution against dem::restitution_linear, both
 // normal-force conventions), DIR/restitution_closed_form.csv (the closed forms on a fine NDAMP
 // grid) and, when gnuplot is on PATH, DIR/drop_test.png and DIR/restitution.png.
+#include "gnuplot.h"
+
 #include <dem/contact/restitution.h>
 #include <dem/core/error.h>
 #include <dem/system/stepper.h>
@@ -315,30 +317,6 @@ namespace
   }
 
   // --- plotting ---------------------------------------------------------------------------------
-  bool on_path(const std::string &program)
-  {
-    const char *path = std::getenv("PATH");
-    if (!path)
-      return false;
-    std::stringstream ss(path);
-    std::string dir;
-    while (std::getline(ss, dir, ':'))
-      {
-        const fs::path p = fs::path(dir.empty() ? "." : dir) / program;
-        std::error_code ec;
-        if (fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0)
-          return true;
-      }
-    return false;
-  }
-
-  std::string shell_quote(const std::string &s)
-  {
-    std::string q = "'";
-    for (const char c : s)
-      q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  }
 
   std::string fixed(const double x, const int digits)
   {
@@ -604,11 +582,10 @@ int main(int argc, char **argv)
       std::cout << "\n  wrote " << (dir / "drop_test.csv").string() << "\n"
                 << "        " << (dir / "restitution.csv").string() << "\n"
                 << "        " << (dir / "restitution_closed_form.csv").string() << "\n";
-      if (on_path("gnuplot"))
+      const examples::PlotResult plot = examples::run_gnuplot(dir, {"drop_test.gp", "restitution.gp"});
+      if (plot != examples::PlotResult::no_gnuplot)
         {
-          const std::string cmd = "cd " + shell_quote(dir.string()) +
-                                  " && gnuplot drop_test.gp && gnuplot restitution.gp";
-          if (std::system(cmd.c_str()) != 0)
+          if (plot == examples::PlotResult::failed)
             {
               std::cerr << "drop_test: gnuplot failed (the scripts drop_test.gp and "
                            "restitution.gp are in "

@@ -18,6 +18,8 @@
 // Output: DIR/drum.stl, DIR/angle.csv (time, angle), DIR/profile.csv (the last surface profile),
 // and, with gnuplot on PATH, DIR/profile.png and DIR/angle.png. Progress with an ETA goes to
 // stderr, the summary to stdout.
+#include "gnuplot.h"
+
 #include <dem/core/error.h>
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
@@ -123,30 +125,6 @@ namespace
     return o;
   }
 
-  bool on_path(const std::string &program)
-  {
-    const char *path = std::getenv("PATH");
-    if (!path)
-      return false;
-    std::stringstream ss(path);
-    std::string dir;
-    while (std::getline(ss, dir, ':'))
-      {
-        const fs::path p = fs::path(dir.empty() ? "." : dir) / program;
-        std::error_code ec;
-        if (fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0)
-          return true;
-      }
-    return false;
-  }
-
-  std::string shell_quote(const std::string &s)
-  {
-    std::string q = "'";
-    for (const char c : s)
-      q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  }
 
   /// Writes the closed drum (side and both end caps) as an ASCII STL; facet normals point inwards.
   void write_drum_stl(const fs::path &file)
@@ -474,11 +452,10 @@ int main(int argc, char **argv)
       std::cout << "  wrote " << (dir / "drum.stl").string() << "\n        "
                 << (dir / "angle.csv").string() << "\n        " << (dir / "profile.csv").string()
                 << "\n";
-      if (on_path("gnuplot"))
+      const examples::PlotResult plot = examples::run_gnuplot(dir, {"profile.gp", "angle.gp"});
+      if (plot != examples::PlotResult::no_gnuplot)
         {
-          const std::string cmd = "cd " + shell_quote(dir.string()) +
-                                  " && gnuplot profile.gp && gnuplot angle.gp";
-          if (std::system(cmd.c_str()) != 0)
+          if (plot == examples::PlotResult::failed)
             {
               std::cerr << "rotating_drum: gnuplot failed (profile.gp and angle.gp are in "
                         << dir.string() << ")\n";
