@@ -147,6 +147,13 @@ namespace
     state.SetLabel(Law::composition());
   }
 
+  /// Dashpot weight at contact onset, as ContactLaw::evaluate applies it (1 after the first step).
+  double onset_weight(const double overlap, const double v_n, const double dt)
+  {
+    const double reach = -dt * v_n;
+    return overlap < reach ? 0.5 + overlap / reach : 1.0;
+  }
+
   /// Minimal linear spring–dashpot, normal only: what a hand-written kernel would do.
   void BM_HandWrittenLinearNormal(benchmark::State &state)
   {
@@ -159,8 +166,9 @@ namespace
           {
             const ContactInput &x = in[k];
             const double v_n = x.v_rel.dot(x.normal);
-            const double f = std::max(x.parameter * x.overlap -
-                                        c.normal_damping * std::sqrt(x.m_eff * x.parameter) * v_n,
+            const double w = onset_weight(x.overlap, v_n, x.dt);
+            const double f = std::max(x.parameter * x.overlap - w * c.normal_damping *
+                                                                  std::sqrt(x.m_eff * x.parameter) * v_n,
                                       0.0);
             force[k] = f * x.normal;
           }
@@ -184,8 +192,9 @@ namespace
             const double a = std::sqrt(x.parameter * x.overlap);
             const double s = 2.0 * c.e_star * a;
             const double v_n = x.v_rel.dot(x.normal);
+            const double w = onset_weight(x.overlap, v_n, x.dt);
             const double f = std::max((2.0 / 3.0) * s * x.overlap -
-                                        c.normal_damping * std::sqrt(x.m_eff * s) * v_n,
+                                        w * c.normal_damping * std::sqrt(x.m_eff * s) * v_n,
                                       0.0);
             force[k] = f * x.normal;
           }
