@@ -123,15 +123,15 @@ TEST(ObliqueImpact, SlidingTangentialRestitutionAndSpin)
 
 // Sticking regime: undamped, SHEARK = 2/7, μ large (the ratio |F_t|/F_n = (2/7)·u/v_n = 0.29 is
 // constant through the contact, so μ = 10 never caps): the contact point's tangential velocity
-// reverses and kinetic energy (translation + rotation) is conserved. Both errors converge at
-// second order in Δt (×15 smaller for Δt/4): the spring's first increment ξ = u Δt counts the
-// whole first step although the contact began inside it, which shifts the tangential
-// oscillation against the normal one by a fraction of a step.
+// reverses and kinetic energy (translation + rotation) is conserved. Measured with the spring
+// sliding only over the part of the first step in contact: reversal error 2.0e-4 / 8.3e-5 and
+// kinetic energy 1.1e-4 / 3.9e-5 at Δt = 0.05 / 0.0125 t_crit; tolerances 5e-4 / 2e-4 and
+// 5e-4 / 1e-4.
 TEST(ObliqueImpact, StickingReversesContactPointVelocity)
 {
   const double v_n = 1.0, v_t = 1.0;
   for (const auto &[fraction, reversal_tolerance, energy_tolerance] :
-       {std::tuple{0.05, 5e-3, 1e-3}, std::tuple{0.0125, 5e-4, 1e-4}})
+       {std::tuple{0.05, 5e-4, 5e-4}, std::tuple{0.0125, 2e-4, 1e-4}})
     {
       const ImpactResult r = impact(v_t, v_n, 0.0, 10.0, 2.0 / 7.0, fraction);
       // contact point velocity v + ω × (−r n) with n = z: x component v_x − r ω_y
