@@ -23,6 +23,16 @@ target_compile_options(demfem_warnings INTERFACE -Wall -Wextra -Wpedantic)
 add_subdirectory(dem)
 add_subdirectory(coupling)
 
+# deal.II is for fem_plugin/ and app/ only (arrows: app -> fem_plugin -> coupling -> dem).
+include(cmake/demfem_dealii.cmake)
+# TODO(issues 3, 5): the guards go once both folders have landed.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_plugin/CMakeLists.txt)
+  add_subdirectory(fem_plugin)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
+  add_subdirectory(app)
+endif()
+
 if(DEMFEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
