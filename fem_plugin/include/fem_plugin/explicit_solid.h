@@ -1,0 +1,288 @@
+#pragma once
+/// @file
+/// An explicit elastodynamics solver for belts, plates and walls, written with deal.II and
+/// Trilinos, that implements the coupling's StructurePlugin.
+///
+/// This header is deliberately free of deal.II: the solver lives behind a pointer to its
+/// implementation (fem_plugin/src/explicit_solid.cc), so code that drives a solid — the app, the
+/// examples, the tests — compiles in seconds and never sees a deal.II type.
+
+#include <coupling/structure_plugin.h>
+
+#include <dem/core/types.h>
+
+#include <mpi.h>
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fem_plugin
+{
+  namespace internal
+  {
+    class SolidImplementation; // the deal.II program, one instantiation per degree
+  }
+
+  /// The constitutive law of a material.
+  enum class ElasticLaw
+  {
+    /// small strain: σ = λ tr(ε) I + 2μ ε, ε = sym ∇u (not frame-invariant: a rigid rotation
+    /// strains it)
+    linear,
+    /// total Lagrangian St. Venant–Kirchhoff: S = λ tr(E) I + 2μ E + S₀, E = ½(FᵀF − I),
+    /// P = F S — exact under rigid rotations, for the large rotations of belts
+    st_venant_kirchhoff
+  };
+
+  /// One material of the solid; SolidParameters::materials[k] applies to cells of material id k.
+  struct SolidMaterial
+  {
+    double youngs_modulus = 0.0; ///< E [Pa], > 0
+    double poisson_ratio = 0.0;  ///< ν [-], −1 < ν < 0.5
+    double density = 0.0;        ///< ρ [kg/m³], > 0
+    ElasticLaw law = ElasticLaw::linear;
+    /// S₀ [Pa]: an initial (pre-)stress in the reference configuration, symmetric, row-major
+    /// (xx xy xz, yx yy yz, zx zy zz). A belt's pretension T per unit width of a belt of
+    /// thickness h along x is S₀_xx = T/h. St. Venant–Kirchhoff only: under the linear law a
+    /// constant stress has no geometric stiffness and only loads the supports, so it is refused.
+    std::array<double, 9> initial_stress{};
+  };
+
+  /// What a Dirichlet boundary prescribes on the components it constrains.
+  enum class DirichletKind
+  {
+    fixed,        ///< u = 0, v = 0
+    displacement, ///< u = g(X, t) [m]; v by the central difference of g
+    velocity      ///< v = w(X, t) [m/s]; u integrated with it
+  };
+
+  /// A Dirichlet condition on the boundary faces of one boundary id.
+  struct DirichletBoundary
+  {
+    unsigned int boundary_id = 0;
+    DirichletKind kind = DirichletKind::fixed;
+    std::array<bool, 3> components{{true, true, true}}; ///< which of x, y, z are constrained
+    /// g [m] or w [m/s] at reference position X and time t; ignored for `fixed`.
+    std::function<dem::Vec3(const dem::Vec3 &X, const double t)> value;
+  };
+
+  /**
+   * Where the mesh comes from.
+   *
+   * A box is deal.II's subdivided hyper-rectangle with `colorize`: its boundary ids are
+   * 0 (x = lower.x), 1 (x = upper.x), 2 (y = lower.y), 3 (y = upper.y), 4 (z = lower.z),
+   * 5 (z = upper.z); every cell has material id 0. A file is read with deal.II's GridIn by its
+   * extension: Gmsh `.msh`, Abaqus `.inp`, UCD `.ucd`/`.inp` (`format` overrides the guess);
+   * boundary and material ids are the file's own. Both are then refined `global_refinements`
+   * times.
+   */
+  struct MeshSource
+  {
+    enum class Kind
+    {
+      box,
+      file
+    };
+    Kind kind = Kind::box;
+    dem::Vec3 lower = dem::Vec3::Zero(); ///< box corner [m]
+    dem::Vec3 upper = dem::Vec3::Ones(); ///< opposite box corner [m]
+    std::array<unsigned int, 3> subdivisions{{1, 1, 1}}; ///< cells along x, y, z
+    std::filesystem::path file;                         ///< mesh file, for Kind::file
+    std::string format;                                 ///< "msh", "abaqus", "ucd"; empty: guess
+    unsigned int global_refinements = 0;
+  };
+
+  /// Everything that defines a solid. Validated by the ExplicitSolid constructor (InvalidParameter).
+  struct SolidParameters
+  {
+    MeshSource mesh;
+    unsigned int degree = 1; ///< polynomial degree of FE_Q: 1 or 2
+    std::vector<SolidMaterial> materials; ///< indexed by the cells' material id
+    /// Rayleigh damping C = α M + β K₀ (K₀: the small-strain stiffness): α [1/s] damps every mode
+    /// at the rate α/2; β [s] gives mode ω the damping ratio βω/2.
+    double rayleigh_mass = 0.0;
+    double rayleigh_stiffness = 0.0;
+    dem::Vec3 body_acceleration = dem::Vec3::Zero(); ///< e.g. gravity [m/s²]
+    std::vector<DirichletBoundary> dirichlet;
+    /// Boundary ids whose faces form the coupled surface that particles touch.
+    std::vector<unsigned int> coupled_boundaries;
+    /// Initial velocity v(X) [m/s]; empty: at rest.
+    std::function<dem::Vec3(const dem::Vec3 &X)> initial_velocity;
+    /// Step of step() as a fraction of the stable step, 0 < f ≤ 1 (advance(dt) takes the dt given).
+    double time_step_fraction = 0.9;
+  };
+
+  /**
+   * The stable step of central differences, Δt = (2/ω)(√(1+ζ²) − ζ), with ω² the largest
+   * eigenvalue of M⁻¹K₀ (K₀: the small-strain stiffness, free dofs only) and ζ = ½(α/ω + βω) the
+   * Rayleigh damping ratio at ω, by three estimates of ω.
+   */
+  struct StableStep
+  {
+    /// From Lanczos in the M inner product [s]: what the solver uses. The largest Ritz value
+    /// approaches ω² from below; iterated until it changes by < 1e-10 (at most 300 products).
+    double limit = 0.0;
+    double omega_max = 0.0;        ///< ω from Lanczos [rad/s]
+    unsigned int n_iterations = 0; ///< operator products Lanczos took
+    /// From the power iteration's Rayleigh quotient after the same number of products [s]: an
+    /// overestimate of the step while the power iteration has not converged (it converges slowly
+    /// on the clustered top of an FE spectrum), kept for comparison.
+    double power_iteration = 0.0;
+    /// min over cells of h / (p c_p), c_p = √((λ+2μ)/ρ), h the shortest edge, p the degree: the
+    /// textbook element-size estimate [s], for comparison.
+    double wave_speed = 0.0;
+  };
+
+  /// Energies of the solid [J], cumulative quantities since construction.
+  struct SolidEnergies
+  {
+    double kinetic = 0.0;            ///< ½ vᵀ M v
+    double strain = 0.0;             ///< ∫ ψ(E) dV (linear: ∫ ½ σ:ε dV), without the S₀ term
+    double initial_stress_work = 0.0; ///< ∫ S₀ : E dV: the work against the pretension
+    double body_force_work = 0.0;    ///< Σ steps of M b · Δu
+    double external_work = 0.0;      ///< Σ steps of f_ext · Δu (coupling and nodal loads)
+    double damping_dissipation = 0.0; ///< Σ steps of v^{n+½} · C v^{n+½} Δt
+    double prescribed_work = 0.0;    ///< Σ steps of the reaction at Dirichlet dofs · Δu
+    /// kinetic + strain + initial-stress work − works + dissipation: constant for a conserving
+    /// scheme (its drift measures the time integration error).
+    double balance() const
+    {
+      return kinetic + strain + initial_stress_work - body_force_work - external_work -
+             prescribed_work + damping_dissipation;
+    }
+  };
+
+  /// The MPI session a program with a solid needs: constructs MPI (and deal.II's MPI, p4est and
+  /// thread set-up) once, before any ExplicitSolid, and finalises it at the end of main().
+  class MpiSession
+  {
+  public:
+    MpiSession(int &argc, char **&argv);
+    ~MpiSession();
+    MpiSession(const MpiSession &) = delete;
+    MpiSession &operator=(const MpiSession &) = delete;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+  };
+
+  /**
+   * Explicit elastodynamics of a 3-D solid: FE_Q (degree 1 or 2) vector elements on a
+   * parallel::distributed::Triangulation, lumped (row-sum) mass, central differences in
+   * velocity-Verlet form, Rayleigh damping, body force, Dirichlet conditions by boundary id, the
+   * internal force by a matrix-free cell loop (deal.II MatrixFree / FEEvaluation), which serves
+   * both the linear and the St. Venant–Kirchhoff law.
+   *
+   * As a coupling::StructurePlugin its surface is the boundary faces of
+   * SolidParameters::coupled_boundaries. A degree-1 face is one bilinear quad through its four
+   * vertices, so the coupling's shape functions are exactly the face's FE shape functions; a
+   * degree-2 face is cut into 2×2 bilinear quads through its 9 support points (the loads are then
+   * consistent with the piecewise-bilinear interpolant of the face, not with the quadratic one).
+   * Surface nodes are numbered by their reference position and faces by their nodes, so the
+   * surface is the same for any number of MPI ranks. A face's id is ((c·6 + f)·p² + s), with c
+   * the cell's coarse-cell number followed by its child indices in base 8 (so, like the rest,
+   * independent of the partition), f the face number of the cell and s the sub-quad (0 for
+   * p = 1). Every rank sees the whole surface (its values are summed across ranks), and each rank
+   * applies the loads of the dofs it owns.
+   *
+   * The step in velocity-Verlet form (equal to central differences for a constant step):
+   *   a^n = M⁻¹(f_ext + M b − f_int(u^n) − C v^{n−½}),  v^{n+½} = v^n + ½Δt a^n,
+   *   u^{n+1} = u^n + Δt v^{n+½},  a^{n+1} = M⁻¹(f_ext + M b − f_int(u^{n+1}) − C v^{n+½}),
+   *   v^{n+1} = v^{n+½} + ½Δt a^{n+1},
+   * with the Dirichlet dofs set to their prescribed values after each update. The surface
+   * velocity v^n is thus a full-step velocity, as the coupling expects.
+   */
+  class ExplicitSolid final : public coupling::StructurePlugin
+  {
+  public:
+    /// Builds mesh, dofs, mass and the stable step. Throws dem::InvalidParameter for bad
+    /// parameters (naming the parameter and its range).
+    explicit ExplicitSolid(const SolidParameters &parameters, MPI_Comm communicator = MPI_COMM_WORLD);
+    ~ExplicitSolid() override;
+    ExplicitSolid(const ExplicitSolid &) = delete;
+    ExplicitSolid &operator=(const ExplicitSolid &) = delete;
+
+    // --- coupling::StructurePlugin ---
+    std::size_t n_nodes() const override;
+    std::size_t n_faces() const override;
+    void faces(std::span<coupling::SurfaceFace> faces) const override;
+    void node_positions(std::span<dem::Vec3> positions) const override;
+    void node_velocities(std::span<dem::Vec3> velocities) const override;
+    void node_masses(std::span<double> masses) const override;
+    void set_node_loads(std::span<const dem::Vec3> loads) override;
+    /// StableStep::limit.
+    double stable_time_step() const override;
+    /// One step of dt (any dt up to the stable step: the step is refused above it).
+    void advance(const double dt) override;
+
+    // --- standalone use ---
+    /// Advances by n steps of time_step().
+    void step(const unsigned long n_steps = 1);
+    /// time_step_fraction × the stable step [s].
+    double time_step() const;
+    double time() const;
+    const StableStep &stable_step() const;
+    SolidEnergies energies() const;
+
+    /// Reference positions of the surface nodes [m], in node order.
+    std::vector<dem::Vec3> node_reference_positions() const;
+    /// ∫ u dA / ∫ dA over the faces of `boundary_id` [m].
+    dem::Vec3 mean_boundary_displacement(const unsigned int boundary_id) const;
+    /// The displacement of the support point nearest to X [m].
+    dem::Vec3 displacement_at(const dem::Vec3 &X) const;
+    /// The force the Dirichlet boundary `boundary_id` exerts on the solid [N]: the sum over its
+    /// constrained dofs of M a − f_ext − M b + f_int + C v (the residual the constraint absorbs).
+    dem::Vec3 reaction(const unsigned int boundary_id) const;
+    /// Total external load last set on the surface nodes [N].
+    dem::Vec3 total_surface_load() const;
+
+    /// Replaces the displacement by u(X) (and the velocity by v(X) when given), e.g. to start
+    /// from a deformed or rotated state; the internal force is recomputed.
+    void set_state(const std::function<dem::Vec3(const dem::Vec3 &X)> &displacement,
+                   const std::function<dem::Vec3(const dem::Vec3 &X)> &velocity = {});
+
+    /**
+     * Writes `<directory>/<basename>_<index>.vtu` (rank 0 writes a `.pvtu` over one `.vtu` per
+     * rank when run on several ranks) with displacement, velocity, von Mises stress (cell
+     * average), material id, MPI rank and the interface traction (nodal surface load over the
+     * node's share of the coupled area, on the surface nodes), and appends the record to
+     * `<directory>/<basename>.pvd`. Returns the path of the file the PVD points to.
+     */
+    std::filesystem::path write_output(const std::filesystem::path &directory,
+                                       const std::string &basename, const unsigned int index);
+
+    std::size_t n_dofs() const;
+    std::size_t n_cells() const;
+    unsigned int n_mpi_ranks() const;
+    unsigned int degree() const;
+
+  private:
+    std::unique_ptr<internal::SolidImplementation> impl_;
+  };
+
+  /// Internal force applied both ways on a small-strain solid, for the choice between them.
+  struct OperatorComparison
+  {
+    double max_relative_difference = 0.0; ///< ‖K u − K_mf u‖∞ / ‖K u‖∞ for a smooth u
+    double trilinos_assembly_seconds = 0.0; ///< assembling K into a TrilinosWrappers::SparseMatrix
+    double trilinos_apply_seconds = 0.0;    ///< one K·u by Trilinos (Epetra) [s]
+    double matrix_free_apply_seconds = 0.0; ///< one matrix-free cell loop [s]
+    std::size_t n_dofs = 0;
+    std::size_t matrix_nonzeros = 0;
+  };
+
+  /**
+   * Builds the solid of `parameters` (linear law required), assembles its stiffness K into a
+   * Trilinos sparse matrix and compares K·u with the matrix-free internal force for a smooth
+   * displacement: equal to round-off, and timed over `repetitions` applications each.
+   */
+  OperatorComparison compare_trilinos_and_matrix_free(const SolidParameters &parameters,
+                                                      const unsigned int repetitions,
+                                                      MPI_Comm communicator = MPI_COMM_WORLD);
+} // namespace fem_plugin

@@ -1,0 +1,1446 @@
+/// @file
+/// Explicit elastodynamics with deal.II: the implementation behind fem_plugin::ExplicitSolid.
+///
+/// The program reads like deal.II's tutorials: set up the mesh and the finite element, build the
+/// matrix-free operator and the lumped mass, estimate the stable step, then march in time. What
+/// is specific to the coupling is the surface (section 4): the boundary faces the particles touch,
+/// numbered the same way on any number of MPI ranks, with positions and velocities read from the
+/// FE solution and loads written back into the right-hand side.
+
+#include <fem_plugin/explicit_solid.h>
+
+#include <dem/core/error.h>
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/qprojector.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_in.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/matrix_free/fe_evaluation.h>
+#include <deal.II/matrix_free/matrix_free.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+namespace fem_plugin
+{
+  using namespace dealii;
+  constexpr int dim = 3;
+  using VectorType = LinearAlgebra::distributed::Vector<double>;
+
+  namespace
+  {
+    Point<dim> to_point(const dem::Vec3 &x) { return Point<dim>(x[0], x[1], x[2]); }
+    dem::Vec3 to_vec3(const Point<dim> &p) { return dem::Vec3(p[0], p[1], p[2]); }
+
+    double lame_lambda(const SolidMaterial &m)
+    {
+      return m.youngs_modulus * m.poisson_ratio /
+             ((1.0 + m.poisson_ratio) * (1.0 - 2.0 * m.poisson_ratio));
+    }
+    double lame_mu(const SolidMaterial &m)
+    {
+      return m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+    }
+
+    /// A start vector for the power iteration that depends on the support point, not on the dof
+    /// number, so that every partition starts (and ends) alike: a hash of the coordinates' bits.
+    double position_hash(const Point<dim> &x, const unsigned int component)
+    {
+      std::uint64_t h = 1469598103934665603ULL ^ component;
+      for (unsigned int d = 0; d < dim; ++d)
+        {
+          std::uint64_t bits;
+          const double c = x[d] + 0.0; // +0.0 folds −0 into 0
+          std::memcpy(&bits, &c, sizeof bits);
+          h = (h ^ bits) * 1099511628211ULL;
+          h ^= h >> 29;
+        }
+      return double(h >> 11) / double(1ULL << 53) - 0.5;
+    }
+
+    /// A number for a cell that does not depend on the partition (deal.II's global active cell
+    /// index does): the coarse cell, then the child index at each refinement level, in base 8.
+    std::int64_t partition_free_cell_number(const CellId &id)
+    {
+      std::int64_t n = std::int64_t(id.get_coarse_cell_id());
+      for (const std::uint8_t child : id.get_child_indices())
+        n = 8 * n + child;
+      return n;
+    }
+
+    void validate(const SolidParameters &p)
+    {
+      if (p.degree != 1 && p.degree != 2)
+        throw dem::InvalidParameter("degree", p.degree, "1 or 2");
+      if (p.materials.empty())
+        throw dem::InvalidParameter("materials", "at least one material is needed");
+      for (std::size_t k = 0; k < p.materials.size(); ++k)
+        {
+          const SolidMaterial &m = p.materials[k];
+          const std::string prefix = "materials[" + std::to_string(k) + "].";
+          if (!(m.youngs_modulus > 0.0) || !std::isfinite(m.youngs_modulus))
+            throw dem::InvalidParameter(prefix + "youngs_modulus", m.youngs_modulus, "E > 0");
+          if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5))
+            throw dem::InvalidParameter(prefix + "poisson_ratio", m.poisson_ratio,
+                                        "-1 < nu < 0.5");
+          if (!(m.density > 0.0) || !std::isfinite(m.density))
+            throw dem::InvalidParameter(prefix + "density", m.density, "rho > 0");
+          const auto &s = m.initial_stress;
+          const bool has_initial_stress =
+            std::any_of(s.begin(), s.end(), [](const double x) { return x != 0.0; });
+          if (has_initial_stress && m.law != ElasticLaw::st_venant_kirchhoff)
+            throw dem::InvalidParameter(prefix + "initial_stress",
+                                        "an initial stress needs the St. Venant-Kirchhoff law "
+                                        "(under the linear law it has no geometric stiffness)");
+          if (s[1] != s[3] || s[2] != s[6] || s[5] != s[7])
+            throw dem::InvalidParameter(prefix + "initial_stress", "must be symmetric");
+        }
+      if (p.rayleigh_mass < 0.0 || !std::isfinite(p.rayleigh_mass))
+        throw dem::InvalidParameter("rayleigh_mass", p.rayleigh_mass, "alpha >= 0 [1/s]");
+      if (p.rayleigh_stiffness < 0.0 || !std::isfinite(p.rayleigh_stiffness))
+        throw dem::InvalidParameter("rayleigh_stiffness", p.rayleigh_stiffness, "beta >= 0 [s]");
+      if (!(p.time_step_fraction > 0.0 && p.time_step_fraction <= 1.0))
+        throw dem::InvalidParameter("time_step_fraction", p.time_step_fraction,
+                                    "0 < fraction <= 1");
+      if (p.mesh.kind == MeshSource::Kind::box)
+        {
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              if (!(p.mesh.upper[d] > p.mesh.lower[d]))
+                throw dem::InvalidParameter("mesh.upper[" + std::to_string(d) + "]",
+                                            p.mesh.upper[d], "upper > lower");
+              if (p.mesh.subdivisions[d] == 0)
+                throw dem::InvalidParameter("mesh.subdivisions[" + std::to_string(d) + "]", 0.0,
+                                            ">= 1");
+            }
+        }
+      for (const DirichletBoundary &b : p.dirichlet)
+        if (b.kind != DirichletKind::fixed && !b.value)
+          throw dem::InvalidParameter("dirichlet[" + std::to_string(b.boundary_id) + "].value",
+                                      "a displacement or velocity boundary needs a function");
+    }
+  } // namespace
+
+  // ---------------------------------------------------------------------------------------------
+  // The interface every degree implements; ExplicitSolid forwards to it.
+  // ---------------------------------------------------------------------------------------------
+  class internal::SolidImplementation
+  {
+  public:
+    virtual ~SolidImplementation() = default;
+    virtual std::size_t n_nodes() const = 0;
+    virtual std::size_t n_faces() const = 0;
+    virtual void faces(std::span<coupling::SurfaceFace> faces) const = 0;
+    virtual void node_positions(std::span<dem::Vec3> x) const = 0;
+    virtual void node_velocities(std::span<dem::Vec3> v) const = 0;
+    virtual void node_masses(std::span<double> m) const = 0;
+    virtual void set_node_loads(std::span<const dem::Vec3> loads) = 0;
+    virtual void advance(const double dt) = 0;
+    virtual double time() const = 0;
+    virtual const StableStep &stable_step() const = 0;
+    virtual double time_step() const = 0;
+    virtual SolidEnergies energies() const = 0;
+    virtual std::vector<dem::Vec3> node_reference_positions() const = 0;
+    virtual dem::Vec3 mean_boundary_displacement(const unsigned int boundary_id) const = 0;
+    virtual dem::Vec3 displacement_at(const dem::Vec3 &X) const = 0;
+    virtual dem::Vec3 reaction(const unsigned int boundary_id) const = 0;
+    virtual dem::Vec3 total_surface_load() const = 0;
+    virtual void set_state(const std::function<dem::Vec3(const dem::Vec3 &)> &u,
+                           const std::function<dem::Vec3(const dem::Vec3 &)> &v) = 0;
+    virtual std::filesystem::path write_output(const std::filesystem::path &directory,
+                                               const std::string &basename,
+                                               const unsigned int index) = 0;
+    virtual OperatorComparison compare_operators(const unsigned int repetitions) = 0;
+    virtual std::size_t n_dofs() const = 0;
+    virtual std::size_t n_cells() const = 0;
+    virtual unsigned int n_mpi_ranks() const = 0;
+    virtual unsigned int polynomial_degree() const = 0;
+  };
+
+  template <int degree>
+  class Solid final : public internal::SolidImplementation
+  {
+  public:
+    Solid(const SolidParameters &parameters, MPI_Comm communicator);
+
+    std::size_t n_nodes() const override { return surface_nodes.size(); }
+    std::size_t n_faces() const override { return surface_faces.size(); }
+    void faces(std::span<coupling::SurfaceFace> out) const override
+    {
+      std::copy(surface_faces.begin(), surface_faces.end(), out.begin());
+    }
+    void node_positions(std::span<dem::Vec3> x) const override;
+    void node_velocities(std::span<dem::Vec3> v) const override;
+    void node_masses(std::span<double> m) const override;
+    void set_node_loads(std::span<const dem::Vec3> loads) override;
+    void advance(const double dt) override;
+    double time() const override { return current_time; }
+    const StableStep &stable_step() const override { return stable; }
+    double time_step() const override { return prm.time_step_fraction * stable.limit; }
+    SolidEnergies energies() const override;
+    std::vector<dem::Vec3> node_reference_positions() const override;
+    dem::Vec3 mean_boundary_displacement(const unsigned int boundary_id) const override;
+    dem::Vec3 displacement_at(const dem::Vec3 &X) const override;
+    dem::Vec3 reaction(const unsigned int boundary_id) const override;
+    dem::Vec3 total_surface_load() const override { return surface_load_total; }
+    void set_state(const std::function<dem::Vec3(const dem::Vec3 &)> &u,
+                   const std::function<dem::Vec3(const dem::Vec3 &)> &v) override;
+    std::filesystem::path write_output(const std::filesystem::path &directory,
+                                       const std::string &basename,
+                                       const unsigned int index) override;
+    OperatorComparison compare_operators(const unsigned int repetitions) override;
+    std::size_t n_dofs() const override { return dof_handler.n_dofs(); }
+    std::size_t n_cells() const override { return triangulation.n_global_active_cells(); }
+    unsigned int n_mpi_ranks() const override
+    {
+      return Utilities::MPI::n_mpi_processes(mpi_communicator);
+    }
+    unsigned int polynomial_degree() const override { return degree; }
+
+  private:
+    using Evaluation = FEEvaluation<dim, degree, degree + 1, dim, double>;
+
+    void make_grid();
+    void setup_dofs();
+    void setup_matrix_free();
+    void compute_lumped_mass();
+    void collect_dirichlet_dofs();
+    void build_surface();
+    void estimate_stable_step();
+
+    /// dst = f_int(src): ∫ P(∇u) : ∇φ dV with the cell's law (small_strain_only: ∫ σ : ∇φ, the
+    /// linear stiffness K₀ applied to src, for damping and the eigenvalue estimate).
+    template <bool small_strain_only>
+    void local_internal_force(const MatrixFree<dim, double> &data, VectorType &dst,
+                              const VectorType &src,
+                              const std::pair<unsigned int, unsigned int> &cell_range) const;
+    void local_lumped_mass(const MatrixFree<dim, double> &data, VectorType &dst,
+                           const VectorType &src,
+                           const std::pair<unsigned int, unsigned int> &cell_range) const;
+    void internal_force(const VectorType &src, VectorType &dst) const;
+    void stiffness_times(const VectorType &src, VectorType &dst) const;
+    void damping_force(const VectorType &velocity, VectorType &dst) const;
+    /// Sets the velocity of the Dirichlet dofs: the full-step value at t, or (`half_step`) the
+    /// value v^{n+½} of the step from t − dt to t.
+    void set_prescribed_velocity(const double t, const double dt, const bool half_step);
+    /// Sets u = g(t) at fixed and displacement dofs (velocity dofs keep their integrated u).
+    void set_prescribed_displacement(const double t);
+    dem::Vec3 prescribed(const std::size_t k, const double t) const;
+    void gather_surface(const VectorType &vector, std::span<dem::Vec3> out,
+                        const bool add_reference) const;
+
+    struct BatchMaterial
+    {
+      double lambda, mu;
+      bool finite_strain;
+      Tensor<2, dim> initial_stress;
+    };
+
+    /// One constrained dof: local index, its component, its support point and its boundary.
+    struct ConstrainedDof
+    {
+      unsigned int local_index;
+      unsigned int component;
+      Point<dim> X;
+      unsigned int condition; ///< index into prm.dirichlet
+    };
+
+    /// A node of the coupled surface: its reference position and its three global dofs.
+    struct SurfaceNode
+    {
+      Point<dim> X;
+      std::array<types::global_dof_index, dim> dofs;
+    };
+
+    MPI_Comm mpi_communicator;
+    SolidParameters prm;
+    parallel::distributed::Triangulation<dim> triangulation;
+    FESystem<dim> fe;
+    DoFHandler<dim> dof_handler;
+    MappingQ1<dim> mapping;
+    AffineConstraints<double> no_constraints;
+    MatrixFree<dim, double> matrix_free;
+    std::vector<BatchMaterial> batch_material;
+
+    IndexSet locally_owned_dofs, locally_relevant_dofs;
+    std::vector<unsigned int> local_component; ///< per locally owned dof
+    std::vector<Point<dim>> local_support_point;
+
+    VectorType displacement, velocity, acceleration;
+    VectorType lumped_mass, inverse_mass, body_force;
+    VectorType internal, damping, external, surface_area, previous_displacement;
+    std::vector<ConstrainedDof> constrained;
+    std::vector<char> is_constrained; ///< per locally owned dof
+    std::vector<dem::Vec3> reaction_by_condition;
+
+    std::vector<SurfaceNode> surface_nodes;
+    std::vector<coupling::SurfaceFace> surface_faces;
+    dem::Vec3 surface_load_total = dem::Vec3::Zero();
+
+    StableStep stable;
+    double current_time = 0.0;
+    SolidEnergies work; ///< the cumulative works (kinetic and strain are computed on demand)
+
+    std::vector<std::pair<double, std::string>> pvd_records;
+  };
+
+  // ---------------------------------------------------------------------------------------------
+  // 1. Set-up: mesh, dofs, the matrix-free operator, the lumped mass
+  // ---------------------------------------------------------------------------------------------
+  template <int degree>
+  Solid<degree>::Solid(const SolidParameters &parameters, MPI_Comm communicator)
+    : mpi_communicator(communicator)
+    , prm(parameters)
+    , triangulation(communicator)
+    , fe(FE_Q<dim>(degree), dim)
+    , dof_handler(triangulation)
+  {
+    make_grid();
+    setup_dofs();
+    setup_matrix_free();
+    compute_lumped_mass();
+    collect_dirichlet_dofs();
+    build_surface();
+
+    // Initial state: u = 0, v = v₀(X), then f_int(u⁰) = 0 and the damping force of v⁰.
+    if (prm.initial_velocity)
+      for (unsigned int i = 0; i < local_component.size(); ++i)
+        velocity.local_element(i) =
+          prm.initial_velocity(to_vec3(local_support_point[i]))[local_component[i]];
+    set_prescribed_displacement(0.0);
+    set_prescribed_velocity(0.0, 1.0, false);
+    internal_force(displacement, internal);
+    damping_force(velocity, damping);
+    estimate_stable_step();
+  }
+
+  template <int degree>
+  void Solid<degree>::make_grid()
+  {
+    const MeshSource &m = prm.mesh;
+    if (m.kind == MeshSource::Kind::box)
+      GridGenerator::subdivided_hyper_rectangle(
+        triangulation, {m.subdivisions[0], m.subdivisions[1], m.subdivisions[2]},
+        to_point(m.lower), to_point(m.upper), /*colorize=*/true);
+    if (m.kind == MeshSource::Kind::box)
+      for (const auto &cell : triangulation.active_cell_iterators())
+        cell->set_material_id(0); // colorize also numbers the octants; a box is one material
+    else
+      {
+        std::ifstream in(m.file);
+        if (!in)
+          throw dem::InvalidParameter("mesh.file", "cannot open '" + m.file.string() + "'");
+        GridIn<dim> grid_in(triangulation);
+        std::string format = m.format;
+        if (format.empty())
+          {
+            const std::string ext = m.file.extension().string();
+            format = ext == ".msh" ? "msh" : ext == ".inp" ? "abaqus" : ext == ".ucd" ? "ucd" : "";
+          }
+        try
+          {
+            if (format == "msh")
+              grid_in.read_msh(in);
+            else if (format == "abaqus")
+              grid_in.read_abaqus(in);
+            else if (format == "ucd")
+              grid_in.read_ucd(in);
+            else
+              throw dem::InvalidParameter("mesh.format", "'" + format +
+                                                           "' is not one of msh, abaqus, ucd");
+          }
+        catch (const dealii::ExceptionBase &e)
+          {
+            throw dem::InvalidParameter("mesh.file", "'" + m.file.string() +
+                                                       "' could not be read: " + e.what());
+          }
+      }
+    triangulation.refine_global(m.global_refinements);
+
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned() && cell->material_id() >= prm.materials.size())
+        throw dem::InvalidParameter("materials",
+                                    "the mesh has cells of material id " +
+                                      std::to_string(cell->material_id()) + " but only " +
+                                      std::to_string(prm.materials.size()) +
+                                      " material(s) are given (ids 0 ... " +
+                                      std::to_string(prm.materials.size() - 1) + ")");
+  }
+
+  template <int degree>
+  void Solid<degree>::setup_dofs()
+  {
+    dof_handler.distribute_dofs(fe);
+    locally_owned_dofs = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant_dofs);
+    no_constraints.reinit(locally_relevant_dofs);
+    no_constraints.close();
+
+    // Component and support point of every locally owned dof, from the cells that hold it.
+    local_component.assign(locally_owned_dofs.n_elements(), 0);
+    local_support_point.assign(locally_owned_dofs.n_elements(), Point<dim>());
+    const std::vector<Point<dim>> &unit_points = fe.get_unit_support_points();
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            if (locally_owned_dofs.is_element(dofs[i]))
+              {
+                const auto local = locally_owned_dofs.index_within_set(dofs[i]);
+                local_component[local] = fe.system_to_component_index(i).first;
+                local_support_point[local] =
+                  mapping.transform_unit_to_real_cell(cell, unit_points[i]);
+              }
+        }
+  }
+
+  template <int degree>
+  void Solid<degree>::setup_matrix_free()
+  {
+    // Cells of one material share a vectorised batch, so the law is chosen once per batch.
+    typename MatrixFree<dim, double>::AdditionalData data;
+    data.tasks_parallel_scheme = MatrixFree<dim, double>::AdditionalData::none;
+    data.mapping_update_flags = update_gradients | update_JxW_values | update_values;
+    data.cell_vectorization_category.assign(triangulation.n_active_cells(), 0);
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned())
+        data.cell_vectorization_category[cell->active_cell_index()] = cell->material_id();
+    data.cell_vectorization_categories_strict = true;
+    matrix_free.reinit(mapping, dof_handler, no_constraints, QGauss<1>(degree + 1), data);
+
+    batch_material.resize(matrix_free.n_cell_batches());
+    for (unsigned int b = 0; b < matrix_free.n_cell_batches(); ++b)
+      {
+        const SolidMaterial &m = prm.materials[matrix_free.get_cell_iterator(b, 0)->material_id()];
+        BatchMaterial &bm = batch_material[b];
+        bm.lambda = lame_lambda(m);
+        bm.mu = lame_mu(m);
+        bm.finite_strain = m.law == ElasticLaw::st_venant_kirchhoff;
+        for (unsigned int i = 0; i < dim; ++i)
+          for (unsigned int j = 0; j < dim; ++j)
+            bm.initial_stress[i][j] = m.initial_stress[dim * i + j];
+      }
+
+    for (VectorType *v : {&displacement, &velocity, &acceleration, &lumped_mass, &inverse_mass,
+                          &body_force, &internal, &damping, &external, &surface_area,
+                          &previous_displacement})
+      matrix_free.initialize_dof_vector(*v);
+  }
+
+  // The internal force: the heart of the explicit step. Each quadrature point turns the
+  // displacement gradient H = ∇u into the first Piola–Kirchhoff stress P and submits it as the
+  // factor of ∇φ, so dst_i = ∫ P : ∇φ_i dV.
+  template <int degree>
+  template <bool small_strain_only>
+  void Solid<degree>::local_internal_force(
+    const MatrixFree<dim, double> &data, VectorType &dst, const VectorType &src,
+    const std::pair<unsigned int, unsigned int> &cell_range) const
+  {
+    Evaluation phi(data);
+    const Tensor<2, dim, VectorizedArray<double>> identity = unit_symmetric_tensor<dim, VectorizedArray<double>>();
+    for (unsigned int cell = cell_range.first; cell < cell_range.second; ++cell)
+      {
+        const BatchMaterial &m = batch_material[cell];
+        const VectorizedArray<double> lambda = m.lambda, two_mu = 2.0 * m.mu;
+        phi.reinit(cell);
+        phi.read_dof_values(src);
+        phi.evaluate(EvaluationFlags::gradients);
+        for (const unsigned int q : phi.quadrature_point_indices())
+          {
+            const Tensor<2, dim, VectorizedArray<double>> H = phi.get_gradient(q);
+            if (small_strain_only || !m.finite_strain)
+              {
+                // σ = λ tr(ε) I + 2μ ε with ε = sym H
+                const SymmetricTensor<2, dim, VectorizedArray<double>> eps = symmetrize(H);
+                SymmetricTensor<2, dim, VectorizedArray<double>> sigma = two_mu * eps;
+                const VectorizedArray<double> lambda_tr = lambda * trace(eps);
+                for (unsigned int d = 0; d < dim; ++d)
+                  sigma[d][d] += lambda_tr;
+                phi.submit_gradient(Tensor<2, dim, VectorizedArray<double>>(sigma), q);
+              }
+            else
+              {
+                // F = I + H, E = ½(FᵀF − I), S = λ tr(E) I + 2μ E + S₀, P = F S
+                const Tensor<2, dim, VectorizedArray<double>> F = identity + H;
+                Tensor<2, dim, VectorizedArray<double>> E = 0.5 * (transpose(F) * F - identity);
+                Tensor<2, dim, VectorizedArray<double>> S = two_mu * E;
+                const VectorizedArray<double> lambda_tr = lambda * trace(E);
+                for (unsigned int i = 0; i < dim; ++i)
+                  {
+                    S[i][i] += lambda_tr;
+                    for (unsigned int j = 0; j < dim; ++j)
+                      S[i][j] += m.initial_stress[i][j];
+                  }
+                phi.submit_gradient(F * S, q);
+              }
+          }
+        phi.integrate(EvaluationFlags::gradients);
+        phi.distribute_local_to_global(dst);
+      }
+  }
+
+  // Row-sum lumping: M_ii = Σ_j ∫ ρ φ_i·φ_j dV = ∫ ρ φ_i dV for each component (the shape
+  // functions sum to one), positive for the tensor-product Lagrange elements of degree 1 and 2.
+  template <int degree>
+  void Solid<degree>::local_lumped_mass(const MatrixFree<dim, double> &data, VectorType &dst,
+                                        const VectorType &src,
+                                        const std::pair<unsigned int, unsigned int> &range) const
+  {
+    Evaluation phi(data);
+    for (unsigned int cell = range.first; cell < range.second; ++cell)
+      {
+        const double rho = prm.materials[data.get_cell_iterator(cell, 0)->material_id()].density;
+        phi.reinit(cell);
+        phi.read_dof_values(src);
+        phi.evaluate(EvaluationFlags::values);
+        for (const unsigned int q : phi.quadrature_point_indices())
+          phi.submit_value(rho * phi.get_value(q), q);
+        phi.integrate(EvaluationFlags::values);
+        phi.distribute_local_to_global(dst);
+      }
+  }
+
+  template <int degree>
+  void Solid<degree>::internal_force(const VectorType &src, VectorType &dst) const
+  {
+    matrix_free.cell_loop(&Solid::template local_internal_force<false>, this, dst, src, true);
+  }
+
+  template <int degree>
+  void Solid<degree>::stiffness_times(const VectorType &src, VectorType &dst) const
+  {
+    matrix_free.cell_loop(&Solid::template local_internal_force<true>, this, dst, src, true);
+  }
+
+  // Rayleigh damping C v = α M v + β K₀ v; the K₀ product is only paid for when β > 0.
+  template <int degree>
+  void Solid<degree>::damping_force(const VectorType &v, VectorType &dst) const
+  {
+    if (prm.rayleigh_stiffness > 0.0)
+      {
+        stiffness_times(v, dst);
+        dst *= prm.rayleigh_stiffness;
+      }
+    else
+      dst = 0.0;
+    if (prm.rayleigh_mass > 0.0)
+      for (unsigned int i = 0; i < dst.locally_owned_size(); ++i)
+        dst.local_element(i) +=
+          prm.rayleigh_mass * lumped_mass.local_element(i) * v.local_element(i);
+  }
+
+  template <int degree>
+  void Solid<degree>::compute_lumped_mass()
+  {
+    VectorType ones;
+    matrix_free.initialize_dof_vector(ones);
+    ones = 1.0;
+    matrix_free.cell_loop(&Solid::local_lumped_mass, this, lumped_mass, ones, true);
+    for (unsigned int i = 0; i < lumped_mass.locally_owned_size(); ++i)
+      {
+        inverse_mass.local_element(i) = 1.0 / lumped_mass.local_element(i);
+        body_force.local_element(i) =
+          lumped_mass.local_element(i) * prm.body_acceleration[local_component[i]];
+      }
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 2. Dirichlet conditions
+  // ---------------------------------------------------------------------------------------------
+  template <int degree>
+  void Solid<degree>::collect_dirichlet_dofs()
+  {
+    is_constrained.assign(locally_owned_dofs.n_elements(), 0);
+    reaction_by_condition.assign(prm.dirichlet.size(), dem::Vec3::Zero());
+    std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
+    // Ghost cells too: an owned dof may sit on a boundary face only a neighbour's cell has.
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned() || cell->is_ghost())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            for (unsigned int k = 0; k < prm.dirichlet.size(); ++k)
+              if (cell->face(f)->boundary_id() == prm.dirichlet[k].boundary_id)
+                {
+                  cell->face(f)->get_dof_indices(face_dofs);
+                  for (unsigned int i = 0; i < face_dofs.size(); ++i)
+                    {
+                      const unsigned int c = fe.face_system_to_component_index(i).first;
+                      if (!prm.dirichlet[k].components[c] ||
+                          !locally_owned_dofs.is_element(face_dofs[i]))
+                        continue;
+                      const auto local = locally_owned_dofs.index_within_set(face_dofs[i]);
+                      if (is_constrained[local])
+                        continue; // first condition wins at shared edges
+                      is_constrained[local] = 1;
+                      constrained.push_back({static_cast<unsigned int>(local), c,
+                                             local_support_point[local], k});
+                    }
+                }
+  }
+
+  template <int degree>
+  dem::Vec3 Solid<degree>::prescribed(const std::size_t k, const double t) const
+  {
+    const ConstrainedDof &c = constrained[k];
+    const DirichletBoundary &b = prm.dirichlet[c.condition];
+    return b.kind == DirichletKind::fixed ? dem::Vec3::Zero() : b.value(to_vec3(c.X), t);
+  }
+
+  // Velocities of the Dirichlet dofs. A displacement g(t) gives v^{n+½} = (g(t) − g(t − Δt))/Δt,
+  // so that the drift lands on g exactly, and the full-step v = (g(t+h) − g(t−h))/2h with
+  // h = 1e-6 Δt; a velocity w(t) gives v^{n+½} = w(t − ½Δt) and v = w(t).
+  template <int degree>
+  void Solid<degree>::set_prescribed_velocity(const double t, const double dt,
+                                              const bool half_step)
+  {
+    for (std::size_t k = 0; k < constrained.size(); ++k)
+      {
+        const ConstrainedDof &c = constrained[k];
+        double &v = velocity.local_element(c.local_index);
+        switch (prm.dirichlet[c.condition].kind)
+          {
+            case DirichletKind::fixed:
+              v = 0.0;
+              break;
+            case DirichletKind::displacement:
+              if (half_step)
+                v = (prescribed(k, t)[c.component] - prescribed(k, t - dt)[c.component]) / dt;
+              else
+                {
+                  const double h = std::max(1e-6 * dt, 1e-12);
+                  v = (prescribed(k, t + h)[c.component] - prescribed(k, t - h)[c.component]) /
+                      (2.0 * h);
+                }
+              break;
+            case DirichletKind::velocity:
+              v = prescribed(k, half_step ? t - 0.5 * dt : t)[c.component];
+              break;
+          }
+      }
+  }
+
+  template <int degree>
+  void Solid<degree>::set_prescribed_displacement(const double t)
+  {
+    for (std::size_t k = 0; k < constrained.size(); ++k)
+      {
+        const ConstrainedDof &c = constrained[k];
+        const DirichletKind kind = prm.dirichlet[c.condition].kind;
+        if (kind == DirichletKind::fixed)
+          displacement.local_element(c.local_index) = 0.0;
+        else if (kind == DirichletKind::displacement)
+          displacement.local_element(c.local_index) = prescribed(k, t)[c.component];
+      }
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 3. The stable step
+  // ---------------------------------------------------------------------------------------------
+  // The largest eigenvalue ω² of M⁻¹K₀ on the free dofs. M⁻¹K₀ is self-adjoint in the M inner
+  // product, so Lanczos in that inner product applies: its largest Ritz value approaches ω² from
+  // below much faster than the power iteration's Rayleigh quotient, whose convergence stalls on
+  // the clustered top of an FE spectrum (both are computed; the power iteration, after the same
+  // number of operator products, is kept for comparison). The start vector is a hash of the
+  // support points — rough, so rich in the highest modes, and the same on any partition.
+  namespace
+  {
+    /// Number of eigenvalues of the symmetric tridiagonal (α, β) greater than σ (Sturm count).
+    unsigned int n_eigenvalues_above(const std::vector<double> &alpha,
+                                     const std::vector<double> &beta, const double sigma)
+    {
+      unsigned int below = 0;
+      double d = 1.0;
+      for (std::size_t k = 0; k < alpha.size(); ++k)
+        {
+          const double b2 = k == 0 ? 0.0 : beta[k - 1] * beta[k - 1];
+          d = alpha[k] - sigma - (k == 0 ? 0.0 : b2 / d);
+          if (d == 0.0)
+            d = -1e-300;
+          if (d < 0.0)
+            ++below;
+        }
+      return alpha.size() - below;
+    }
+
+    /// Largest eigenvalue of the symmetric tridiagonal (α, β), by bisection on the Sturm count.
+    double largest_eigenvalue(const std::vector<double> &alpha, const std::vector<double> &beta)
+    {
+      double lo = std::numeric_limits<double>::max(), hi = -lo;
+      for (std::size_t k = 0; k < alpha.size(); ++k)
+        {
+          const double r = (k > 0 ? std::abs(beta[k - 1]) : 0.0) +
+                            (k < beta.size() ? std::abs(beta[k]) : 0.0);
+          lo = std::min(lo, alpha[k] - r);
+          hi = std::max(hi, alpha[k] + r);
+        }
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * std::abs(hi); ++it)
+        {
+          const double mid = 0.5 * (lo + hi);
+          (n_eigenvalues_above(alpha, beta, mid) > 0 ? lo : hi) = mid;
+        }
+      return hi;
+    }
+  } // namespace
+
+  template <int degree>
+  void Solid<degree>::estimate_stable_step()
+  {
+    VectorType q, q_previous, w, power;
+    for (VectorType *v : {&q, &q_previous, &w, &power})
+      matrix_free.initialize_dof_vector(*v);
+    for (unsigned int i = 0; i < q.locally_owned_size(); ++i)
+      q.local_element(i) =
+        is_constrained[i] ? 0.0 : position_hash(local_support_point[i], local_component[i]);
+    power = q;
+    const auto m_dot = [&](const VectorType &a, const VectorType &b) {
+      double sum = 0.0;
+      for (unsigned int i = 0; i < a.locally_owned_size(); ++i)
+        sum += a.local_element(i) * lumped_mass.local_element(i) * b.local_element(i);
+      return Utilities::MPI::sum(sum, mpi_communicator);
+    };
+    // w = M⁻¹K₀ x on the free dofs (the constrained ones do not move).
+    const auto apply = [&](const VectorType &x, VectorType &out) {
+      stiffness_times(x, out);
+      for (unsigned int i = 0; i < out.locally_owned_size(); ++i)
+        out.local_element(i) = is_constrained[i] ? 0.0 : inverse_mass.local_element(i) * out.local_element(i);
+    };
+
+    q /= std::sqrt(m_dot(q, q));
+    std::vector<double> alpha, beta;
+    double omega2 = 0.0, power_omega2 = 0.0;
+    constexpr unsigned int max_iterations = 300;
+    unsigned int it = 0;
+    for (; it < max_iterations; ++it)
+      {
+        apply(q, w);
+        alpha.push_back(m_dot(w, q));
+        w.add(-alpha.back(), q);
+        if (!beta.empty())
+          w.add(-beta.back(), q_previous);
+        const double estimate = largest_eigenvalue(alpha, beta);
+        const bool converged = it > 10 && std::abs(estimate - omega2) < 1e-10 * estimate;
+        omega2 = estimate;
+        const double b = std::sqrt(m_dot(w, w));
+        if (converged || b < 1e-14 * std::sqrt(estimate))
+          break;
+        beta.push_back(b);
+        q_previous = q;
+        q.equ(1.0 / b, w);
+      }
+    stable.n_iterations = std::min(it + 1, max_iterations);
+    // The power iteration, given the same number of products, for comparison.
+    for (unsigned int k = 0; k < stable.n_iterations; ++k)
+      {
+        apply(power, w);
+        power_omega2 = m_dot(power, w) / m_dot(power, power);
+        power.equ(1.0 / std::sqrt(m_dot(w, w)), w);
+      }
+    stable.omega_max = std::sqrt(omega2);
+    // Central differences with Rayleigh damping ζ(ω) = ½(α/ω + βω): Δt ≤ (2/ω)(√(1+ζ²) − ζ).
+    const double omega = stable.omega_max;
+    const double zeta = 0.5 * (prm.rayleigh_mass / omega + prm.rayleigh_stiffness * omega);
+    stable.limit = 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
+    const double w_power = std::sqrt(power_omega2);
+    const double zeta_power = 0.5 * (prm.rayleigh_mass / w_power + prm.rayleigh_stiffness * w_power);
+    stable.power_iteration =
+      2.0 / w_power * (std::sqrt(1.0 + zeta_power * zeta_power) - zeta_power);
+
+    double wave = std::numeric_limits<double>::infinity();
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          const SolidMaterial &m = prm.materials[cell->material_id()];
+          const double c_p = std::sqrt((lame_lambda(m) + 2.0 * lame_mu(m)) / m.density);
+          wave = std::min(wave, cell->minimum_vertex_distance() / (degree * c_p));
+        }
+    stable.wave_speed = Utilities::MPI::min(wave, mpi_communicator);
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 4. The coupled surface
+  // ---------------------------------------------------------------------------------------------
+  // Each rank lists the coupled faces of its own cells as (degree+1)² support points in the
+  // face's lexicographic order, with their global dofs; all ranks gather all lists, number the
+  // nodes by reference position and cut each face into degree² bilinear quads.
+  template <int degree>
+  void Solid<degree>::build_surface()
+  {
+    constexpr unsigned int n_side = degree + 1, n_face_points = n_side * n_side;
+    const std::vector<Point<dim - 1>> &unit_face_points =
+      fe.base_element(0).get_unit_face_support_points();
+    std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
+
+    std::vector<double> my_points;               // 3 per point
+    std::vector<types::global_dof_index> my_dofs; // 3 per point
+    std::vector<std::int64_t> my_face_ids;
+    // ∫_Γ φ_i dA over the coupled faces: the area each surface dof stands for (traction output).
+    QGauss<dim - 1> face_quadrature(degree + 1);
+    FEFaceValues<dim> fe_face(mapping, fe, face_quadrature, update_values | update_JxW_values);
+    std::vector<types::global_dof_index> cell_dofs(fe.n_dofs_per_cell());
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() &&
+              std::find(prm.coupled_boundaries.begin(), prm.coupled_boundaries.end(),
+                        cell->face(f)->boundary_id()) != prm.coupled_boundaries.end())
+            {
+              cell->face(f)->get_dof_indices(face_dofs);
+              std::vector<std::array<types::global_dof_index, dim>> grid_dofs(n_face_points);
+              for (unsigned int i = 0; i < face_dofs.size(); ++i)
+                {
+                  const auto [component, base] = fe.face_system_to_component_index(i);
+                  const Point<dim - 1> &p = unit_face_points[base];
+                  const unsigned int a = std::lround(p[0] * degree), b = std::lround(p[1] * degree);
+                  grid_dofs[a + n_side * b][component] = face_dofs[i];
+                }
+              for (unsigned int b = 0; b < n_side; ++b)
+                for (unsigned int a = 0; a < n_side; ++a)
+                  {
+                    const Point<dim - 1> unit(double(a) / degree, double(b) / degree);
+                    const Point<dim> X = mapping.transform_unit_to_real_cell(
+                      cell, QProjector<dim>::project_to_face(ReferenceCells::Hexahedron,
+                                                             Quadrature<dim - 1>(unit), f)
+                              .point(0));
+                    for (unsigned int d = 0; d < dim; ++d)
+                      {
+                        my_points.push_back(X[d]);
+                        my_dofs.push_back(grid_dofs[a + n_side * b][d]);
+                      }
+                  }
+              my_face_ids.push_back(partition_free_cell_number(cell->id()) *
+                                      GeometryInfo<dim>::faces_per_cell + f);
+
+              fe_face.reinit(cell, f);
+              cell->get_dof_indices(cell_dofs);
+              for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+                if (fe.has_support_on_face(i, f))
+                  {
+                    double a = 0.0;
+                    for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                      a += fe_face.shape_value(i, q) * fe_face.JxW(q);
+                    surface_area(cell_dofs[i]) += a;
+                  }
+            }
+    surface_area.compress(VectorOperation::add);
+
+    const auto all_points = Utilities::MPI::all_gather(mpi_communicator, my_points);
+    const auto all_dofs = Utilities::MPI::all_gather(mpi_communicator, my_dofs);
+    const auto all_ids = Utilities::MPI::all_gather(mpi_communicator, my_face_ids);
+
+    // Nodes in the order of their reference position (lexicographic x, y, z): partition-free.
+    std::map<std::array<double, dim>, unsigned int> node_index;
+    for (unsigned int r = 0; r < all_points.size(); ++r)
+      for (std::size_t k = 0; k < all_points[r].size(); k += dim)
+        node_index[{all_points[r][k], all_points[r][k + 1], all_points[r][k + 2]}] = 0;
+    surface_nodes.resize(node_index.size());
+    unsigned int next = 0;
+    for (auto &[X, index] : node_index)
+      {
+        index = next++;
+        surface_nodes[index].X = Point<dim>(X[0], X[1], X[2]);
+      }
+
+    std::vector<std::pair<std::array<std::uint32_t, 4>, std::int64_t>> quads;
+    for (unsigned int r = 0; r < all_points.size(); ++r)
+      for (std::size_t face = 0; face < all_ids[r].size(); ++face)
+        {
+          std::vector<std::uint32_t> grid(n_face_points);
+          for (unsigned int p = 0; p < n_face_points; ++p)
+            {
+              const std::size_t k = (face * n_face_points + p) * dim;
+              const unsigned int node =
+                node_index.at({all_points[r][k], all_points[r][k + 1], all_points[r][k + 2]});
+              grid[p] = node;
+              for (unsigned int d = 0; d < dim; ++d)
+                surface_nodes[node].dofs[d] = all_dofs[r][k + d];
+            }
+          for (unsigned int b = 0; b < degree; ++b)
+            for (unsigned int a = 0; a < degree; ++a)
+              // around the sub-quad: (a,b), (a+1,b), (a+1,b+1), (a,b+1)
+              quads.push_back({{grid[a + n_side * b], grid[a + 1 + n_side * b],
+                                grid[a + 1 + n_side * (b + 1)], grid[a + n_side * (b + 1)]},
+                               all_ids[r][face] * degree * degree + a + degree * b});
+        }
+    std::sort(quads.begin(), quads.end());
+    surface_faces.resize(quads.size());
+    for (std::size_t k = 0; k < quads.size(); ++k)
+      {
+        surface_faces[k].nodes = quads[k].first;
+        surface_faces[k].n_nodes = 4;
+        surface_faces[k].id = quads[k].second;
+      }
+  }
+
+  // Values of a dof vector at the surface nodes on every rank: each rank fills the entries it
+  // owns, the sum over ranks completes them (exactly: one rank contributes to each entry).
+  template <int degree>
+  void Solid<degree>::gather_surface(const VectorType &vector, std::span<dem::Vec3> out,
+                                     const bool add_reference) const
+  {
+    std::vector<double> values(dim * surface_nodes.size(), 0.0);
+    for (std::size_t n = 0; n < surface_nodes.size(); ++n)
+      for (unsigned int d = 0; d < dim; ++d)
+        if (locally_owned_dofs.is_element(surface_nodes[n].dofs[d]))
+          values[dim * n + d] = vector(surface_nodes[n].dofs[d]);
+    Utilities::MPI::sum(values, mpi_communicator, values);
+    for (std::size_t n = 0; n < surface_nodes.size(); ++n)
+      for (unsigned int d = 0; d < dim; ++d)
+        out[n][d] = values[dim * n + d] + (add_reference ? surface_nodes[n].X[d] : 0.0);
+  }
+
+  template <int degree>
+  void Solid<degree>::node_positions(std::span<dem::Vec3> x) const
+  {
+    gather_surface(displacement, x, true);
+  }
+
+  template <int degree>
+  void Solid<degree>::node_velocities(std::span<dem::Vec3> v) const
+  {
+    gather_surface(velocity, v, false);
+  }
+
+  template <int degree>
+  void Solid<degree>::node_masses(std::span<double> m) const
+  {
+    // A node whose three components are all prescribed does not yield: +∞.
+    VectorType mass = lumped_mass;
+    for (const ConstrainedDof &c : constrained)
+      mass.local_element(c.local_index) = std::numeric_limits<double>::infinity();
+    std::vector<dem::Vec3> per_component(surface_nodes.size());
+    gather_surface(mass, per_component, false);
+    for (std::size_t n = 0; n < surface_nodes.size(); ++n)
+      m[n] = per_component[n].minCoeff();
+  }
+
+  template <int degree>
+  void Solid<degree>::set_node_loads(std::span<const dem::Vec3> loads)
+  {
+    external = 0.0;
+    surface_load_total.setZero();
+    for (std::size_t n = 0; n < surface_nodes.size(); ++n)
+      {
+        surface_load_total += loads[n];
+        for (unsigned int d = 0; d < dim; ++d)
+          if (locally_owned_dofs.is_element(surface_nodes[n].dofs[d]))
+            external(surface_nodes[n].dofs[d]) += loads[n][d];
+      }
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 5. The time step
+  // ---------------------------------------------------------------------------------------------
+  template <int degree>
+  void Solid<degree>::advance(const double dt)
+  {
+    if (!(dt > 0.0) || dt > stable.limit * (1.0 + 1e-12))
+      throw dem::InvalidParameter("structure time step", dt,
+                                  "0 < dt <= the stable step " +
+                                    std::to_string(stable.limit) + " s");
+    const unsigned int n = displacement.locally_owned_size();
+    const double half = 0.5 * dt;
+    // r = f_ext + M b − f_int − C v: the force that accelerates a free dof.
+    const auto residual = [&](const unsigned int i) {
+      return external.local_element(i) + body_force.local_element(i) -
+             internal.local_element(i) - damping.local_element(i);
+    };
+
+    // a^n with the loads just set; v^{n+½} = v^n + ½Δt a^n; u^{n+1} = u^n + Δt v^{n+½}.
+    for (unsigned int i = 0; i < n; ++i)
+      velocity.local_element(i) += half * inverse_mass.local_element(i) * residual(i);
+    set_prescribed_velocity(current_time + dt, dt, true);
+    previous_displacement = displacement;
+    for (unsigned int i = 0; i < n; ++i)
+      displacement.local_element(i) += dt * velocity.local_element(i);
+    set_prescribed_displacement(current_time + dt);
+
+    // f_int(u^{n+1}) and C v^{n+½}; a^{n+1}; v^{n+1} = v^{n+½} + ½Δt a^{n+1}.
+    internal_force(displacement, internal);
+    damping_force(velocity, damping);
+    std::vector<double> v_half(constrained.size());
+    for (std::size_t k = 0; k < constrained.size(); ++k)
+      v_half[k] = velocity.local_element(constrained[k].local_index);
+    double ext_work = 0.0, body_work = 0.0, damp_work = 0.0;
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        const double du = displacement.local_element(i) - previous_displacement.local_element(i);
+        ext_work += external.local_element(i) * du;
+        body_work += body_force.local_element(i) * du;
+        damp_work += damping.local_element(i) * velocity.local_element(i) * dt;
+        velocity.local_element(i) += half * inverse_mass.local_element(i) * residual(i);
+      }
+    current_time += dt;
+    set_prescribed_velocity(current_time, dt, false);
+
+    // The reaction of the supports: what they add so that their dofs move as prescribed,
+    // R = M a_prescribed − r, with a_prescribed = (v^{n+1} − v^{n+½}) / ½Δt.
+    double prescribed_work = 0.0;
+    for (dem::Vec3 &r : reaction_by_condition)
+      r.setZero();
+    for (std::size_t k = 0; k < constrained.size(); ++k)
+      {
+        const unsigned int i = constrained[k].local_index;
+        const double a_prescribed = (velocity.local_element(i) - v_half[k]) / half;
+        const double r = lumped_mass.local_element(i) * a_prescribed - residual(i);
+        reaction_by_condition[constrained[k].condition][constrained[k].component] += r;
+        prescribed_work +=
+          r * (displacement.local_element(i) - previous_displacement.local_element(i));
+      }
+    work.external_work += Utilities::MPI::sum(ext_work, mpi_communicator);
+    work.body_force_work += Utilities::MPI::sum(body_work, mpi_communicator);
+    work.damping_dissipation += Utilities::MPI::sum(damp_work, mpi_communicator);
+    work.prescribed_work += Utilities::MPI::sum(prescribed_work, mpi_communicator);
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 6. What a user reads: energies, reactions, displacements
+  // ---------------------------------------------------------------------------------------------
+  template <int degree>
+  SolidEnergies Solid<degree>::energies() const
+  {
+    SolidEnergies e = work;
+    double kinetic = 0.0;
+    for (unsigned int i = 0; i < velocity.locally_owned_size(); ++i)
+      kinetic += 0.5 * lumped_mass.local_element(i) * velocity.local_element(i) *
+                 velocity.local_element(i);
+
+    // ψ = λ/2 (tr E)² + μ E:E (E = ε under the linear law), and S₀ : E.
+    double strain = 0.0, prestress = 0.0;
+    displacement.update_ghost_values();
+    Evaluation phi(matrix_free);
+    for (unsigned int cell = 0; cell < matrix_free.n_cell_batches(); ++cell)
+      {
+        const BatchMaterial &m = batch_material[cell];
+        phi.reinit(cell);
+        phi.read_dof_values_plain(displacement);
+        phi.evaluate(EvaluationFlags::gradients);
+        VectorizedArray<double> psi_sum = 0.0, s0_sum = 0.0;
+        for (const unsigned int q : phi.quadrature_point_indices())
+          {
+            const Tensor<2, dim, VectorizedArray<double>> H = phi.get_gradient(q);
+            Tensor<2, dim, VectorizedArray<double>> E =
+              m.finite_strain ? 0.5 * (H + transpose(H) + transpose(H) * H)
+                              : Tensor<2, dim, VectorizedArray<double>>(symmetrize(H));
+            const VectorizedArray<double> tr = trace(E);
+            psi_sum += (0.5 * m.lambda * tr * tr + m.mu * scalar_product(E, E)) * phi.JxW(q);
+            if (m.finite_strain)
+              s0_sum += scalar_product(Tensor<2, dim, VectorizedArray<double>>(m.initial_stress), E) *
+                        phi.JxW(q);
+          }
+        for (unsigned int lane = 0; lane < matrix_free.n_active_entries_per_cell_batch(cell); ++lane)
+          {
+            strain += psi_sum[lane];
+            prestress += s0_sum[lane];
+          }
+      }
+    displacement.zero_out_ghost_values();
+    e.kinetic = Utilities::MPI::sum(kinetic, mpi_communicator);
+    e.strain = Utilities::MPI::sum(strain, mpi_communicator);
+    e.initial_stress_work = Utilities::MPI::sum(prestress, mpi_communicator);
+    return e;
+  }
+
+  template <int degree>
+  std::vector<dem::Vec3> Solid<degree>::node_reference_positions() const
+  {
+    std::vector<dem::Vec3> x(surface_nodes.size());
+    for (std::size_t n = 0; n < x.size(); ++n)
+      x[n] = to_vec3(surface_nodes[n].X);
+    return x;
+  }
+
+  template <int degree>
+  dem::Vec3 Solid<degree>::mean_boundary_displacement(const unsigned int boundary_id) const
+  {
+    displacement.update_ghost_values();
+    QGauss<dim - 1> quadrature(degree + 1);
+    FEFaceValues<dim> fe_face(mapping, fe, quadrature, update_values | update_JxW_values);
+    std::vector<Vector<double>> values(quadrature.size(), Vector<double>(dim));
+    std::vector<double> sums(dim + 1, 0.0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == boundary_id)
+            {
+              fe_face.reinit(cell, f);
+              fe_face.get_function_values(displacement, values);
+              for (unsigned int q = 0; q < quadrature.size(); ++q)
+                {
+                  for (unsigned int d = 0; d < dim; ++d)
+                    sums[d] += values[q][d] * fe_face.JxW(q);
+                  sums[dim] += fe_face.JxW(q);
+                }
+            }
+    displacement.zero_out_ghost_values();
+    Utilities::MPI::sum(sums, mpi_communicator, sums);
+    if (!(sums[dim] > 0.0))
+      throw dem::InvalidParameter("boundary_id", boundary_id, "a boundary id of the mesh");
+    return dem::Vec3(sums[0], sums[1], sums[2]) / sums[dim];
+  }
+
+  template <int degree>
+  dem::Vec3 Solid<degree>::displacement_at(const dem::Vec3 &X) const
+  {
+    // The nearest support point: each rank its own candidate, then the global minimum (ties go
+    // to the lower rank, so that the answer does not depend on the partition).
+    double best = std::numeric_limits<double>::infinity();
+    Point<dim> best_point;
+    for (unsigned int i = 0; i < local_support_point.size(); ++i)
+      {
+        const double d = local_support_point[i].distance(to_point(X));
+        if (d < best)
+          {
+            best = d;
+            best_point = local_support_point[i];
+          }
+      }
+    const double global_best = Utilities::MPI::min(best, mpi_communicator);
+    const unsigned int me = Utilities::MPI::this_mpi_process(mpi_communicator);
+    const unsigned int owner =
+      Utilities::MPI::min(best == global_best ? me : std::numeric_limits<unsigned int>::max(),
+                          mpi_communicator);
+    std::vector<double> u(dim, 0.0);
+    if (me == owner)
+      for (unsigned int i = 0; i < local_support_point.size(); ++i)
+        if (local_support_point[i].distance(best_point) == 0.0)
+          u[local_component[i]] = displacement.local_element(i);
+    Utilities::MPI::sum(u, mpi_communicator, u);
+    return dem::Vec3(u[0], u[1], u[2]);
+  }
+
+  template <int degree>
+  dem::Vec3 Solid<degree>::reaction(const unsigned int boundary_id) const
+  {
+    std::vector<double> r(dim, 0.0);
+    bool found = false;
+    for (unsigned int k = 0; k < prm.dirichlet.size(); ++k)
+      if (prm.dirichlet[k].boundary_id == boundary_id)
+        {
+          found = true;
+          for (unsigned int d = 0; d < dim; ++d)
+            r[d] += reaction_by_condition[k][d];
+        }
+    if (!found)
+      throw dem::InvalidParameter("boundary_id", boundary_id,
+                                  "the boundary id of a Dirichlet condition");
+    Utilities::MPI::sum(r, mpi_communicator, r);
+    return dem::Vec3(r[0], r[1], r[2]);
+  }
+
+  template <int degree>
+  void Solid<degree>::set_state(const std::function<dem::Vec3(const dem::Vec3 &)> &u,
+                                const std::function<dem::Vec3(const dem::Vec3 &)> &v)
+  {
+    for (unsigned int i = 0; i < local_component.size(); ++i)
+      {
+        const dem::Vec3 X = to_vec3(local_support_point[i]);
+        displacement.local_element(i) = u ? u(X)[local_component[i]] : 0.0;
+        if (v)
+          velocity.local_element(i) = v(X)[local_component[i]];
+      }
+    internal_force(displacement, internal);
+    damping_force(velocity, damping);
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 7. Output
+  // ---------------------------------------------------------------------------------------------
+  template <int degree>
+  std::filesystem::path Solid<degree>::write_output(const std::filesystem::path &directory,
+                                                    const std::string &basename,
+                                                    const unsigned int index)
+  {
+    // The interface traction: the nodal surface load over the area the node stands for.
+    VectorType traction;
+    matrix_free.initialize_dof_vector(traction);
+    for (unsigned int i = 0; i < traction.locally_owned_size(); ++i)
+      if (surface_area.local_element(i) > 0.0)
+        traction.local_element(i) = external.local_element(i) / surface_area.local_element(i);
+
+    // The matrix-free vectors' ghosts cover every dof of the locally owned cells: all DataOut reads.
+    displacement.update_ghost_values();
+    velocity.update_ghost_values();
+    traction.update_ghost_values();
+    const VectorType &u_ghosted = displacement, &v_ghosted = velocity, &t_ghosted = traction;
+
+    // Cell average of the von Mises stress of the Cauchy stress σ = J⁻¹ F S Fᵀ (σ itself under
+    // the linear law).
+    Vector<float> von_mises(triangulation.n_active_cells());
+    Vector<float> material(triangulation.n_active_cells()), rank(triangulation.n_active_cells());
+    QGauss<dim> quadrature(degree + 1);
+    FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
+    std::vector<Tensor<2, dim>> grads(quadrature.size());
+    const FEValuesExtractors::Vector u_extract(0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values[u_extract].get_function_gradients(u_ghosted, grads);
+          const SolidMaterial &m = prm.materials[cell->material_id()];
+          const double lambda = lame_lambda(m), mu = lame_mu(m);
+          double sum = 0.0, volume = 0.0;
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              Tensor<2, dim> sigma;
+              if (m.law == ElasticLaw::linear)
+                {
+                  const SymmetricTensor<2, dim> eps = symmetrize(grads[q]);
+                  sigma = Tensor<2, dim>(2.0 * mu * eps + lambda * trace(eps) * unit_symmetric_tensor<dim>());
+                }
+              else
+                {
+                  const Tensor<2, dim> F = Tensor<2, dim>(unit_symmetric_tensor<dim>()) + grads[q];
+                  const Tensor<2, dim> E = 0.5 * (transpose(F) * F - Tensor<2, dim>(unit_symmetric_tensor<dim>()));
+                  Tensor<2, dim> S = 2.0 * mu * E + lambda * trace(E) * Tensor<2, dim>(unit_symmetric_tensor<dim>());
+                  for (unsigned int i = 0; i < dim; ++i)
+                    for (unsigned int j = 0; j < dim; ++j)
+                      S[i][j] += m.initial_stress[dim * i + j];
+                  sigma = F * S * transpose(F) / determinant(F);
+                }
+              const SymmetricTensor<2, dim> s = symmetrize(sigma);
+              const SymmetricTensor<2, dim> dev = deviator(s);
+              sum += std::sqrt(1.5 * scalar_product(dev, dev)) * fe_values.JxW(q);
+              volume += fe_values.JxW(q);
+            }
+          von_mises[cell->active_cell_index()] = sum / volume;
+          material[cell->active_cell_index()] = cell->material_id();
+          rank[cell->active_cell_index()] = triangulation.locally_owned_subdomain();
+        }
+
+    DataOut<dim> data_out;
+    data_out.attach_dof_handler(dof_handler);
+    const std::vector<DataComponentInterpretation::DataComponentInterpretation> vector_field(
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+    data_out.add_data_vector(u_ghosted, std::vector<std::string>(dim, "displacement"),
+                             DataOut<dim>::type_dof_data, vector_field);
+    data_out.add_data_vector(v_ghosted, std::vector<std::string>(dim, "velocity"),
+                             DataOut<dim>::type_dof_data, vector_field);
+    data_out.add_data_vector(t_ghosted, std::vector<std::string>(dim, "interface_traction"),
+                             DataOut<dim>::type_dof_data, vector_field);
+    data_out.add_data_vector(von_mises, "von_mises");
+    data_out.add_data_vector(material, "material_id");
+    data_out.add_data_vector(rank, "mpi_rank");
+    data_out.build_patches(mapping, degree);
+    displacement.zero_out_ghost_values();
+    velocity.zero_out_ghost_values();
+
+    std::filesystem::create_directories(directory);
+    const std::string name = data_out.write_vtu_with_pvtu_record(
+      directory.string() + "/", basename, index, mpi_communicator, 4);
+    pvd_records.emplace_back(current_time, name);
+    if (Utilities::MPI::this_mpi_process(mpi_communicator) == 0)
+      {
+        // temporary file + rename: a killed run never leaves a half-written record
+        const std::filesystem::path pvd = directory / (basename + ".pvd");
+        const std::filesystem::path tmp = directory / (basename + ".pvd.tmp");
+        {
+          std::ofstream out(tmp);
+          DataOutBase::write_pvd_record(out, pvd_records);
+        }
+        std::filesystem::rename(tmp, pvd);
+      }
+    return directory / name;
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // 8. Trilinos against matrix-free
+  // ---------------------------------------------------------------------------------------------
+  template <int degree>
+  OperatorComparison Solid<degree>::compare_operators(const unsigned int repetitions)
+  {
+    OperatorComparison result;
+    result.n_dofs = dof_handler.n_dofs();
+
+    Timer timer(mpi_communicator, true);
+    TrilinosWrappers::SparsityPattern sparsity(locally_owned_dofs, locally_owned_dofs,
+                                               locally_relevant_dofs, mpi_communicator);
+    DoFTools::make_sparsity_pattern(dof_handler, sparsity, no_constraints, false,
+                                    Utilities::MPI::this_mpi_process(mpi_communicator));
+    sparsity.compress();
+    TrilinosWrappers::SparseMatrix stiffness;
+    stiffness.reinit(sparsity);
+
+    QGauss<dim> quadrature(degree + 1);
+    FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell();
+    FullMatrix<double> cell_matrix(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    const FEValuesExtractors::Vector u_extract(0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          const SolidMaterial &m = prm.materials[cell->material_id()];
+          const double lambda = lame_lambda(m), mu = lame_mu(m);
+          cell_matrix = 0.0;
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                const SymmetricTensor<2, dim> eps_i = fe_values[u_extract].symmetric_gradient(i, q);
+                const double div_i = fe_values[u_extract].divergence(i, q);
+                for (unsigned int j = 0; j < n; ++j)
+                  cell_matrix(i, j) += (2.0 * mu * scalar_product(eps_i, fe_values[u_extract].symmetric_gradient(j, q)) +
+                                        lambda * div_i * fe_values[u_extract].divergence(j, q)) *
+                                       fe_values.JxW(q);
+              }
+          cell->get_dof_indices(dofs);
+          no_constraints.distribute_local_to_global(cell_matrix, dofs, stiffness);
+        }
+    stiffness.compress(VectorOperation::add);
+    result.trilinos_assembly_seconds = timer.wall_time();
+    result.matrix_nonzeros = stiffness.n_nonzero_elements();
+
+    // A smooth displacement: a bending-like field.
+    VectorType u_mf, f_mf;
+    matrix_free.initialize_dof_vector(u_mf);
+    matrix_free.initialize_dof_vector(f_mf);
+    TrilinosWrappers::MPI::Vector u_tr(locally_owned_dofs, mpi_communicator), f_tr(u_tr);
+    for (unsigned int i = 0; i < u_mf.locally_owned_size(); ++i)
+      {
+        const Point<dim> &X = local_support_point[i];
+        const double value = 1e-3 * std::sin(1.3 * X[0] + 0.7 * X[1]) * std::cos(0.9 * X[2] + local_component[i]);
+        u_mf.local_element(i) = value;
+        u_tr[locally_owned_dofs.nth_index_in_set(i)] = value;
+      }
+    u_tr.compress(VectorOperation::insert);
+
+    timer.restart();
+    for (unsigned int r = 0; r < repetitions; ++r)
+      stiffness.vmult(f_tr, u_tr);
+    result.trilinos_apply_seconds = timer.wall_time() / repetitions;
+    timer.restart();
+    for (unsigned int r = 0; r < repetitions; ++r)
+      stiffness_times(u_mf, f_mf);
+    result.matrix_free_apply_seconds = timer.wall_time() / repetitions;
+
+    double diff = 0.0, norm = 0.0;
+    for (unsigned int i = 0; i < f_mf.locally_owned_size(); ++i)
+      {
+        const double t = f_tr[locally_owned_dofs.nth_index_in_set(i)];
+        diff = std::max(diff, std::abs(t - f_mf.local_element(i)));
+        norm = std::max(norm, std::abs(t));
+      }
+    result.max_relative_difference =
+      Utilities::MPI::max(diff, mpi_communicator) / Utilities::MPI::max(norm, mpi_communicator);
+    return result;
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // The public class forwards to the implementation of its degree.
+  // ---------------------------------------------------------------------------------------------
+  namespace
+  {
+    std::unique_ptr<internal::SolidImplementation> make_impl(const SolidParameters &p, MPI_Comm comm)
+    {
+      validate(p);
+      if (p.degree == 1)
+        return std::make_unique<Solid<1>>(p, comm);
+      return std::make_unique<Solid<2>>(p, comm);
+    }
+  } // namespace
+
+  struct MpiSession::Impl
+  {
+    Impl(int &argc, char **&argv)
+      : mpi(argc, argv, 1)
+    {}
+    Utilities::MPI::MPI_InitFinalize mpi;
+  };
+
+  MpiSession::MpiSession(int &argc, char **&argv)
+    : impl_(std::make_unique<Impl>(argc, argv))
+  {}
+  MpiSession::~MpiSession() = default;
+
+  ExplicitSolid::ExplicitSolid(const SolidParameters &parameters, MPI_Comm communicator)
+    : impl_(make_impl(parameters, communicator))
+  {}
+  ExplicitSolid::~ExplicitSolid() = default;
+
+  std::size_t ExplicitSolid::n_nodes() const { return impl_->n_nodes(); }
+  std::size_t ExplicitSolid::n_faces() const { return impl_->n_faces(); }
+  void ExplicitSolid::faces(std::span<coupling::SurfaceFace> f) const { impl_->faces(f); }
+  void ExplicitSolid::node_positions(std::span<dem::Vec3> x) const { impl_->node_positions(x); }
+  void ExplicitSolid::node_velocities(std::span<dem::Vec3> v) const { impl_->node_velocities(v); }
+  void ExplicitSolid::node_masses(std::span<double> m) const { impl_->node_masses(m); }
+  void ExplicitSolid::set_node_loads(std::span<const dem::Vec3> l) { impl_->set_node_loads(l); }
+  double ExplicitSolid::stable_time_step() const { return impl_->stable_step().limit; }
+  void ExplicitSolid::advance(const double dt) { impl_->advance(dt); }
+  void ExplicitSolid::step(const unsigned long n_steps)
+  {
+    for (unsigned long s = 0; s < n_steps; ++s)
+      impl_->advance(impl_->time_step());
+  }
+  double ExplicitSolid::time_step() const { return impl_->time_step(); }
+  double ExplicitSolid::time() const { return impl_->time(); }
+  const StableStep &ExplicitSolid::stable_step() const { return impl_->stable_step(); }
+  SolidEnergies ExplicitSolid::energies() const { return impl_->energies(); }
+  std::vector<dem::Vec3> ExplicitSolid::node_reference_positions() const
+  {
+    return impl_->node_reference_positions();
+  }
+  dem::Vec3 ExplicitSolid::mean_boundary_displacement(const unsigned int id) const
+  {
+    return impl_->mean_boundary_displacement(id);
+  }
+  dem::Vec3 ExplicitSolid::displacement_at(const dem::Vec3 &X) const
+  {
+    return impl_->displacement_at(X);
+  }
+  dem::Vec3 ExplicitSolid::reaction(const unsigned int id) const { return impl_->reaction(id); }
+  dem::Vec3 ExplicitSolid::total_surface_load() const { return impl_->total_surface_load(); }
+  void ExplicitSolid::set_state(const std::function<dem::Vec3(const dem::Vec3 &)> &u,
+                                const std::function<dem::Vec3(const dem::Vec3 &)> &v)
+  {
+    impl_->set_state(u, v);
+  }
+  std::filesystem::path ExplicitSolid::write_output(const std::filesystem::path &directory,
+                                                    const std::string &basename,
+                                                    const unsigned int index)
+  {
+    return impl_->write_output(directory, basename, index);
+  }
+  std::size_t ExplicitSolid::n_dofs() const { return impl_->n_dofs(); }
+  std::size_t ExplicitSolid::n_cells() const { return impl_->n_cells(); }
+  unsigned int ExplicitSolid::n_mpi_ranks() const { return impl_->n_mpi_ranks(); }
+  unsigned int ExplicitSolid::degree() const { return impl_->polynomial_degree(); }
+
+  OperatorComparison compare_trilinos_and_matrix_free(const SolidParameters &parameters,
+                                                      const unsigned int repetitions,
+                                                      MPI_Comm communicator)
+  {
+    for (const SolidMaterial &m : parameters.materials)
+      if (m.law != ElasticLaw::linear)
+        throw dem::InvalidParameter("materials.law",
+                                    "the operator comparison needs the linear law");
+    auto impl = make_impl(parameters, communicator);
+    return impl->compare_operators(std::max(1u, repetitions));
+  }
+} // namespace fem_plugin

@@ -1,0 +1,114 @@
+/// @file
+/// Run on 2 MPI ranks (CTest: fem_plugin_test_two_ranks_mpi_2_ranks): a plate distributed over
+/// both ranks against the same plate solved by each rank alone (MPI_COMM_SELF). The coupled
+/// surface must be identical (nodes and faces, bit for bit) and the solution equal to round-off
+/// (the ranks sum shared-dof contributions in another order): positions to 1e-10 of the largest
+/// displacement, velocities to 1e-8 of the largest velocity, after 300 steps.
+
+#include "solid_fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace fem_plugin;
+using fem_plugin::testing::box;
+using fem_plugin::testing::uniform_surface_load;
+
+namespace
+{
+  SolidParameters plate(const unsigned int degree)
+  {
+    SolidParameters p = box({1.0, 0.5, 0.02}, {12, 6, 1}, degree, 7e10, 0.33, 2700.0);
+    p.dirichlet = {{0, DirichletKind::fixed, {true, true, true}, {}},
+                   {1, DirichletKind::fixed, {true, true, true}, {}}};
+    p.coupled_boundaries = {5, 4};
+    p.body_acceleration = dem::Vec3(0, 0, -9.81);
+    p.rayleigh_stiffness = 1e-7;
+    p.materials[0].law = ElasticLaw::st_venant_kirchhoff;
+    return p;
+  }
+
+  struct Snapshot
+  {
+    std::vector<coupling::SurfaceFace> faces;
+    std::vector<dem::Vec3> x, v;
+    std::vector<double> m;
+    double limit;
+    dem::Vec3 reaction;
+    SolidEnergies energy;
+  };
+
+  Snapshot run(const SolidParameters &p, MPI_Comm comm, const double dt, const unsigned int n)
+  {
+    ExplicitSolid s(p, comm);
+    Snapshot out;
+    out.limit = s.stable_time_step();
+    out.faces.resize(s.n_faces());
+    s.faces(out.faces);
+    const std::vector<dem::Vec3> load = uniform_surface_load(s, dem::Vec3(0, 0, -500.0));
+    for (unsigned int k = 0; k < n; ++k)
+      {
+        s.set_node_loads(load);
+        s.advance(dt);
+      }
+    out.x.resize(s.n_nodes());
+    out.v.resize(s.n_nodes());
+    out.m.resize(s.n_nodes());
+    s.node_positions(out.x);
+    s.node_velocities(out.v);
+    s.node_masses(out.m);
+    out.reaction = s.reaction(0) + s.reaction(1);
+    out.energy = s.energies();
+    return out;
+  }
+} // namespace
+
+TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
+{
+  int n_ranks = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &n_ranks);
+  ASSERT_EQ(n_ranks, 2) << "run with mpiexec -np 2";
+  for (const unsigned int degree : {1u, 2u})
+    {
+      const SolidParameters p = plate(degree);
+      const double dt = 0.8 * ExplicitSolid(p, MPI_COMM_SELF).stable_time_step();
+      const Snapshot one = run(p, MPI_COMM_SELF, dt, 300);
+      const Snapshot two = run(p, MPI_COMM_WORLD, dt, 300);
+
+      EXPECT_NEAR(two.limit, one.limit, 1e-9 * one.limit);
+      ASSERT_EQ(two.faces.size(), one.faces.size());
+      for (std::size_t f = 0; f < one.faces.size(); ++f)
+        {
+          EXPECT_EQ(two.faces[f].nodes, one.faces[f].nodes);
+          EXPECT_EQ(two.faces[f].id, one.faces[f].id);
+        }
+      ASSERT_EQ(two.x.size(), one.x.size());
+      double u_max = 0.0, dx = 0.0, dv = 0.0, v_max = 0.0, dm = 0.0;
+      const std::vector<dem::Vec3> X = ExplicitSolid(p, MPI_COMM_SELF).node_reference_positions();
+      for (std::size_t i = 0; i < one.x.size(); ++i)
+        {
+          u_max = std::max(u_max, (one.x[i] - X[i]).norm());
+          v_max = std::max(v_max, one.v[i].norm());
+          dx = std::max(dx, (two.x[i] - one.x[i]).norm());
+          dv = std::max(dv, (two.v[i] - one.v[i]).norm());
+          if (std::isinf(one.m[i])) // a clamped node
+            EXPECT_TRUE(std::isinf(two.m[i]));
+          else
+            dm = std::max(dm, std::abs(two.m[i] - one.m[i]) / one.m[i]);
+        }
+      int rank = 0;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      if (rank == 0)
+        std::printf("Q%u: largest displacement %.3e m; 2 ranks vs 1: |dx| %.1e m, |dv| %.1e m/s, "
+                  "mass %.1e, reaction %.3e vs %.3e N\n",
+                  degree, u_max, dx, dv, dm, two.reaction.z(), one.reaction.z());
+      EXPECT_GT(u_max, 1e-6); // the plate did deflect
+      EXPECT_LT(dx, 1e-10 * u_max);
+      EXPECT_LT(dv, 1e-8 * v_max); // velocities carry the round-off of 300 steps' accelerations
+      EXPECT_LT(dm, 1e-14);
+      EXPECT_NEAR(two.reaction.z(), one.reaction.z(), 1e-9 * std::abs(one.reaction.z()));
+      EXPECT_NEAR(two.energy.strain, one.energy.strain, 1e-9 * one.energy.strain);
+    }
+}
