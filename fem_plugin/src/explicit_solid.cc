@@ -119,6 +119,12 @@ namespace fem_plugin
           if (s[1] != s[3] || s[2] != s[6] || s[5] != s[7])
             throw dem::InvalidParameter(prefix + "initial_stress", "must be symmetric");
         }
+      if (p.stiffness_operator == StiffnessOperator::trilinos_matrix)
+        for (const SolidMaterial &m : p.materials)
+          if (m.law != ElasticLaw::linear)
+            throw dem::InvalidParameter("stiffness_operator",
+                                        "the assembled Trilinos matrix needs the linear law in "
+                                        "every material (St. Venant-Kirchhoff is matrix-free)");
       if (p.rayleigh_mass < 0.0 || !std::isfinite(p.rayleigh_mass))
         throw dem::InvalidParameter("rayleigh_mass", p.rayleigh_mass, "alpha >= 0 [1/s]");
       if (p.rayleigh_stiffness < 0.0 || !std::isfinite(p.rayleigh_stiffness))
@@ -179,6 +185,7 @@ namespace fem_plugin
     virtual std::size_t n_cells() const = 0;
     virtual unsigned int n_mpi_ranks() const = 0;
     virtual unsigned int polynomial_degree() const = 0;
+    virtual StiffnessOperator stiffness_operator() const = 0;
   };
 
   template <int degree>
@@ -220,6 +227,10 @@ namespace fem_plugin
       return Utilities::MPI::n_mpi_processes(mpi_communicator);
     }
     unsigned int polynomial_degree() const override { return degree; }
+    StiffnessOperator stiffness_operator() const override
+    {
+      return use_matrix ? StiffnessOperator::trilinos_matrix : StiffnessOperator::matrix_free;
+    }
 
   private:
     using Evaluation = FEEvaluation<dim, degree, degree + 1, dim, double>;
@@ -241,6 +252,7 @@ namespace fem_plugin
     void local_lumped_mass(const MatrixFree<dim, double> &data, VectorType &dst,
                            const VectorType &src,
                            const std::pair<unsigned int, unsigned int> &cell_range) const;
+    void assemble_stiffness_matrix(TrilinosWrappers::SparseMatrix &stiffness) const;
     void internal_force(const VectorType &src, VectorType &dst) const;
     void stiffness_times(const VectorType &src, VectorType &dst) const;
     void damping_force(const VectorType &velocity, VectorType &dst) const;
@@ -285,6 +297,10 @@ namespace fem_plugin
     AffineConstraints<double> no_constraints;
     MatrixFree<dim, double> matrix_free;
     std::vector<BatchMaterial> batch_material;
+    /// K₀ assembled, when SolidParameters::stiffness_operator chose the matrix (then every
+    /// material is linear and f_int = K₀ u); empty otherwise.
+    bool use_matrix = false;
+    TrilinosWrappers::SparseMatrix stiffness_matrix;
 
     IndexSet locally_owned_dofs, locally_relevant_dofs;
     std::vector<unsigned int> local_component; ///< per locally owned dof
@@ -322,6 +338,15 @@ namespace fem_plugin
     make_grid();
     setup_dofs();
     setup_matrix_free();
+    // The faster operator where both apply (bench/fe_operators on a belt mesh: the assembled
+    // matrix for linear Q1, the matrix-free loop for Q2 and for St. Venant–Kirchhoff).
+    const bool all_linear = std::all_of(prm.materials.begin(), prm.materials.end(),
+                                        [](const SolidMaterial &m) { return m.law == ElasticLaw::linear; });
+    use_matrix = prm.stiffness_operator == StiffnessOperator::trilinos_matrix ||
+                 (prm.stiffness_operator == StiffnessOperator::automatic && all_linear &&
+                  degree == 1);
+    if (use_matrix)
+      assemble_stiffness_matrix(stiffness_matrix);
     compute_lumped_mass();
     collect_dirichlet_dofs();
     build_surface();
@@ -529,13 +554,19 @@ namespace fem_plugin
   template <int degree>
   void Solid<degree>::internal_force(const VectorType &src, VectorType &dst) const
   {
-    matrix_free.cell_loop(&Solid::template local_internal_force<false>, this, dst, src, true);
+    if (use_matrix)
+      stiffness_matrix.vmult(dst, src); // every material is linear: f_int = K₀ u
+    else
+      matrix_free.cell_loop(&Solid::template local_internal_force<false>, this, dst, src, true);
   }
 
   template <int degree>
   void Solid<degree>::stiffness_times(const VectorType &src, VectorType &dst) const
   {
-    matrix_free.cell_loop(&Solid::template local_internal_force<true>, this, dst, src, true);
+    if (use_matrix)
+      stiffness_matrix.vmult(dst, src);
+    else
+      matrix_free.cell_loop(&Solid::template local_internal_force<true>, this, dst, src, true);
   }
 
   // Rayleigh damping C v = α M v + β K₀ v; the K₀ product is only paid for when β > 0.
@@ -1272,19 +1303,16 @@ namespace fem_plugin
   // ---------------------------------------------------------------------------------------------
   // 8. Trilinos against matrix-free
   // ---------------------------------------------------------------------------------------------
+  // The small-strain stiffness K₀ as a Trilinos (Epetra) matrix:
+  // K_ij = ∫ 2μ ε(φ_i) : ε(φ_j) + λ div φ_i div φ_j dV.
   template <int degree>
-  OperatorComparison Solid<degree>::compare_operators(const unsigned int repetitions)
+  void Solid<degree>::assemble_stiffness_matrix(TrilinosWrappers::SparseMatrix &stiffness) const
   {
-    OperatorComparison result;
-    result.n_dofs = dof_handler.n_dofs();
-
-    Timer timer(mpi_communicator, true);
     TrilinosWrappers::SparsityPattern sparsity(locally_owned_dofs, locally_owned_dofs,
                                                locally_relevant_dofs, mpi_communicator);
     DoFTools::make_sparsity_pattern(dof_handler, sparsity, no_constraints, false,
                                     Utilities::MPI::this_mpi_process(mpi_communicator));
     sparsity.compress();
-    TrilinosWrappers::SparseMatrix stiffness;
     stiffness.reinit(sparsity);
 
     QGauss<dim> quadrature(degree + 1);
@@ -1314,6 +1342,17 @@ namespace fem_plugin
           no_constraints.distribute_local_to_global(cell_matrix, dofs, stiffness);
         }
     stiffness.compress(VectorOperation::add);
+  }
+
+  template <int degree>
+  OperatorComparison Solid<degree>::compare_operators(const unsigned int repetitions)
+  {
+    OperatorComparison result;
+    result.n_dofs = dof_handler.n_dofs();
+
+    Timer timer(mpi_communicator, true);
+    TrilinosWrappers::SparseMatrix stiffness;
+    assemble_stiffness_matrix(stiffness);
     result.trilinos_assembly_seconds = timer.wall_time();
     result.matrix_nonzeros = stiffness.n_nonzero_elements();
 
@@ -1337,7 +1376,7 @@ namespace fem_plugin
     result.trilinos_apply_seconds = timer.wall_time() / repetitions;
     timer.restart();
     for (unsigned int r = 0; r < repetitions; ++r)
-      stiffness_times(u_mf, f_mf);
+      matrix_free.cell_loop(&Solid::template local_internal_force<true>, this, f_mf, u_mf, true);
     result.matrix_free_apply_seconds = timer.wall_time() / repetitions;
 
     double diff = 0.0, norm = 0.0;
@@ -1431,6 +1470,7 @@ namespace fem_plugin
   std::size_t ExplicitSolid::n_cells() const { return impl_->n_cells(); }
   unsigned int ExplicitSolid::n_mpi_ranks() const { return impl_->n_mpi_ranks(); }
   unsigned int ExplicitSolid::degree() const { return impl_->polynomial_degree(); }
+  StiffnessOperator ExplicitSolid::stiffness_operator() const { return impl_->stiffness_operator(); }
 
   OperatorComparison compare_trilinos_and_matrix_free(const SolidParameters &parameters,
                                                       const unsigned int repetitions,

@@ -18,7 +18,7 @@ using fem_plugin::testing::uniform_surface_load;
 
 namespace
 {
-  SolidParameters plate(const unsigned int degree)
+  SolidParameters plate(const unsigned int degree, const ElasticLaw law)
   {
     SolidParameters p = box({1.0, 0.5, 0.02}, {12, 6, 1}, degree, 7e10, 0.33, 2700.0);
     p.dirichlet = {{0, DirichletKind::fixed, {true, true, true}, {}},
@@ -26,7 +26,7 @@ namespace
     p.coupled_boundaries = {5, 4};
     p.body_acceleration = dem::Vec3(0, 0, -9.81);
     p.rayleigh_stiffness = 1e-7;
-    p.materials[0].law = ElasticLaw::st_venant_kirchhoff;
+    p.materials[0].law = law;
     return p;
   }
 
@@ -70,9 +70,13 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
   int n_ranks = 0;
   MPI_Comm_size(MPI_COMM_WORLD, &n_ranks);
   ASSERT_EQ(n_ranks, 2) << "run with mpiexec -np 2";
-  for (const unsigned int degree : {1u, 2u})
+  // Q1 and Q2 St. Venant–Kirchhoff run matrix-free; Q1 linear runs on the Trilinos matrix.
+  const std::pair<unsigned int, ElasticLaw> cases[] = {{1, ElasticLaw::st_venant_kirchhoff},
+                                                       {2, ElasticLaw::st_venant_kirchhoff},
+                                                       {1, ElasticLaw::linear}};
+  for (const auto &[degree, law] : cases)
     {
-      const SolidParameters p = plate(degree);
+      const SolidParameters p = plate(degree, law);
       const double dt = 0.8 * ExplicitSolid(p, MPI_COMM_SELF).stable_time_step();
       const Snapshot one = run(p, MPI_COMM_SELF, dt, 300);
       const Snapshot two = run(p, MPI_COMM_WORLD, dt, 300);
@@ -101,9 +105,9 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
       int rank = 0;
       MPI_Comm_rank(MPI_COMM_WORLD, &rank);
       if (rank == 0)
-        std::printf("Q%u: largest displacement %.3e m; 2 ranks vs 1: |dx| %.1e m, |dv| %.1e m/s, "
-                  "mass %.1e, reaction %.3e vs %.3e N\n",
-                  degree, u_max, dx, dv, dm, two.reaction.z(), one.reaction.z());
+        std::printf("Q%u %s: largest displacement %.3e m; 2 ranks vs 1: |dx| %.1e m, |dv| %.1e "
+                    "m/s, mass %.1e, reaction %.3e vs %.3e N\n",
+                    degree, law == ElasticLaw::linear ? "linear (Trilinos matrix)" : "SVK (matrix-free)", u_max, dx, dv, dm, two.reaction.z(), one.reaction.z());
       EXPECT_GT(u_max, 1e-6); // the plate did deflect
       EXPECT_LT(dx, 1e-10 * u_max);
       EXPECT_LT(dv, 1e-8 * v_max); // velocities carry the round-off of 300 steps' accelerations

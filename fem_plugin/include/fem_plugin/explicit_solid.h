@@ -97,6 +97,19 @@ namespace fem_plugin
     unsigned int global_refinements = 0;
   };
 
+  /// How the internal force of the small-strain law is applied.
+  enum class StiffnessOperator
+  {
+    /// the assembled matrix for degree 1 with only linear materials, the matrix-free loop
+    /// otherwise: the faster of the two on a belt mesh (bench/fe_operators)
+    automatic,
+    /// deal.II's matrix-free cell loop (FEEvaluation): no matrix stored, serves every law
+    matrix_free,
+    /// K₀ assembled once into a TrilinosWrappers::SparseMatrix (Epetra), f_int = K₀ u: linear
+    /// materials only
+    trilinos_matrix
+  };
+
   /// Everything that defines a solid. Validated by the ExplicitSolid constructor (InvalidParameter).
   struct SolidParameters
   {
@@ -115,6 +128,7 @@ namespace fem_plugin
     std::function<dem::Vec3(const dem::Vec3 &X)> initial_velocity;
     /// Step of step() as a fraction of the stable step, 0 < f ≤ 1 (advance(dt) takes the dt given).
     double time_step_fraction = 0.9;
+    StiffnessOperator stiffness_operator = StiffnessOperator::automatic;
   };
 
   /**
@@ -175,9 +189,10 @@ namespace fem_plugin
   /**
    * Explicit elastodynamics of a 3-D solid: FE_Q (degree 1 or 2) vector elements on a
    * parallel::distributed::Triangulation, lumped (row-sum) mass, central differences in
-   * velocity-Verlet form, Rayleigh damping, body force, Dirichlet conditions by boundary id, the
-   * internal force by a matrix-free cell loop (deal.II MatrixFree / FEEvaluation), which serves
-   * both the linear and the St. Venant–Kirchhoff law.
+   * velocity-Verlet form, Rayleigh damping, body force, Dirichlet conditions by boundary id. The
+   * internal force comes from a matrix-free cell loop (deal.II MatrixFree / FEEvaluation), which
+   * serves both the linear and the St. Venant–Kirchhoff law, or, for linear Q1 solids where it
+   * is faster, from the stiffness assembled into a Trilinos matrix (see StiffnessOperator).
    *
    * As a coupling::StructurePlugin its surface is the boundary faces of
    * SolidParameters::coupled_boundaries. A degree-1 face is one bilinear quad through its four
@@ -261,6 +276,8 @@ namespace fem_plugin
     std::size_t n_cells() const;
     unsigned int n_mpi_ranks() const;
     unsigned int degree() const;
+    /// The operator in use (never `automatic`).
+    StiffnessOperator stiffness_operator() const;
 
   private:
     std::unique_ptr<internal::SolidImplementation> impl_;
