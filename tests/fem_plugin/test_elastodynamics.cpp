@@ -285,3 +285,81 @@ TEST(ExplicitSolid, BadParametersAreRefused)
   p.mesh.upper = dem::Vec3(1, -1, 1);
   EXPECT_THROW(ExplicitSolid(p, MPI_COMM_SELF), dem::InvalidParameter);
 }
+
+namespace
+{
+  /// First transverse frequency of a pretensioned strip (St. Venant–Kirchhoff, S₀_xx = s0),
+  /// ends held in x and z, from the zero crossings of its mid-span deflection.
+  double pretensioned_strip_frequency(const double s0)
+  {
+    constexpr double length = 1.0, thickness = 0.005;
+    SolidParameters p = box({length, 0.05, thickness}, {40, 1, 1}, 2, 1e7, 0.0, 1100.0);
+    p.materials[0].law = ElasticLaw::st_venant_kirchhoff;
+    p.materials[0].initial_stress[0] = s0;
+    p.dirichlet = {{0, DirichletKind::fixed, {true, false, true}, {}},
+                   {1, DirichletKind::fixed, {true, false, true}, {}}};
+    p.initial_velocity = [](const dem::Vec3 &X) {
+      return dem::Vec3(0, 0, 1e-3 * std::sin(pi * X[0] / length));
+    };
+    ExplicitSolid strip(p, MPI_COMM_SELF);
+    const double omega_string = pi / length * std::sqrt(s0 / 1100.0);
+    std::vector<double> crossings;
+    double w_old = 0.0, t_old = 0.0;
+    while (strip.time() < 2.2 * 2 * pi / omega_string)
+      {
+        strip.step();
+        const double w = strip.displacement_at({0.5 * length, 0.025, 0.5 * thickness}).z();
+        if (t_old > 0.0 && (w_old > 0.0) != (w > 0.0))
+          crossings.push_back(t_old + (strip.time() - t_old) * w_old / (w_old - w));
+        w_old = w;
+        t_old = strip.time();
+      }
+    EXPECT_GE(crossings.size(), 3u);
+    return pi * (crossings.size() - 1) / (crossings.back() - crossings.front());
+  }
+} // namespace
+
+// Pretension through the initial stress S₀ (St. Venant–Kirchhoff's geometric stiffness): a strip
+// under S₀_xx vibrates as a string, ω_s = (π/L)√(S₀/ρ), stiffened by its bending at the held
+// ends: ω ≈ ω_s (1 + 2√(EI/T)/L) to first order, with √(EI/T) = h/√(12 S₀/E) (0.91 % at S₀,
+// 0.46 % at 4 S₀). Measured +1.21 % and +0.60 % over the string. Tolerances: 2 % of the string,
+// 0.5 % of the corrected form, at both tensions.
+TEST(ExplicitSolid, PretensionedStripVibratesAsAString)
+{
+  for (const double s0 : {1e6, 4e6})
+    {
+      const double omega = pretensioned_strip_frequency(s0);
+      const double string = pi * std::sqrt(s0 / 1100.0);
+      const double corrected = string * (1 + 2 * 0.005 / std::sqrt(12 * s0 / 1e7));
+      std::printf("pretensioned strip, S0 = %.0e Pa: omega_1 = %.4f rad/s, string %.4f "
+                  "(%+.2f %%), with the bending correction %.4f (%+.2f %%)\n",
+                  s0, omega, string, 100 * (omega / string - 1), corrected,
+                  100 * (omega / corrected - 1));
+      EXPECT_NEAR(omega / string, 1.0, 0.02);
+      EXPECT_NEAR(omega / corrected, 1.0, 0.005);
+    }
+}
+
+// A prescribed displacement: one end of a bar pulled by δ (a smooth ramp, then held), the other
+// fixed, damped to rest: both supports carry E A δ / L, in opposite directions (tolerance 1e-4).
+TEST(ExplicitSolid, PrescribedDisplacementReactions)
+{
+  constexpr double length = 1.0, area = 0.01, delta = 1e-4, ramp = 0.02;
+  SolidParameters p = box({length, 0.1, 0.1}, {10, 1, 1}, 1, E, 0.0, rho);
+  p.dirichlet = {{0, DirichletKind::fixed, {true, true, true}, {}},
+                 {1, DirichletKind::displacement, {true, false, false},
+                  [](const dem::Vec3 &, const double t) {
+                    const double s = std::min(1.0, t / ramp);
+                    return dem::Vec3(delta * s * s * (3 - 2 * s), 0, 0);
+                  }}};
+  p.rayleigh_mass = 2 * pi * c_bar / (2 * length); // α = 2ω₁
+  ExplicitSolid bar(p, MPI_COMM_SELF);
+  while (bar.time() < ramp + 14 / (pi * c_bar / (2 * length)))
+    bar.step();
+  const double expected = E * area * delta / length;
+  std::printf("pulled bar: reactions %+.6e and %+.6e N, E A delta / L = %.6e N\n",
+              bar.reaction(1).x(), bar.reaction(0).x(), expected);
+  EXPECT_NEAR(bar.reaction(1).x(), expected, 1e-4 * expected);
+  EXPECT_NEAR(bar.reaction(0).x(), -expected, 1e-4 * expected);
+  EXPECT_NEAR(bar.mean_boundary_displacement(1).x(), delta, 1e-12);
+}
