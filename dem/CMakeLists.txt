@@ -1,5 +1,6 @@
 # demfem::dem — the DEM library. Depends on Eigen and the standard library only.
 add_library(demfem_dem
+  src/error.cpp
   src/materials.cpp
   src/particle_store.cpp
   src/restitution.cpp
@@ -11,6 +12,8 @@ add_library(demfem_dem
   src/time_step.cpp
   src/system.cpp
   src/stepper_factory.cpp
+  src/energy.cpp
+  src/checkpoint.cpp
 )
 add_library(demfem::dem ALIAS demfem_dem)
 set_target_properties(demfem_dem PROPERTIES EXPORT_NAME dem OUTPUT_NAME demfem_dem)

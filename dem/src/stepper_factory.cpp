@@ -14,24 +14,25 @@ namespace dem
 
     template <class Normal, class Damping, class Tangential, class Rolling>
     std::unique_ptr<Stepper> make(System &s, const CriticalTimeStep &c, double dt, double skin,
-                                  unsigned int threads, double overlap)
+                                  unsigned int threads, double overlap, EnergyTracking energy)
     {
       using Law = ContactLaw<Normal, Damping, Tangential, Rolling>;
-      return std::make_unique<StepperImpl<Law>>(s, c, dt, skin, threads, overlap);
+      return std::make_unique<StepperImpl<Law>>(s, c, dt, skin, threads, overlap, energy);
     }
 
     template <class Normal, class Damping>
     std::unique_ptr<Stepper> with_friction(const bool friction, const bool rolling, System &s,
                                            const CriticalTimeStep &c, double dt, double skin,
-                                           unsigned int threads, double overlap)
+                                           unsigned int threads, double overlap,
+                                           EnergyTracking energy)
     {
       if (friction && rolling)
-        return make<Normal, Damping, tangential::Coulomb, rolling::ConstantTorque>(s, c, dt, skin, threads, overlap);
+        return make<Normal, Damping, tangential::Coulomb, rolling::ConstantTorque>(s, c, dt, skin, threads, overlap, energy);
       if (friction)
-        return make<Normal, Damping, tangential::Coulomb, rolling::None>(s, c, dt, skin, threads, overlap);
+        return make<Normal, Damping, tangential::Coulomb, rolling::None>(s, c, dt, skin, threads, overlap, energy);
       if (rolling)
-        return make<Normal, Damping, tangential::None, rolling::ConstantTorque>(s, c, dt, skin, threads, overlap);
-      return make<Normal, Damping, tangential::None, rolling::None>(s, c, dt, skin, threads, overlap);
+        return make<Normal, Damping, tangential::None, rolling::ConstantTorque>(s, c, dt, skin, threads, overlap, energy);
+      return make<Normal, Damping, tangential::None, rolling::None>(s, c, dt, skin, threads, overlap, energy);
     }
   } // namespace
 
@@ -82,8 +83,9 @@ namespace dem
       }
     if (system.contact.normal == NormalModel::linear_lsdyna)
       return with_friction<normal::LinearLsDyna, damping::CriticalFraction>(
-        friction, rolling, system, critical, dt, skin, threads, o.max_overlap_fraction);
+        friction, rolling, system, critical, dt, skin, threads, o.max_overlap_fraction, o.energy);
     return with_friction<normal::Hertz, damping::Tsuji>(friction, rolling, system, critical, dt,
-                                                        skin, threads, o.max_overlap_fraction);
+                                                        skin, threads, o.max_overlap_fraction,
+                                                        o.energy);
   }
 } // namespace dem

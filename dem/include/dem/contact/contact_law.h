@@ -45,6 +45,25 @@ namespace dem::contact
   };
 
   /**
+   * Energy terms of one contact evaluation, for the stepper's EnergyTally; see
+   * dem/system/energy.h for why they are defined this way. Filled by the tallying evaluate().
+   */
+  struct ContactPower
+  {
+    /// Power of the normal dashpot force actually applied, −(F_n − F_el)·v_n [W] (F_n after the
+    /// onset weight and the repulsive floor).
+    double normal_damping = 0.0;
+    /// D_t w |v_t|² of a sticking contact [W]; 0 while it slides.
+    double tangential_damping = 0.0;
+    /// −F_t·v_t of a sliding contact [W]: its whole tangential force is then the Coulomb force.
+    double sliding = 0.0;
+    /// Change of the tangential spring's energy in a sliding step [J]: what the sliding force
+    /// takes from the motion, less this, is what friction dissipates.
+    double sliding_spring_change = 0.0;
+    double rolling = 0.0; ///< −M_r·ω_roll [W]
+  };
+
+  /**
    * `ContactLaw<Normal, Damping, Tangential, Rolling, Cohesion>`: one type per physics choice.
    * Absent physics is the sub-model `None`; the compiler removes it entirely, including the
    * rotational degrees of freedom when both tangential and rolling are `None`.
@@ -77,6 +96,15 @@ namespace dem::contact
     static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
                          ContactOutput &out)
     {
+      evaluate<false>(c, in, xi, out, nullptr);
+    }
+
+    /// The same, and with `tally` true also the dissipated powers in `power` (overwritten). The
+    /// untallied instantiation compiles to the plain law.
+    template <bool tally>
+    static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
+                         ContactOutput &out, ContactPower *power)
+    {
       const normal::NormalResponse r = Normal::response(c, in.parameter, in.overlap);
       const double v_n = in.v_rel.dot(in.normal); // = −ḋ_int
       const double f = onset_fraction(in.overlap, -v_n, in.dt);
@@ -86,20 +114,41 @@ namespace dem::contact
       const double f_n = std::max(r.elastic_force - d_n * v_n, c.normal_force_floor);
       out.normal_force = f_n;
       out.force = f_n * in.normal;
+      if constexpr (tally)
+        {
+          *power = ContactPower{};
+          power->normal_damping = -(f_n - r.elastic_force) * v_n; // dashpot part as applied
+        }
       if constexpr (has_tangential)
         {
           const Vec3 v_t = in.v_rel - v_n * in.normal;
           const Vec3 v_t_mid = in.v_rel_mid - in.v_rel_mid.dot(in.normal) * in.normal;
           const double d_t = w * Damping::tangential(c, in.m_eff, r.tangential_stiffness);
           // the spring only slides over the part f of the first step that is in contact
-          out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal, v_t_mid,
-                                             v_t, f_n, f * in.dt, xi);
+          if constexpr (tally)
+            {
+              tangential::CoulombSlip slip;
+              out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal,
+                                                 v_t_mid, v_t, f_n, f * in.dt, xi, &slip);
+              if (slip.sliding)
+                {
+                  power->sliding = -out.tangential.dot(v_t);
+                  power->sliding_spring_change = slip.spring_energy_change;
+                }
+              else
+                power->tangential_damping = d_t * v_t.squaredNorm();
+            }
+          else
+            out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal,
+                                               v_t_mid, v_t, f_n, f * in.dt, xi);
           out.force += out.tangential;
         }
       if constexpr (has_rolling)
         {
           const Vec3 w_roll = in.omega_rel - in.omega_rel.dot(in.normal) * in.normal;
           out.rolling_torque = Rolling::torque(c, in.r_eff, f_n, w_roll);
+          if constexpr (tally)
+            power->rolling = -out.rolling_torque.dot(w_roll);
         }
     }
 

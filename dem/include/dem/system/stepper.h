@@ -4,8 +4,11 @@
 /// physics choice into one compile-time contact law, once per scene.
 
 #include <dem/core/types.h>
+#include <dem/system/energy.h>
 #include <dem/system/time_step.h>
 
+#include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +32,10 @@ namespace dem
     /// A contact whose overlap exceeds this fraction of the smaller radius stops the run with a
     /// BlowUp error naming the pair, the time and Δt against the critical step; 0 < f ≤ 1.
     double max_overlap_fraction = 0.5;
+    /// Whether the stepper keeps an EnergyTally (energy.h). Off, the force loop it runs is
+    /// compiled without any energy code; the choice can be changed later with
+    /// Stepper::set_energy_tracking().
+    EnergyTracking energy = EnergyTracking::off;
   };
 
   /// Wall-clock seconds spent per phase since the stepper was made.
@@ -83,6 +90,28 @@ namespace dem
     /// Entries of the neighbour list (overlapping or within the skin).
     virtual std::size_t n_neighbor_entries() const = 0;
     virtual const PhaseTimes &phase_times() const = 0;
+    /// Steps taken since the stepper was made (restored from a checkpoint with the state).
+    virtual std::uint64_t n_steps() const = 0;
+
+    /// Cumulative dissipation and wall work (energy.h). All zero while tracking is off.
+    virtual const EnergyTally &energy_tally() const = 0;
+    /// Switches the tally on or off from the next step on; the tally keeps what it has.
+    virtual void set_energy_tracking(const EnergyTracking tracking) = 0;
+    virtual EnergyTracking energy_tracking() const = 0;
+
+    /**
+     * Writes the stepper's internal state (everything besides the System that affects the next
+     * step, and the energy tally) in the binary form of checkpoint.h. Use write_checkpoint(),
+     * which also stores the System and makes the file atomic and checksummed.
+     */
+    virtual void write_state(std::ostream &out) const = 0;
+    /**
+     * Reads what write_state() wrote, after the System it advances has been restored to the
+     * state it had then. Throws checkpoint_io::MismatchError if the state was written by a
+     * stepper of another law, Δt, skin or scene size, and checkpoint_io::FormatError if it is
+     * malformed (read_checkpoint() turns both into CheckpointError).
+     */
+    virtual void read_state(std::istream &in) = 0;
   };
 
   /// Validates the system, computes the critical step, refuses a Δt above it (the message states

@@ -7,6 +7,7 @@
 #include <dem/contact/interaction_coefficients.h>
 #include <dem/core/error.h>
 #include <dem/neighbor/neighbor_list.h>
+#include <dem/system/checkpoint.h>
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
 
@@ -16,6 +17,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace dem
@@ -25,10 +27,11 @@ namespace dem
   {
   public:
     StepperImpl(System &system, const CriticalTimeStep &critical, const double dt,
-                const double skin, const unsigned int n_threads, const double max_overlap_fraction)
+                const double skin, const unsigned int n_threads, const double max_overlap_fraction,
+                const EnergyTracking energy = EnergyTracking::off)
       : system_(system), p_(system.particles), critical_(critical), dt_(dt), skin_(skin),
         n_threads_(n_threads), max_overlap_fraction_(max_overlap_fraction),
-        parallel_(n_threads > 1)
+        parallel_(n_threads > 1), energy_(energy)
     {
       const std::size_t n_mat = system.materials.size();
       pair_table_ = make_pair_table(system.contact, system.materials);
@@ -68,7 +71,7 @@ namespace dem
             }
           rebuild();
           const auto t1 = clock::now();
-          compute_forces();
+          compute_forces_tracked();
           times_.neighbor += seconds(t1 - t0);
           times_.force += seconds(clock::now() - t1);
           initialized_ = true;
@@ -111,7 +114,7 @@ namespace dem
           if (4.0 * max_disp2 > skin_ * skin_)
             rebuild();
           const auto t2 = clock::now();
-          compute_forces();
+          compute_forces_tracked();
           const auto t3 = clock::now();
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_)
           for (Index i = 0; i < n; ++i)
@@ -124,6 +127,7 @@ namespace dem
           times_.integrate += seconds(t1 - t0) + seconds(t4 - t3);
           times_.neighbor += seconds(t2 - t1);
           times_.force += seconds(t3 - t2);
+          ++n_steps_;
         }
     }
 
@@ -133,6 +137,15 @@ namespace dem
     bool rotational() const override { return Law::rotational; }
     std::size_t n_neighbor_entries() const override { return list_.n_entries(); }
     const PhaseTimes &phase_times() const override { return times_; }
+    std::uint64_t n_steps() const override { return n_steps_; }
+    const EnergyTally &energy_tally() const override { return tally_; }
+    EnergyTracking energy_tracking() const override { return energy_; }
+    void set_energy_tracking(const EnergyTracking tracking) override
+    {
+      if (tracking != energy_)
+        power_valid_ = false; // the powers of the last evaluation are unknown or stale
+      energy_ = tracking;
+    }
 
     std::size_t n_contacts() const override
     {
@@ -150,14 +163,31 @@ namespace dem
         const auto &c = pair_table_[p_.material[i] * n_mat + p_.material[j]];
         e += Law::elastic_energy(c, in, history_entry(k));
       });
+      const unsigned int n_analytic =
+        static_cast<unsigned int>(system_.walls.planes.size() + system_.walls.cylinders.size());
+      const std::size_t n_meshes = system_.walls.meshes.size();
       for (Index i = 0; i < p_.n_particles(); ++i)
-        for_each_wall(i, [&](const unsigned int w, const WallCommon &, const WallContact &wc) {
+        for_each_wall(i, [&](const unsigned int w, const WallCommon &, const WallContact &wc,
+                             const int weight, const std::size_t q) {
           const auto &c = wall_table_[w * n_mat + p_.material[i]];
           contact::ContactInput in;
           in.overlap = wc.overlap;
           in.parameter = Law::Normal::wall_parameter(c, p_.radius[i], wc.effective_radius);
-          Vec3 zero = Vec3::Zero();
-          e += Law::elastic_energy(c, in, Law::has_tangential ? wall_history_[wall_slot(w, i)] : zero);
+          Vec3 xi = Vec3::Zero();
+          if constexpr (Law::has_tangential)
+            {
+              if (w < n_analytic)
+                xi = wall_history_[wall_slot(w, i)];
+              else
+                {
+                  // the contacts come in the order of the last force evaluation, which stored
+                  // the history of the q-th one in slot q
+                  const std::size_t pm = std::size_t(i) * n_meshes + (w - n_analytic);
+                  if (q < mesh_history_count_[pm])
+                    xi = mesh_history_xi_[pm * mesh_history_slots + q];
+                }
+            }
+          e += weight * Law::elastic_energy(c, in, xi); // a mesh term carries its Euler weight
         });
       return e;
     }
@@ -172,7 +202,156 @@ namespace dem
       return out;
     }
 
+    void write_state(std::ostream &out) const override
+    {
+      using namespace checkpoint_io;
+      write_string(out, Law::composition());
+      write<double>(out, dt_);
+      write<double>(out, skin_);
+      write<double>(out, max_overlap_fraction_);
+      write<std::uint64_t>(out, p_.n_particles());
+      write<std::uint64_t>(out, system_.walls.n_walls());
+      write<std::uint64_t>(out, system_.walls.meshes.size());
+      write<std::uint8_t>(out, initialized_);
+      write<std::uint64_t>(out, n_steps_);
+      write<std::uint64_t>(out, times_.n_rebuilds);
+      write<EnergyTally>(out, tally_);
+      write<PowerSums>(out, last_power_);
+      write<std::uint8_t>(out, power_valid_);
+      if (!initialized_)
+        return;
+      // the neighbour list is rebuilt from its reference positions on reading; its hash checks
+      // that the rebuild gave the same list
+      write_array(out, x_at_build_);
+      write<std::uint64_t>(out, list_.n_entries());
+      write<std::uint64_t>(out, neighbor_list_hash(list_));
+      write_array(out, history_);
+      write_array(out, wall_history_);
+      write_array(out, mesh_history_point_);
+      write_array(out, mesh_history_xi_);
+      write_array(out, mesh_history_weight_);
+      write_array(out, mesh_history_count_);
+      write_array(out, v_pred_);
+      write_array(out, w_pred_);
+      write_array(out, pair_force_);
+      write_array(out, plane_reach_);
+      write<std::uint64_t>(out, planes_always_);
+      write<std::uint64_t>(out, plane_pose_.size());
+      for (const PlaneWall &w : plane_pose_)
+        {
+          write_vec3(out, w.origin);
+          write_vec3(out, w.normal);
+          write_vec3(out, w.u);
+          write_vec3(out, w.v);
+        }
+    }
+
+    void read_state(std::istream &in) override
+    {
+      using namespace checkpoint_io;
+      // everything that must match is checked before anything is changed
+      expect_equal(read_string(in, "the law composition"), Law::composition(),
+                   "contact law composition");
+      expect_equal(read<double>(in, "dt"), dt_, "time step [s]");
+      expect_equal(read<double>(in, "skin"), skin_, "neighbour skin [m]");
+      expect_equal(read<double>(in, "max overlap fraction"), max_overlap_fraction_,
+                   "max overlap fraction");
+      expect_equal<std::uint64_t>(read<std::uint64_t>(in, "particle count"), p_.n_particles(),
+                                  "number of particles");
+      expect_equal<std::uint64_t>(read<std::uint64_t>(in, "wall count"), system_.walls.n_walls(),
+                                  "number of walls");
+      expect_equal<std::uint64_t>(read<std::uint64_t>(in, "mesh count"),
+                                  system_.walls.meshes.size(), "number of mesh walls");
+      const bool initialized = read<std::uint8_t>(in, "stepper state") != 0;
+      n_steps_ = read<std::uint64_t>(in, "step counter");
+      times_.n_rebuilds = read<std::uint64_t>(in, "rebuild counter");
+      tally_ = read<EnergyTally>(in, "energy tally");
+      last_power_ = read<PowerSums>(in, "energy tally");
+      power_valid_ = read<std::uint8_t>(in, "energy tally") != 0;
+      initialized_ = initialized;
+      if (!initialized)
+        {
+          // the first step() initialises from the restored System, as it would have; what this
+          // stepper may have accumulated is dropped, as if it were new
+          list_ = NeighborList{};
+          history_.clear();
+          std::fill(wall_history_.begin(), wall_history_.end(), Vec3::Zero());
+          std::fill(mesh_history_point_.begin(), mesh_history_point_.end(), Vec3::Zero());
+          std::fill(mesh_history_xi_.begin(), mesh_history_xi_.end(), Vec3::Zero());
+          std::fill(mesh_history_weight_.begin(), mesh_history_weight_.end(), 0);
+          std::fill(mesh_history_count_.begin(), mesh_history_count_.end(), 0);
+          return;
+        }
+      const std::int64_t n = p_.n_particles();
+      const std::int64_t n_walls = system_.walls.n_walls();
+      const std::int64_t n_mesh_slots =
+        n * std::int64_t(system_.walls.meshes.size() * mesh_history_slots);
+      read_array(in, x_at_build_, "neighbour-list reference positions", n);
+      const auto n_entries = read<std::uint64_t>(in, "neighbour list");
+      const auto list_hash = read<std::uint64_t>(in, "neighbour list");
+      read_array(in, history_, "pair contact history",
+                 Law::has_tangential ? std::int64_t(n_entries) : 0);
+      read_array(in, wall_history_, "wall contact history",
+                 Law::has_tangential ? n * n_walls : 0);
+      read_array(in, mesh_history_point_, "mesh contact points", n_mesh_slots);
+      read_array(in, mesh_history_xi_, "mesh contact history",
+                 Law::has_tangential ? n_mesh_slots : 0);
+      read_array(in, mesh_history_weight_, "mesh contact weights", n_mesh_slots);
+      read_array(in, mesh_history_count_, "mesh contact counts",
+                 n * std::int64_t(system_.walls.meshes.size()));
+      read_array(in, v_pred_, "predicted velocities", n);
+      read_array(in, w_pred_, "predicted angular velocities", n);
+      read_array(in, pair_force_, "pair forces", std::int64_t(n_entries));
+      read_array(in, plane_reach_, "plane reach", n);
+      planes_always_ = read<std::uint64_t>(in, "plane culling state");
+      const auto n_poses = read<std::uint64_t>(in, "plane culling state");
+      if (n_poses > system_.walls.planes.size())
+        throw FormatError("the plane culling state names " + std::to_string(n_poses) +
+                          " planes; the scene has " +
+                          std::to_string(system_.walls.planes.size()));
+      plane_pose_.assign(system_.walls.planes.begin(), system_.walls.planes.begin() + n_poses);
+      for (PlaneWall &w : plane_pose_)
+        {
+          w.origin = read_vec3(in, "plane culling state");
+          w.normal = read_vec3(in, "plane culling state");
+          w.u = read_vec3(in, "plane culling state");
+          w.v = read_vec3(in, "plane culling state");
+        }
+
+      // the list as it was built: the same particles (slot order, radii, fixed state) at the
+      // positions of that build give the same list, entry for entry
+      ParticleStore at_build = p_;
+      at_build.position = x_at_build_;
+      NeighborList rebuilt;
+      rebuilt.build(at_build, skin_, n_threads_);
+      if (rebuilt.n_entries() != n_entries || neighbor_list_hash(rebuilt) != list_hash)
+        throw FormatError("the neighbour list rebuilt from the stored reference positions differs "
+                          "from the one stored (" +
+                          std::to_string(rebuilt.n_entries()) + " entries against " +
+                          std::to_string(n_entries) + ")");
+      list_ = std::move(rebuilt);
+      column_pos_.resize(list_.n_entries());
+      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
+        column_pos_[list_.column_entry[s]] = s;
+      row_force_.resize(std::size_t(n));
+      if constexpr (Law::rotational)
+        {
+          row_torque_.resize(std::size_t(n));
+          pair_torque_j_.resize(list_.n_entries());
+        }
+      for (MeshWall &m : system_.walls.meshes)
+        m.update_broad_phase(max_radius_); // as after the step that was checkpointed
+    }
+
   private:
+    /// FNV-1a-64 of a neighbour list's rows and entries.
+    static std::uint64_t neighbor_list_hash(const NeighborList &list)
+    {
+      std::uint64_t h = fnv1a_offset;
+      h = fnv1a_64(list.row_start.data(), list.row_start.size() * sizeof(std::size_t), h);
+      return fnv1a_64(list.neighbor.data(), list.neighbor.size() * sizeof(Index), h);
+    }
+
     static void permute_array(std::vector<Vec3> &a, const std::vector<Index> &order)
     {
       std::vector<Vec3> b(a.size());
@@ -215,7 +394,9 @@ namespace dem
           }
     }
 
-    /// Calls f(w, wall, contact) for every wall particle i touches.
+    /// Calls f(w, wall, contact, weight, q) for every wall contact of particle i: weight is the
+    /// Euler weight of a mesh contact (1 for analytic walls), q its index among the mesh's
+    /// contacts of i (0 for analytic walls).
     template <class F>
     void for_each_wall(const Index i, F &&f) const
     {
@@ -224,21 +405,25 @@ namespace dem
       for (const PlaneWall &wall : system_.walls.planes)
         {
           if (wall.contact(p_.position[i], p_.radius[i], wc))
-            f(w, wall, wc);
+            f(w, wall, wc, 1, std::size_t(0));
           ++w;
         }
       for (const CylinderWall &wall : system_.walls.cylinders)
         {
           if (wall.contact(p_.position[i], p_.radius[i], wc))
-            f(w, wall, wc);
+            f(w, wall, wc, 1, std::size_t(0));
           ++w;
         }
       std::vector<MeshContact> found;
       for (const MeshWall &wall : system_.walls.meshes)
         {
           wall.contacts(p_.position[i], p_.radius[i], found);
-          for (const MeshContact &c : found)
-            f(w, wall, WallContact{c.normal, c.point, c.overlap, c.effective_radius});
+          for (std::size_t q = 0; q < found.size(); ++q)
+            {
+              const MeshContact &c = found[q];
+              f(w, wall, WallContact{c.normal, c.point, c.overlap, c.effective_radius}, c.weight,
+                q);
+            }
           ++w;
         }
     }
@@ -310,12 +495,90 @@ namespace dem
       ++times_.n_rebuilds;
     }
 
+    /// Energy terms of one force evaluation, summed over contacts (see energy.h).
+    struct PowerSums
+    {
+      double normal_damping = 0.0, tangential_damping = 0.0, rolling = 0.0; ///< [W]
+      double sliding = 0.0; ///< −F_t·v_t of sliding contacts [W]
+      double wall = 0.0, mesh_wall = 0.0; ///< power of analytic and mesh walls [W]
+      /// springs released by opening contacts, less the spring energy gained while sliding, this
+      /// step [J]
+      double friction = 0.0;
+
+      void add(const PowerSums &o)
+      {
+        normal_damping += o.normal_damping;
+        tangential_damping += o.tangential_damping;
+        sliding += o.sliding;
+        rolling += o.rolling;
+        wall += o.wall;
+        mesh_wall += o.mesh_wall;
+        friction += o.friction;
+      }
+      /// Adds a contact's dissipation, multiplied by its (Euler) weight.
+      void add(const contact::ContactPower &c, const double weight)
+      {
+        normal_damping += weight * c.normal_damping;
+        tangential_damping += weight * c.tangential_damping;
+        sliding += weight * c.sliding;
+        rolling += weight * c.rolling;
+        friction -= weight * c.sliding_spring_change;
+      }
+    };
+
+    /// The force evaluation compiled with or without the energy tally, as set.
+    void compute_forces_tracked()
+    {
+      if (energy_ == EnergyTracking::on)
+        compute_forces<true>();
+      else
+        compute_forces<false>();
+    }
+
+    /// Adds the evaluation's powers to the tally: trapezoidal in time, since a force acts half in
+    /// the step it is computed in and half in the next (energy.h); the first evaluation after
+    /// tracking began only provides P^n.
+    void update_tally(const PowerSums &now)
+    {
+      tally_.friction += now.friction;
+      if (power_valid_)
+        {
+          const double h = 0.5 * dt_;
+          tally_.normal_damping += h * (last_power_.normal_damping + now.normal_damping);
+          tally_.tangential_damping +=
+            h * (last_power_.tangential_damping + now.tangential_damping);
+          tally_.friction += h * (last_power_.sliding + now.sliding);
+          tally_.rolling_friction += h * (last_power_.rolling + now.rolling);
+          tally_.wall_work += h * (last_power_.wall + now.wall);
+          tally_.mesh_wall_work += h * (last_power_.mesh_wall + now.mesh_wall);
+        }
+      last_power_ = now;
+      power_valid_ = true;
+    }
+
+    /// ½ k_t |ξ|² of a tangential spring released when its contact opens, at zero overlap.
+    double released_spring_energy(const InteractionCoefficients &c, const double parameter,
+                                  const Vec3 &xi) const
+    {
+      return 0.5 * Law::Normal::response(c, parameter, 0.0).tangential_stiffness *
+             xi.squaredNorm();
+    }
+
+    static bool is_zero_bits(const Vec3 &v)
+    {
+      return (std::bit_cast<std::uint64_t>(v[0]) | std::bit_cast<std::uint64_t>(v[1]) |
+              std::bit_cast<std::uint64_t>(v[2])) == 0;
+    }
+
+    template <bool tally>
     void compute_forces()
     {
       const Index n = p_.n_particles();
       const std::size_t n_mat = system_.materials.size();
       double worst = 0.0; // largest overlap / smaller radius, where it is near the limit
       const double overlap_guard = max_overlap_fraction_ * (1.0 - 1e-9);
+      if constexpr (tally)
+        row_power_.resize(n);
 
       // 1. every neighbour entry: the force on i (and torques), stored per entry
 #pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) if (parallel_) reduction(max : worst)
@@ -328,6 +591,7 @@ namespace dem
           const InteractionCoefficients *row = &pair_table_[p_.material[i] * n_mat];
           // row sums in entry order: the gather starts from them (same terms, same order)
           Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
+          [[maybe_unused]] PowerSums p_row;
           for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
             {
               const Index j = list_.neighbor[k];
@@ -339,7 +603,16 @@ namespace dem
                 {
                   pair_force_[column_pos_[k]].setZero();
                   if constexpr (Law::has_tangential)
-                    history_[k].setZero();
+                    {
+                      if constexpr (tally)
+                        if (!is_zero_bits(history_[k])) // the contact just opened
+                          {
+                            const InteractionCoefficients &c = row[p_.material[j]];
+                            p_row.friction += released_spring_energy(
+                              c, Law::Normal::pair_parameter(c, ri, rj), history_[k]);
+                          }
+                      history_[k].setZero();
+                    }
                   if constexpr (Law::rotational)
                     pair_torque_j_[column_pos_[k]].setZero();
                   continue;
@@ -371,7 +644,14 @@ namespace dem
               if constexpr (Law::has_rolling)
                 in.r_eff = ri * rj / rsum;
               contact::ContactOutput out;
-              Law::evaluate(c, in, history_slot(k), out);
+              if constexpr (tally)
+                {
+                  contact::ContactPower power;
+                  Law::template evaluate<true>(c, in, history_slot(k), out, &power);
+                  p_row.add(power, 1.0);
+                }
+              else
+                Law::evaluate(c, in, history_slot(k), out);
               const std::size_t s = column_pos_[k];
               pair_force_[s] = out.force;
               f_row += out.force;
@@ -390,6 +670,8 @@ namespace dem
           row_force_[i] = f_row;
           if constexpr (Law::rotational)
             row_torque_[i] = t_row;
+          if constexpr (tally)
+            row_power_[i] = p_row;
         }
 
       // 2. per particle, in a fixed order: gather entries, walls, body force
@@ -407,6 +689,8 @@ namespace dem
       block_mesh_loads_.resize(n_blocks);
       for (auto &records : block_mesh_loads_)
         records.clear();
+      if constexpr (tally)
+        block_power_.assign(n_blocks, PowerSums{});
       const Vec3 g = system_.gravity;
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_) reduction(max : worst)
       for (std::size_t b = 0; b < n_blocks; ++b)
@@ -414,6 +698,8 @@ namespace dem
           const Index end = static_cast<Index>(std::min<std::size_t>(n, (b + 1) * block_size));
           for (Index i = static_cast<Index>(b * block_size); i < end; ++i)
             {
+              if constexpr (tally)
+                block_power_[b].add(row_power_[i]);
               Vec3 f = row_force_[i], t = Vec3::Zero();
               if constexpr (Law::rotational)
                 t = row_torque_[i];
@@ -427,12 +713,19 @@ namespace dem
                 {
                   f += p_.mass[i] * g;
                   if (n_walls > 0)
-                    wall_forces(i, b, n_mat, f, t, worst);
+                    wall_forces<tally>(i, b, n_mat, f, t, worst);
                 }
               p_.force[i] = f;
               if constexpr (Law::rotational)
                 p_.torque[i] = t;
             }
+        }
+      if constexpr (tally)
+        {
+          PowerSums total; // blocks in order: the same sum for any number of threads
+          for (const PowerSums &p : block_power_)
+            total.add(p);
+          update_tally(total);
         }
       for (unsigned int w = 0; w < n_walls; ++w)
         {
@@ -518,7 +811,9 @@ namespace dem
         return scratch_;
     }
 
-    /// Forces of every wall on movable particle i; block partial sums of the wall loads.
+    /// Forces of every wall on movable particle i; block partial sums of the wall loads; with
+    /// `tally`, the contacts' powers added to the block's block_power_[b].
+    template <bool tally>
     void wall_forces(const Index i, const std::size_t b, const std::size_t n_mat, Vec3 &f, Vec3 &t,
                      double &worst)
     {
@@ -527,8 +822,10 @@ namespace dem
       const double r = p_.radius[i];
       // one contact with wall w moving at v_wall at the contact point; `weight` is the mesh
       // contact's Euler weight (1 for analytic walls). Returns the force on the particle.
+      // (always inlined: as a call it costs ~3 % of a frictionless step)
       auto one = [&](const unsigned int w, const WallCommon &wall, const WallContact &wc,
-                     const Vec3 &v_wall, Vec3 &xi, const double weight) -> Vec3 {
+                     const Vec3 &v_wall, Vec3 &xi, const double weight)
+                   __attribute__((always_inline)) -> Vec3 {
         const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
         contact::ContactInput in;
         in.normal = wc.normal;
@@ -551,12 +848,32 @@ namespace dem
         if constexpr (Law::has_rolling)
           in.r_eff = wc.effective_radius;
         contact::ContactOutput out;
-        Law::evaluate(c, in, xi, out);
+        if constexpr (tally)
+          {
+            contact::ContactPower cp;
+            Law::template evaluate<true>(c, in, xi, out, &cp);
+            block_power_[b].add(cp, weight);
+          }
+        else
+          Law::evaluate(c, in, xi, out);
         if (weight != 1.0)
           {
             out.force *= weight;
-            out.tangential *= weight;
-            out.rolling_torque *= weight;
+            if constexpr (Law::has_tangential)
+              out.tangential *= weight;
+            if constexpr (Law::has_rolling)
+              out.rolling_torque *= weight;
+          }
+        if constexpr (tally)
+          {
+            // work of the wall on the particle: the force on it times the velocity of the wall
+            // material at the contact point, and the rolling torque times the wall's spin
+            double p_wall = out.force.dot(v_wall);
+            if constexpr (Law::has_rolling)
+              p_wall += out.rolling_torque.dot(wall.angular_velocity);
+            const bool analytic =
+              w < system_.walls.planes.size() + system_.walls.cylinders.size();
+            (analytic ? block_power_[b].wall : block_power_[b].mesh_wall) += p_wall;
           }
         f += out.force;
         Vec3 reaction_torque = (wc.point - wall.pivot).cross(-out.force);
@@ -582,6 +899,18 @@ namespace dem
         else
           return scratch_wall_;
       };
+      // an analytic wall contact that is not (or no longer) touching drops its spring; with the
+      // tally, what the spring held when the contact just opened is booked
+      auto release = [&](const unsigned int w) {
+        Vec3 &xi = wall_history_[wall_slot(w, i)];
+        if (!is_zero_bits(xi))
+          {
+            const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
+            block_power_[b].friction +=
+              released_spring_energy(c, Law::Normal::wall_parameter(c, r, r), xi);
+          }
+        clear(xi);
+      };
       auto surface = [](const WallCommon &wall, const WallContact &wc) {
         const Vec3 &s = wall.surface_velocity; // conveyor: only its tangential part acts
         return Vec3(wall.velocity_at(wc.point) + s - s.dot(wc.normal) * wc.normal);
@@ -604,7 +933,12 @@ namespace dem
             if (!out_of_reach && wall.contact(x, r, wc))
               one(w, wall, wc, surface(wall, wc), history(w), 1.0);
             else if constexpr (Law::has_tangential)
-              clear(wall_history_[wall_slot(w, i)]);
+              {
+                if constexpr (tally)
+                  release(w);
+                else
+                  clear(wall_history_[wall_slot(w, i)]);
+              }
             ++w;
           }
       for (const CylinderWall &wall : system_.walls.cylinders)
@@ -612,7 +946,12 @@ namespace dem
           if (wall.contact(x, r, wc))
             one(w, wall, wc, wall.velocity_at(wc.point), history(w), 1.0);
           else if constexpr (Law::has_tangential)
-            clear(wall_history_[wall_slot(w, i)]);
+            {
+              if constexpr (tally)
+                release(w);
+              else
+                clear(wall_history_[wall_slot(w, i)]);
+            }
           ++w;
         }
       if (system_.walls.meshes.empty())
@@ -669,6 +1008,15 @@ namespace dem
                   ++n_new;
                 }
             }
+          if constexpr (tally && Law::has_tangential)
+            for (unsigned int q = 0; q < count; ++q) // springs of contacts that ended
+              if (!((taken >> q) & 1) && !is_zero_bits(mesh_history_xi_[base + q]))
+                {
+                  const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
+                  block_power_[b].friction += mesh_history_weight_[base + q] *
+                                    released_spring_energy(c, Law::Normal::wall_parameter(c, r, r),
+                                                           mesh_history_xi_[base + q]);
+                }
           for (std::size_t q = 0; q < n_new; ++q)
             {
               mesh_history_point_[base + q] = new_point[q];
@@ -680,42 +1028,117 @@ namespace dem
         }
     }
 
+    /// A report with the fields every blow-up shares.
+    BlowUpReport blow_up_report(const BlowUpReport::Kind kind, const Index i) const
+    {
+      BlowUpReport r;
+      r.kind = kind;
+      r.time = system_.time;
+      r.particle = p_.id[i];
+      r.position = p_.position[i];
+      r.velocity = p_.velocity[i];
+      r.time_step = dt_;
+      r.critical_time_step = critical_.limit;
+      r.governing_contact = critical_.governing;
+      r.overlap_limit = max_overlap_fraction_;
+      return r;
+    }
+
+    /// The likely cause of an excessive overlap, in words: Δt near the stability limit, a
+    /// closing speed that crosses a large part of the radius per step, or one too high for the
+    /// contact stiffness.
+    std::string overlap_cause(const double approach_speed, const double radius) const
+    {
+      std::ostringstream s;
+      s.precision(3);
+      const double ratio = dt_ / critical_.limit;
+      const double per_step = approach_speed * dt_ / radius;
+      if (ratio > 0.5)
+        s << "dt is " << ratio << " of the critical step (" << critical_.governing
+          << "): too close to the stability limit; reduce the time step";
+      else if (per_step > 0.05)
+        s << "the contact closes by " << per_step << " of the radius per step (approach speed "
+          << approach_speed << " m/s): the impact speed is too high for dt = " << ratio
+          << " of the critical step; reduce dt or the speed";
+      else
+        s << "the approach speed " << approach_speed
+          << " m/s is too high for the contact stiffness (dt is " << ratio
+          << " of the critical step): stiffen the contact (NORMK) or lower the speed";
+      return s.str();
+    }
+
     [[noreturn]] void report_non_finite() const
     {
       for (Index i = 0; i < p_.n_particles(); ++i)
         if (!p_.position[i].allFinite() || !p_.velocity[i].allFinite())
           {
+            BlowUpReport r = blow_up_report(BlowUpReport::Kind::non_finite, i);
+            r.overlap = r.overlap_fraction = r.approach_speed =
+              std::numeric_limits<double>::quiet_NaN();
             std::ostringstream s;
-            s << "blow-up at t = " << system_.time << " s: particle " << p_.id[i]
-              << " has a non-finite position or velocity (NaN/Inf). Likely cause: Δt = " << dt_
-              << " s against the critical step " << critical_.limit << " s ("
-              << critical_.governing << "), or a non-finite input";
-            throw BlowUp(s.str());
+            s.precision(3);
+            s << "a non-finite position or velocity; dt is " << dt_ / critical_.limit
+              << " of the critical step";
+            if (dt_ > 0.5 * critical_.limit)
+              s << ", close to the stability limit: reduce the time step";
+            else
+              s << ", so more likely a non-finite input (position, velocity, force, wall motion) "
+                   "or an earlier contact that blew up";
+            r.cause = s.str();
+            throw BlowUp(std::move(r));
           }
-      throw BlowUp("blow-up: non-finite displacement at t = " + std::to_string(system_.time));
+      BlowUpReport r;
+      r.kind = BlowUpReport::Kind::non_finite;
+      r.time = system_.time;
+      r.time_step = dt_;
+      r.critical_time_step = critical_.limit;
+      r.governing_contact = critical_.governing;
+      r.cause = "a non-finite displacement of a particle whose position and velocity are finite";
+      throw BlowUp(std::move(r));
     }
 
+    /// Finds the contact with the overlap `worst` (relative to the smaller radius) and throws.
     [[noreturn]] void report_overlap(const double worst) const
     {
-      std::ostringstream s;
-      s.precision(6);
-      s << "blow-up at t = " << system_.time << " s: an overlap reached " << worst
-        << " of the smaller radius (limit " << max_overlap_fraction_ << ")";
+      BlowUpReport r;
+      bool found = false;
       for_each_pair_contact([&](std::size_t, const Index i, const Index j,
                                 const contact::ContactInput &in) {
-        if (in.overlap / std::min(p_.radius[i], p_.radius[j]) >= worst * (1 - 1e-12))
-          s << " between particles " << p_.id[i] << " and " << p_.id[j] << " at ("
-            << p_.position[i].transpose() << "), overlap " << in.overlap << " m";
+        const double r_min = std::min(p_.radius[i], p_.radius[j]);
+        if (found || in.overlap / r_min < worst * (1 - 1e-12))
+          return;
+        found = true;
+        r = blow_up_report(BlowUpReport::Kind::excessive_overlap, i);
+        r.partner_particle = p_.id[j];
+        r.overlap = in.overlap;
+        r.overlap_fraction = in.overlap / r_min;
+        const Vec3 normal = (p_.position[i] - p_.position[j]).normalized();
+        r.approach_speed = -(p_.velocity[i] - p_.velocity[j]).dot(normal);
+        r.cause = overlap_cause(r.approach_speed, r_min);
       });
-      for (Index i = 0; i < p_.n_particles(); ++i)
-        for_each_wall(i, [&](const unsigned int, const WallCommon &wall, const WallContact &wc) {
-          if (wc.overlap / p_.radius[i] >= worst * (1 - 1e-12))
-            s << " between particle " << p_.id[i] << " and wall '" << wall.name << "' at ("
-              << p_.position[i].transpose() << "), overlap " << wc.overlap << " m";
+      for (Index i = 0; i < p_.n_particles() && !found; ++i)
+        for_each_wall(i, [&](const unsigned int, const WallCommon &wall, const WallContact &wc,
+                             const int, const std::size_t) {
+          if (found || wc.overlap / p_.radius[i] < worst * (1 - 1e-12))
+            return;
+          found = true;
+          r = blow_up_report(BlowUpReport::Kind::excessive_overlap, i);
+          r.partner_wall = wall.name.empty() ? std::string("(unnamed)") : wall.name;
+          r.overlap = wc.overlap;
+          r.overlap_fraction = wc.overlap / p_.radius[i];
+          r.approach_speed = -(p_.velocity[i] - wall.velocity_at(wc.point)).dot(wc.normal);
+          r.cause = overlap_cause(r.approach_speed, p_.radius[i]);
         });
-      s << ". Likely cause: Δt = " << dt_ << " s against the critical step " << critical_.limit
-        << " s, or impact speeds too high for the contact stiffness";
-      throw BlowUp(s.str());
+      if (!found) // cannot happen: `worst` was measured on one of these contacts
+        {
+          r.kind = BlowUpReport::Kind::excessive_overlap;
+          r.time = system_.time;
+          r.time_step = dt_;
+          r.critical_time_step = critical_.limit;
+          r.overlap_fraction = worst;
+          r.cause = "an overlap beyond the limit on a contact that could not be located again";
+        }
+      throw BlowUp(std::move(r));
     }
 
     static constexpr std::size_t block_size = 512;
@@ -728,6 +1151,12 @@ namespace dem
     double max_overlap_fraction_;
     bool parallel_;
     bool initialized_ = false;
+    EnergyTracking energy_;
+    std::uint64_t n_steps_ = 0;
+    EnergyTally tally_;
+    PowerSums last_power_;     ///< powers of the last evaluation, P^n (trapezoidal rule)
+    bool power_valid_ = false; ///< last_power_ belongs to the previous evaluation
+    std::vector<PowerSums> row_power_, block_power_; ///< per particle row, per block (tally)
 
     std::vector<InteractionCoefficients> pair_table_; ///< [m_i · n_mat + m_j]
     std::vector<InteractionCoefficients> wall_table_; ///< [wall · n_mat + m]

@@ -1,0 +1,122 @@
+#pragma once
+/// @file
+/// Energy bookkeeping: what the contacts dissipate and what moving walls put in, so that the
+/// energy balance of a run can be checked.
+///
+/// <h3>The balance</h3>
+/// With KE the kinetic energy (translation and rotation), PE = −Σ m g·x, E_c the elastic energy
+/// held by the contacts (Stepper::contact_elastic_energy()), D the cumulative dissipation and W
+/// the cumulative work done on the particles by walls, the quantity
+///
+///     KE + PE + E_c + D − W
+///
+/// stays constant up to the time-integration error (energy_balance()).
+///
+/// <h3>How the dissipation is defined, and why this way</h3>
+/// A contact force f^{n+1}, evaluated at the positions x^{n+1}, enters the velocities through two
+/// half kicks, at the end of step n+1 and at the start of step n+2. The kinetic energy it changes
+/// over that window is exactly Δt f^{n+1}·v^{n+1}, since v^{n+1} is the mean of v^{n+1/2} and
+/// v^{n+3/2}. The dissipated power of a contact is therefore taken as the power of the damping
+/// force *actually applied* against the relative velocity at t^{n+1}:
+///   - normal dashpot: P = −(F_n − F_el)·v_n, with F_n the total normal force after the repulsive
+///     floor and the onset weight (contact_law.h), F_el the spring part, v_n = v_rel·n;
+///   - tangential dashpot: P = D_t w |v_t|² (w the onset weight) while the contact sticks;
+///   - rolling resistance: P = −M_r·ω_roll;
+/// each with the *predicted* relative velocities v^{n+1} the dashpot itself reads (stepper_impl.h):
+/// the force is defined with them, so the booked power is the one the force law implies, and the
+/// predicted velocity differs from the true v^{n+1} by (Δt/2)(F^{n+1} − F^n)/m = O(Δt²), so the
+/// booked energy is second-order accurate. Because each force acts half in the step it is computed
+/// and half in the next, the powers are integrated with the trapezoidal rule,
+/// D^{n+1} = D^n + Δt (P^n + P^{n+1}) / 2, which puts D at the same time level as the kinetic
+/// energy of the velocities a user reads after step().
+///
+/// Coulomb sliding: while a contact slides, its tangential force is capped at μ|F_n| and the
+/// spring is reset to carry the cap minus the dashpot, ξ = −(F_t + D_t v_t)/k_t (coulomb.h). The
+/// whole tangential force is then the Coulomb force, so friction is booked as the power it takes
+/// from the motion, −F_t·v_t (trapezoidal, as above), less what the spring gains in that step,
+/// ½ k_t (|ξ^{n+1}|² − |ξ^n|²) (the spring's energy is part of E_c). When the dashpot force
+/// exceeds the cap the reset loads the spring *against* the slip, and the friction tally dips by
+/// the spring's energy until the contact sticks or opens and the spring unloads; the sum stays
+/// exact. A sticking contact's spring is elastic and its dashpot is tangential damping. When a
+/// contact opens with a loaded spring, its energy ½ k_t |ξ|² is booked as friction.
+///
+/// Walls do work W = Σ Δt (f·v_wall + M_r·Ω_wall) (trapezoidal as above), f the force on the
+/// particle, v_wall the velocity of the wall material at the contact point (prescribed motion,
+/// rigid rotation and conveyor surface velocity; for mesh walls the interpolated node velocity),
+/// Ω_wall the wall's angular velocity.
+///
+/// <h3>Limits</h3>
+/// The Hertz–Mindlin tangential spring has a stiffness that grows with the overlap
+/// (k_t = 8 G* √(R* d)); an incremental spring of varying stiffness is not conservative, so its
+/// stored energy ½ k_t |ξ|² changes without work and the balance does not close exactly for
+/// frictional Hertz contacts (the normal and rolling parts do). The constant-torque rolling model
+/// chatters with amplitude M_r Δt/I once rolling has stopped; the energy of that chatter is
+/// booked with the predicted angular velocity, an O(Δt) error per unit time while it lasts; the
+/// transitions between sticking and sliding are first order too. Measured
+/// (tests/dem/test_energy_balance.cpp): a damped impact closes to 1.9e-3 of the impact energy at
+/// Δt = t_c/50 and 1.1e-4 at t_c/200; sliding to rolling to 8e-8; a settling frictional bed with
+/// rolling friction to 2e-3 of the energy dissipated.
+
+#include <string>
+
+namespace dem
+{
+  struct System;
+  class Stepper;
+
+  /// Whether a stepper keeps an EnergyTally. Off, the force loop compiled for it has no energy
+  /// code at all (the same instruction count as before the tally existed, ±0.8 %); on, every
+  /// contact also computes its dissipated power, which costs 6–10 % of a step of a 4096-sphere
+  /// bed (instructions; wall time +1 to +9 %), hence a compile-time choice made once per step.
+  enum class EnergyTracking
+  {
+    off,
+    on
+  };
+
+  /**
+   * Cumulative energies since the stepper was made (or restored from a checkpoint) [J]. All
+   * dissipation terms are ≥ 0 up to round-off; the work terms have either sign. Over mesh contacts
+   * every term carries the contact's Euler weight, like the force does.
+   */
+  struct EnergyTally
+  {
+    double normal_damping = 0.0;     ///< dissipated by the normal dashpots, pairs and walls
+    double tangential_damping = 0.0; ///< dissipated by the tangential dashpots of sticking contacts
+    double friction = 0.0;           ///< dissipated by Coulomb sliding (slip and sliding dashpots)
+    double rolling_friction = 0.0;   ///< dissipated by the rolling-resistance torques
+    /// Work done on the particles by analytic walls (planes, cylinders): prescribed motion,
+    /// rotation and conveyor surface velocity.
+    double wall_work = 0.0;
+    /// Work done on the particles by mesh walls (prescribed motion or nodes moved by a structure).
+    double mesh_wall_work = 0.0;
+
+    /// Sum of the four dissipation terms [J].
+    double dissipated() const
+    {
+      return normal_damping + tangential_damping + friction + rolling_friction;
+    }
+    /// Sum of the two work terms [J].
+    double work() const { return wall_work + mesh_wall_work; }
+  };
+
+  /// The terms of the energy balance at the current state [J].
+  struct EnergyBalance
+  {
+    double kinetic = 0.0;    ///< translational + rotational kinetic energy of the particles
+    double potential = 0.0;  ///< −Σ m g·x over the movable particles
+    double elastic = 0.0;    ///< held by the contacts (Stepper::contact_elastic_energy())
+    double dissipated = 0.0; ///< EnergyTally::dissipated()
+    double work = 0.0;       ///< EnergyTally::work()
+
+    /// kinetic + potential + elastic + dissipated − work: constant up to integration error.
+    double total() const { return kinetic + potential + elastic + dissipated - work; }
+  };
+
+  /// The balance of `system` as advanced by `stepper` (which must track energy, see
+  /// StepperOptions::energy; throws InvalidParameter otherwise).
+  EnergyBalance energy_balance(const System &system, const Stepper &stepper);
+
+  /// "normal damping 1.2e-3 J, tangential damping ..." for logs.
+  std::string to_string(const EnergyTally &tally);
+} // namespace dem
