@@ -1044,16 +1044,19 @@ namespace dem
       return r;
     }
 
-    /// The likely cause of an excessive overlap, in words: Δt near the stability limit, a
-    /// closing speed that crosses a large part of the radius per step, or one too high for the
-    /// contact stiffness.
+    /// The likely cause of an excessive overlap, in words: particles placed overlapping (no
+    /// step taken yet, or not approaching), Δt near the stability limit, a closing speed that
+    /// crosses a large part of the radius per step, or one too high for the contact stiffness.
     std::string overlap_cause(const double approach_speed, const double radius) const
     {
       std::ostringstream s;
       s.precision(3);
       const double ratio = dt_ / critical_.limit;
       const double per_step = approach_speed * dt_ / radius;
-      if (ratio > 0.5)
+      if (n_steps_ == 0 || !(approach_speed > 0.0))
+        s << "the particles overlap without approaching each other: they were placed (or "
+             "inserted) overlapping; check the initial positions and radii";
+      else if (ratio > 0.5)
         s << "dt is " << ratio << " of the critical step (" << critical_.governing
           << "): too close to the stability limit; reduce the time step";
       else if (per_step > 0.05)
