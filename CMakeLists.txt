@@ -11,6 +11,7 @@ endif()
 option(DEMFEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DEMFEM_BUILD_BENCHMARKS "Build Google Benchmark kernels and scene benchmarks" ON)
 option(DEMFEM_BUILD_EXAMPLES "Build the example drivers" ON)
+option(DEMFEM_BUILD_FUZZERS "Build the libFuzzer targets (clang only, not in CI; see scripts/fuzz)" OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -20,21 +21,20 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(demfem_warnings INTERFACE)
 target_compile_options(demfem_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# Before the subdirectories: app/ registers an example's smoke test of its own.
+if(DEMFEM_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(dem)
 add_subdirectory(coupling)
 
 # deal.II is for fem_plugin/ and app/ only (arrows: app -> fem_plugin -> coupling -> dem).
 include(cmake/demfem_dealii.cmake)
-# TODO(issues 3, 5): the guards go once both folders have landed.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fem_plugin/CMakeLists.txt)
-  add_subdirectory(fem_plugin)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
-  add_subdirectory(app)
-endif()
+add_subdirectory(fem_plugin)
+add_subdirectory(app)
 
 if(DEMFEM_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(DEMFEM_BUILD_BENCHMARKS)
@@ -42,6 +42,9 @@ if(DEMFEM_BUILD_BENCHMARKS)
 endif()
 if(DEMFEM_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(DEMFEM_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # --- package config so that an outside project can find_package(demfem) ---

@@ -10,7 +10,6 @@ add_executable(settled_bed settled_bed.cpp)
 target_link_libraries(settled_bed PRIVATE demfem::dem demfem_warnings)
 target_compile_options(settled_bed PRIVATE $<$<CONFIG:Release>:-O3>)
 
-if(TARGET demfem::fem_plugin)
-  add_executable(fe_operators fe_operators.cpp)
-  target_link_libraries(fe_operators PRIVATE demfem::fem_plugin demfem_warnings)
-endif()
+# The FE plugin's internal force: Trilinos matrix against matrix-free, on a belt mesh.
+add_executable(fe_operators fe_operators.cpp)
+target_link_libraries(fe_operators PRIVATE demfem::fem_plugin demfem_warnings)

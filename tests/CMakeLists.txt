@@ -15,11 +15,7 @@ endfunction()
 
 demfem_add_tests(dem demfem::dem)
 demfem_add_tests(coupling demfem::coupling)
-if(TARGET demfem::fem_plugin)
-  add_subdirectory(fem_plugin)
-endif()
-if(TARGET demfem::app)
-  demfem_add_tests(app demfem::app)
-endif()
+add_subdirectory(fem_plugin)
+demfem_add_tests(app demfem::app)
 
 add_subdirectory(install)

@@ -1044,8 +1044,8 @@ namespace dem
       return r;
     }
 
-    /// The likely cause of an excessive overlap, in words: particles placed overlapping (no
-    /// step taken yet, or not approaching), Δt near the stability limit, a closing speed that
+    /// The likely cause of an excessive overlap, in words: particles placed overlapping (not
+    /// approaching each other), Δt near the stability limit, a closing speed that
     /// crosses a large part of the radius per step, or one too high for the contact stiffness.
     std::string overlap_cause(const double approach_speed, const double radius) const
     {
@@ -1053,7 +1053,7 @@ namespace dem
       s.precision(3);
       const double ratio = dt_ / critical_.limit;
       const double per_step = approach_speed * dt_ / radius;
-      if (n_steps_ == 0 || !(approach_speed > 0.0))
+      if (!(approach_speed > 0.0))
         s << "the particles overlap without approaching each other: they were placed (or "
              "inserted) overlapping; check the initial positions and radii";
       else if (ratio > 0.5)

@@ -1,0 +1,26 @@
+# demfem::app — scene files, keyword import, insertion, the run loop and its outputs — and the
+# `demfem` command. deal.II (ParameterHandler) is used inside src/*.cpp only: no header under
+# include/app/ includes it, so tests and users of the library compile without it.
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM app_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+add_library(demfem_app ${app_sources})
+add_library(demfem::app ALIAS demfem_app)
+target_include_directories(demfem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(demfem_app PUBLIC demfem::dem PRIVATE demfem_dealii demfem_warnings)
+# GCC 12 reports -Wrestrict on std::string concatenation inlined at -O2/-O3 (a false positive,
+# GCC bug 105329); the code it points at is the standard library's own.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(demfem_app PRIVATE -Wno-restrict)
+endif()
+
+add_executable(demfem src/main.cpp)
+target_link_libraries(demfem PRIVATE demfem_app demfem_warnings)
+install(TARGETS demfem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Smoke test of the scene example: `demfem run` on a shortened pile (a pour onto a floor).
+if(DEMFEM_BUILD_TESTS)
+  add_test(NAME example_06_pile_smoke
+           COMMAND demfem run ${PROJECT_SOURCE_DIR}/examples/06_pile/pile_smoke.prm --quiet
+                   --output-dir ${CMAKE_CURRENT_BINARY_DIR}/example_06_pile_smoke)
+  set_tests_properties(example_06_pile_smoke PROPERTIES TIMEOUT 120)
+endif()

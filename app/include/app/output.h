@@ -1,0 +1,36 @@
+#pragma once
+/// @file
+/// What a run writes: ParaView files (VTU XML, ASCII, and the PVD collections that index them)
+/// for particles and walls, and the atomic file write every output goes through.
+
+#include <dem/core/types.h>
+#include <dem/system/system.h>
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace app
+{
+  /// Writes `content` to `path` + ".tmp", flushes and closes it, then renames it over `path`, so
+  /// that a run killed at any moment leaves either the old file or the new one, never a torn one.
+  /// Throws std::runtime_error naming the file when it cannot be written.
+  void write_file_atomically(const std::filesystem::path &path, const std::string &content);
+
+  /// Particles as a VTK UnstructuredGrid of vertices, with point data id, radius, velocity,
+  /// angular_velocity, force, torque and material.
+  std::string particles_vtu(const dem::System &system);
+
+  /**
+   * Walls as a VTK UnstructuredGrid of polygons, with cell data wall (index), force and torque
+   * (the wall's total load). Rectangles and mesh walls are drawn as they are; an infinite plane
+   * and a cylinder (which has no length) are drawn over the box [lo, hi] that the caller chooses
+   * (e.g. the particles' bounding box, enlarged): planes as the square of the plane through the
+   * box, cylinders as 48 facets around the axis between the box's extreme axial positions.
+   */
+  std::string walls_vtu(const dem::System &system, const dem::Vec3 &lo, const dem::Vec3 &hi);
+
+  /// A PVD collection: (time, file name relative to the .pvd) per snapshot.
+  std::string pvd(const std::vector<std::pair<double, std::string>> &snapshots);
+} // namespace app

@@ -1,0 +1,338 @@
+#pragma once
+/// @file
+/// A scene as the user writes it: every value a `.prm`/`.json` scene file or an LS-DYNA keyword
+/// deck can set, in plain structs (no deal.II, no Eigen), with the defaults a scene file
+/// starts from.
+///
+/// A Scene is input, not state: app::build_system() turns it into a dem::System and
+/// dem::StepperOptions, inserting particles as its InsertionSpecs say. Two scenes compare equal
+/// field by field (operator==, or compare() which names the first difference), which is how a
+/// test asserts that an imported keyword deck equals a hand-written scene file.
+///
+/// Units are SI throughout: m, s, kg, Pa, N, rad.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace app
+{
+  /// A 3-vector of a scene (a position, direction, velocity, ...).
+  struct Vector3
+  {
+    double x = 0.0, y = 0.0, z = 0.0;
+    bool operator==(const Vector3 &) const = default;
+  };
+
+  /// How a particle's mass and inertia follow from its material (dem::MassConvention).
+  enum class MassConvention
+  {
+    density, ///< `*ELEMENT_DISCRETE_SPHERE`: M = 4/3 π r³ ρ, eq. (2)
+    volume   ///< `*ELEMENT_DISCRETE_SPHERE_VOLUME`: unit-density volume scaled by ρ
+  };
+
+  /// An elastic material (`*MAT_ELASTIC`) and the mass convention of the spheres made of it.
+  struct MaterialSpec
+  {
+    std::string name;            ///< referenced by insertions and walls; unique
+    double young_modulus = 1e9;  ///< E [Pa], E > 0
+    double poisson_ratio = 0.25; ///< ν [-], −1 < ν < 0.5
+    double density = 2500.0;     ///< ρ [kg/m³], ρ > 0
+    MassConvention mass_convention = MassConvention::density;
+    bool operator==(const MaterialSpec &) const = default;
+  };
+
+  /// The normal force law (dem::NormalModel).
+  enum class NormalLaw
+  {
+    linear_lsdyna, ///< eq. (5), damping eq. (7)
+    hertz          ///< Hertz–Mindlin with Tsuji damping from the restitution
+  };
+
+  /// Whether the total normal force may pull (dem::NormalForceSign).
+  enum class ForceSign
+  {
+    repulsive_only,
+    tensile_allowed
+  };
+
+  /// Contact parameters shared by the particle card and the wall coupling
+  /// (dem::InteractionParameters; `*DEFINE_DE_TO_SURFACE_COUPLING` for walls).
+  struct InteractionSpec
+  {
+    double ndamp = 0.0;        ///< NDAMP [-], 0 ≤ NDAMP ≤ 1, eq. (7)
+    double tdamp = 0.0;        ///< TDAMP [-], 0 ≤ TDAMP ≤ 1
+    double fric = 0.0;         ///< FRIC μ [-], μ ≥ 0, eq. (8)
+    double fricr = 0.0;        ///< FRICR μ_r [-], μ_r ≥ 0, eq. (9)
+    double normk = 0.01;       ///< NORMK: > 0 scale [-] of eq. (5); < 0: |NORMK| = K_n [N/m]
+    double sheark = 2.0 / 7.0; ///< SHEARK [-], 0 < SHEARK ≤ 1: K_t = SHEARK·K_n
+    double restitution = 0.5;  ///< e [-], 0 < e ≤ 1 (Hertz–Mindlin only)
+    bool operator==(const InteractionSpec &) const = default;
+  };
+
+  /**
+   * `*CONTROL_DISCRETE_ELEMENT`, both cards. The first six fields of card 1 are the
+   * particle–particle InteractionSpec; the capillary fields (CAP, GAMMA, CAPVOL, CAPANG) are read
+   * and range-checked, but the core has no capillary model yet: a scene with CAP ≠ 0 is refused
+   * by build_system() with a "not supported yet" error, never silently run dry.
+   */
+  struct DiscreteElementControl
+  {
+    InteractionSpec particle; ///< NDAMP TDAMP FRIC FRICR NORMK SHEARK (+ e for Hertz)
+    int cap = 0;              ///< CAP: 0 dry particles, 1 wet (capillary force); only 0 runs
+    int mxnsc = 0; ///< MXNSC: max. neighbours per sphere (LS-DYNA memory hint), ≥ 0; the core sizes
+                   ///< its lists itself
+    double gamma = 0.0;  ///< GAMMA [N/m]: liquid surface tension, ≥ 0
+    double capvol = 0.0; ///< CAPVOL [-]: liquid volume fraction of the bridge, ≥ 0
+    double capang = 0.0; ///< CAPANG [deg]: contact angle, 0 ≤ CAPANG ≤ 90
+    bool operator==(const DiscreteElementControl &) const = default;
+  };
+
+  /// The scene's contact law.
+  struct ContactSpec
+  {
+    NormalLaw normal = NormalLaw::linear_lsdyna;
+    ForceSign sign = ForceSign::repulsive_only;
+    DiscreteElementControl control;
+    bool operator==(const ContactSpec &) const = default;
+  };
+
+  /// What every wall has: its coupling card, optional material, prescribed motion.
+  struct WallCommonSpec
+  {
+    std::string name;         ///< for messages and output; unique among walls
+    InteractionSpec coupling; ///< `*DEFINE_DE_TO_SURFACE_COUPLING`
+    std::string material;     ///< material name (Hertz walls); empty: rigid
+    Vector3 velocity;         ///< prescribed translation [m/s]
+    Vector3 angular_velocity; ///< prescribed rotation [rad/s] about `pivot`
+    Vector3 pivot;            ///< centre of rotation and of the reported torque [m]
+    Vector3 surface_velocity; ///< conveyor surface velocity [m/s] (planes only)
+    bool operator==(const WallCommonSpec &) const = default;
+  };
+
+  /// A plane wall: infinite (`half_extent_u` = `half_extent_v` = 0) or a rectangle.
+  struct PlaneSpec
+  {
+    enum class Kind
+    {
+      infinite,
+      rectangle
+    };
+    WallCommonSpec common;
+    Kind kind = Kind::infinite;
+    Vector3 origin;             ///< a point of the plane; the centre of a rectangle [m]
+    Vector3 normal{0, 0, 1};    ///< towards the particles; need not be unit
+    Vector3 u{1, 0, 0};         ///< rectangle edge direction (made orthogonal to the normal)
+    double half_extent_u = 0.0; ///< rectangle half length along u [m], > 0
+    double half_extent_v = 0.0; ///< rectangle half length along normal × u [m], > 0
+    bool operator==(const PlaneSpec &) const = default;
+  };
+
+  /// A cylinder wall (a drum with particles inside, a roller with them outside).
+  struct CylinderSpec
+  {
+    enum class Side
+    {
+      inside,
+      outside
+    };
+    WallCommonSpec common;
+    Vector3 axis_point;    ///< a point of the axis [m]
+    Vector3 axis{0, 0, 1}; ///< axis direction; need not be unit
+    double radius = 1.0;   ///< [m], > 0
+    Side side = Side::inside;
+    bool operator==(const CylinderSpec &) const = default;
+  };
+
+  /// A rigid mesh wall read from an STL file, scaled then translated.
+  struct MeshWallSpec
+  {
+    WallCommonSpec common;
+    std::string stl_file;         ///< relative paths are relative to the scene file
+    double scale = 1.0;           ///< factor applied to the STL coordinates (e.g. 1e-3 for mm), > 0
+    Vector3 translation;          ///< added after scaling [m]
+    double merge_tolerance = 0.0; ///< node merging distance [m] (dem::read_stl), ≥ 0
+    bool operator==(const MeshWallSpec &) const = default;
+  };
+
+  /// One sphere of an explicit list (`*NODE` + `*ELEMENT_DISCRETE_SPHERE`, or a CSV row).
+  struct ParticleRecord
+  {
+    Vector3 position;    ///< [m]
+    double radius = 0.0; ///< [m], > 0
+    Vector3 velocity;    ///< [m/s]
+    bool operator==(const ParticleRecord &) const = default;
+  };
+
+  /// One class of a sieve table: radii in [min_radius, max_radius) carrying `mass_fraction` of
+  /// the mass.
+  struct SieveClass
+  {
+    double min_radius = 0.0;    ///< [m], > 0
+    double max_radius = 0.0;    ///< [m], > min_radius
+    double mass_fraction = 0.0; ///< [-], > 0; the fractions of a table sum to 1
+    bool operator==(const SieveClass &) const = default;
+  };
+
+  /// The radius distribution of generated particles. Every kind but `fixed` is truncated to
+  /// [min_radius, max_radius] (by rejection, so the shape inside the bounds is kept).
+  struct SizeDistribution
+  {
+    enum class Kind
+    {
+      fixed,      ///< every radius = `radius`
+      uniform,    ///< radius uniform in [min_radius, max_radius]
+      normal,     ///< radius ~ N(mean_radius, std_dev²), truncated
+      log_normal, ///< ln radius ~ N(ln median_radius, log_std_dev²), truncated
+      sieve       ///< classes by mass fraction, radius uniform within a class
+    };
+    Kind kind = Kind::fixed;
+    double radius = 0.005;         ///< fixed radius [m]
+    double min_radius = 0.0;       ///< lower truncation [m]
+    double max_radius = 0.0;       ///< upper truncation [m]
+    double mean_radius = 0.0;      ///< normal: mean [m]
+    double std_dev = 0.0;          ///< normal: standard deviation [m]
+    double median_radius = 0.0;    ///< log-normal: median = exp(mean of ln r) [m]
+    double log_std_dev = 0.0;      ///< log-normal: standard deviation of ln r [-]
+    std::vector<SieveClass> sieve; ///< sieve table
+    bool operator==(const SizeDistribution &) const = default;
+  };
+
+  /**
+   * A way of putting particles into the scene. Every kind but `pour` inserts at t = 0; a pour
+   * adds particles during the run. Radii are multiplied by the scene's coarse-graining scale
+   * factor after sampling.
+   */
+  struct InsertionSpec
+  {
+    enum class Kind
+    {
+      list,          ///< `particles` as given (keyword import, or inline)
+      csv,           ///< rows x,y,z,r[,vx,vy,vz] of `csv_file`
+      lattice,       ///< a simple cubic lattice of n_x × n_y × n_z spheres
+      fill_box,      ///< random non-overlapping spheres in [box_min, box_max]
+      fill_cylinder, ///< random non-overlapping spheres in a cylinder
+      pour           ///< particles created on an inlet rectangle during the run
+    };
+    /// What a random fill aims at.
+    enum class Target
+    {
+      count,         ///< `count` particles
+      solid_fraction ///< sphere volume / region volume ≥ `solid_fraction`
+    };
+    /// How a pour's rate is given.
+    enum class RateKind
+    {
+      particles, ///< particles per second
+      mass       ///< kg per second
+    };
+
+    std::string name; ///< for messages
+    Kind kind = Kind::lattice;
+    std::string material;  ///< material name
+    SizeDistribution size; ///< lattice, fills, pour
+    Vector3 velocity;      ///< initial velocity of generated particles [m/s]
+
+    std::vector<ParticleRecord> particles; ///< list
+    std::string csv_file;                  ///< csv; relative to the scene file
+
+    Vector3 lattice_origin;                    ///< centre of the first sphere [m]
+    Vector3 lattice_spacing{0.01, 0.01, 0.01}; ///< centre distance per axis [m], > 0
+    unsigned int n_x = 1, n_y = 1, n_z = 1;    ///< lattice counts, ≥ 1
+
+    Vector3 box_min, box_max;       ///< fill_box region [m]
+    Vector3 cylinder_base;          ///< fill_cylinder: centre of the base disc [m]
+    Vector3 cylinder_axis{0, 0, 1}; ///< fill_cylinder axis direction
+    double cylinder_radius = 0.0;   ///< [m], > 0
+    double cylinder_height = 0.0;   ///< [m], > 0
+    Target target = Target::count;
+    unsigned long count = 0;     ///< fills: target count
+    double solid_fraction = 0.0; ///< fills: target solid fraction, 0 < φ ≤ 0.6
+
+    Vector3 inlet_centre;      ///< pour: centre of the inlet rectangle [m]
+    Vector3 inlet_u{1, 0, 0};  ///< pour: first edge direction of the inlet
+    Vector3 inlet_v{0, 1, 0};  ///< pour: second edge direction of the inlet
+    double inlet_half_u = 0.0; ///< [m], > 0
+    double inlet_half_v = 0.0; ///< [m], > 0
+    RateKind rate_kind = RateKind::particles;
+    double rate = 0.0;       ///< particles/s or kg/s, > 0
+    double start_time = 0.0; ///< pour starts [s]
+    double stop_time = 0.0;  ///< pour stops [s], > start_time
+    double insertion_interval =
+        0.0; ///< batch period [s]; 0: chosen from the free-fall time through one diameter
+    unsigned long max_particles = 0; ///< pour: stop after this many (0: no limit)
+
+    bool operator==(const InsertionSpec &) const = default;
+  };
+
+  /// Coarse graining: radii of generated particles are multiplied by `scale_factor`; the scale
+  /// number S_n = D/r of eq. (4) is reported for the named length D, with a warning below 10.
+  struct CoarseGraining
+  {
+    double scale_factor = 1.0; ///< [-], > 0
+    std::string length_name;   ///< e.g. "hopper outlet diameter"; empty: no S_n report
+    double length = 0.0;       ///< D [m], ≥ 0
+    bool operator==(const CoarseGraining &) const = default;
+  };
+
+  /// How Δt is chosen and when the run ends.
+  struct TimeSpec
+  {
+    enum class StepKind
+    {
+      critical_fraction, ///< Δt = `fraction` × the critical step
+      absolute           ///< Δt = `time_step`, refused above the critical step
+    };
+    double end_time = 1.0; ///< [s], > 0
+    StepKind step_kind = StepKind::critical_fraction;
+    double fraction = 0.1;             ///< 0 < fraction ≤ 1
+    double time_step = 0.0;            ///< [s], > 0 when absolute
+    double skin = 0.0;                 ///< Verlet skin [m]; 0: 0.1 × smallest diameter
+    unsigned int n_threads = 0;        ///< 0: automatic
+    double max_overlap_fraction = 0.5; ///< blow-up threshold overlap / radius, 0 < f ≤ 1
+    bool operator==(const TimeSpec &) const = default;
+  };
+
+  /// What a run writes and how often (intervals in simulated time; 0 switches a stream off).
+  struct OutputSpec
+  {
+    std::string directory = "output";  ///< relative to the working directory
+    double vtu_interval = 0.0;         ///< particles and walls as PVD + VTU [s]
+    double diagnostics_interval = 0.0; ///< diagnostics.csv row [s]
+    double checkpoint_interval = 0.0;  ///< checkpoint file [s]
+    bool operator==(const OutputSpec &) const = default;
+  };
+
+  /// The full state of chosen particles every `every_n_steps` steps, to `<name>.csv`.
+  struct ProbeSpec
+  {
+    std::string name;                ///< file stem; unique
+    std::vector<std::uint64_t> ids;  ///< stable particle ids (insertion order, from 0)
+    unsigned long every_n_steps = 1; ///< ≥ 1
+    bool operator==(const ProbeSpec &) const = default;
+  };
+
+  /// Everything a scene sets.
+  struct Scene
+  {
+    std::string title; ///< free text, echoed in outputs
+    std::vector<MaterialSpec> materials;
+    ContactSpec contact;
+    std::vector<PlaneSpec> planes;
+    std::vector<CylinderSpec> cylinders;
+    std::vector<MeshWallSpec> meshes;
+    Vector3 gravity{0, 0, -9.81}; ///< [m/s²]
+    TimeSpec time;
+    OutputSpec output;
+    std::uint64_t seed = 1; ///< random insertion; same seed, same particles
+    std::vector<InsertionSpec> insertions;
+    CoarseGraining coarse_graining;
+    std::vector<ProbeSpec> probes;
+
+    bool operator==(const Scene &) const = default;
+  };
+
+  /// Empty when a == b; otherwise the path of the first field that differs with both values,
+  /// e.g. "contact.control.particle.ndamp: 0.7 vs 0.5".
+  std::string compare(const Scene &a, const Scene &b);
+} // namespace app

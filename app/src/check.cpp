@@ -1,0 +1,208 @@
+/// @file
+/// `demfem check`: what a scene derives, printed without running it.
+
+#include <app/input_error.h>
+#include <app/run.h>
+#include <app/scene_builder.h>
+
+#include <dem/contact/interaction_coefficients.h>
+#include <dem/core/error.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <ostream>
+
+namespace app
+{
+  namespace
+  {
+    std::string g(const double v)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.4g", v);
+      return b;
+    }
+
+    double sphere_mass(const double r, const double rho)
+    {
+      return 4.0 / 3.0 * std::numbers::pi * r * r * r * rho;
+    }
+
+    /// Radius range and count per material at t = 0 and what pours may add.
+    struct Range
+    {
+      double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+      std::size_t n_initial = 0;
+      double n_poured = 0.0;
+      bool present() const { return hi > 0; }
+    };
+  } // namespace
+
+  void check_scene(const Scene &scene, const std::filesystem::path &scene_file,
+                   const SourceMap *source, std::ostream &out)
+  {
+    BuiltScene built = build_scene(scene, scene_file, source);
+    const dem::System &s = built.system;
+    const double scale = scene.coarse_graining.scale_factor;
+
+    std::vector<Range> range(s.materials.size());
+    for (std::size_t i = 0; i < s.particles.n_particles(); ++i)
+      {
+        Range &r = range[s.particles.material[i]];
+        r.lo = std::min(r.lo, s.particles.radius[i]);
+        r.hi = std::max(r.hi, s.particles.radius[i]);
+        ++r.n_initial;
+      }
+    double n_poured = 0.0;
+    for (const InsertionSpec &in : scene.insertions)
+      if (in.kind == InsertionSpec::Kind::pour)
+        {
+          std::size_t m = 0;
+          while (scene.materials[m].name != in.material)
+            ++m;
+          Range &r = range[m];
+          r.lo = std::min(r.lo, min_radius(in.size) * scale);
+          r.hi = std::max(r.hi, max_radius(in.size) * scale);
+          double n = in.rate * (in.stop_time - in.start_time);
+          if (in.rate_kind == InsertionSpec::RateKind::mass)
+            {
+              // the mean sphere mass of the distribution, from a sample (not the run's stream)
+              Random sample(12345);
+              double mass = 0.0;
+              constexpr int n_sample = 4000;
+              for (int k = 0; k < n_sample; ++k)
+                mass +=
+                    sphere_mass(sample_radius(in.size, sample) * scale, scene.materials[m].density);
+              n /= mass / n_sample;
+            }
+          if (in.max_particles > 0)
+            n = std::min(n, double(in.max_particles));
+          r.n_poured += n;
+          n_poured += n;
+        }
+
+    out << "scene            " << scene_file.string()
+        << (scene.title.empty() ? "" : "  \"" + scene.title + "\"") << "\n";
+    out << "particles        " << s.particles.n_particles() << " at t = 0";
+    if (!built.pours.empty())
+      out << ", about " << std::llround(n_poured) << " more from " << built.pours.size()
+          << " pour(s) (batches every " << g(built.pours.front().pour.interval()) << " s)";
+    out << "\n";
+    for (std::size_t m = 0; m < range.size(); ++m)
+      if (range[m].present())
+        out << "  " << s.materials[m].name << ": radius " << g(range[m].lo) << " .. "
+            << g(range[m].hi) << " m, " << range[m].n_initial << " at t = 0\n";
+
+    // the law composition, from a stepper made for the scene (with pour particles if it starts
+    // empty)
+    dem::System probe = s;
+    for (const ScheduledPour &p : built.pours)
+      probe.add_particle(dem::Vec3(0, 0, 1e6 + 10.0 * probe.particles.n_particles()),
+                         range[p.material].hi, p.material, dem::Vec3::Zero(), p.convention);
+    std::string composition;
+    try
+      {
+        composition = dem::make_stepper(probe, built.options)->composition();
+      }
+    catch (const dem::InvalidParameter &e)
+      {
+        throw InputError(scene_file.string(), 0, e.parameter(), "", e.what());
+      }
+    out << "contact law      " << composition << "\n";
+
+    const bool hertz = s.contact.normal == dem::NormalModel::hertz;
+    out << (hertz ? "pairs (Hertz-Mindlin: stiffness k = dF/dd and damping D = gamma sqrt(m* k) "
+                    "at an overlap of 1 % of R*)\n"
+                  : "pairs (eq. 5: K_n, K_t = SHEARK K_n; eq. 7: D = 2 DAMP sqrt(m* K))\n");
+    auto stiffness = [&](const dem::InteractionCoefficients &c, const double r1, const double r2,
+                         const bool wall, double &kn, double &kt, double &r_star) {
+      r_star = wall ? r1 : r1 * r2 / (r1 + r2);
+      if (hertz)
+        {
+          const double d = 0.01 * r_star;
+          kn = 2.0 * c.e_star * std::sqrt(r_star * d);
+          kt = 8.0 * c.g_star * std::sqrt(r_star * d);
+        }
+      else
+        {
+          kn = c.normk < 0 ? -c.normk
+               : wall
+                   ? c.normk * c.kappa_i * r1
+                   : c.normk * c.kappa_i * r1 * c.kappa_j * r2 / (c.kappa_i * r1 + c.kappa_j * r2);
+          kt = c.sheark * kn;
+        }
+    };
+    for (std::size_t a = 0; a < range.size(); ++a)
+      for (std::size_t b = a; b < range.size(); ++b)
+        {
+          if (!range[a].present() || !range[b].present())
+            continue;
+          const auto c = dem::make_coefficients(s.contact, s.contact.particle, s.materials[a],
+                                                &s.materials[b]);
+          auto radii = [](const Range &r) {
+            return r.lo == r.hi ? std::vector<double>{r.lo} : std::vector<double>{r.lo, r.hi};
+          };
+          for (const double r1 : radii(range[a]))
+            for (const double r2 : radii(range[b]))
+              {
+                if (a == b && r2 < r1)
+                  continue; // the same pairing as (r2, r1)
+                double kn, kt, rs;
+                stiffness(c, r1, r2, false, kn, kt, rs);
+                const double m1 = sphere_mass(r1, s.materials[a].density),
+                             m2 = sphere_mass(r2, s.materials[b].density);
+                const double m_star = m1 * m2 / (m1 + m2);
+                out << "  " << s.materials[a].name << " r=" << g(r1) << " / " << s.materials[b].name
+                    << " r=" << g(r2) << ": K_n = " << g(kn) << " N/m, K_t = " << g(kt)
+                    << " N/m, D_n = " << g(c.normal_damping * std::sqrt(m_star * kn))
+                    << " N s/m, D_t = " << g(c.tangential_damping * std::sqrt(m_star * kt))
+                    << " N s/m\n";
+              }
+        }
+    if (s.walls.n_walls() > 0)
+      out << "walls\n";
+    for (unsigned w = 0; w < s.walls.n_walls(); ++w)
+      {
+        const dem::WallCommon &wall = s.walls.common(w);
+        for (std::size_t m = 0; m < range.size(); ++m)
+          {
+            if (!range[m].present())
+              continue;
+            const auto c = dem::make_coefficients(
+                s.contact, wall.coupling, s.materials[m],
+                wall.material >= 0 ? &s.materials[std::size_t(wall.material)] : nullptr);
+            const double r = range[m].lo;
+            double kn, kt, rs;
+            stiffness(c, r, r, true, kn, kt, rs);
+            const double mass = sphere_mass(r, s.materials[m].density);
+            out << "  " << wall.name << " / " << s.materials[m].name << " r=" << g(r)
+                << ": K_n = " << g(kn) << " N/m, K_t = " << g(kt)
+                << " N/m, D_n = " << g(c.normal_damping * std::sqrt(mass * kn)) << " N s/m\n";
+          }
+      }
+
+    const double dt = built.options.time_step;
+    out << "critical step    " << g(built.critical.limit) << " s (" << built.critical.governing
+        << ")\n";
+    out << "chosen step      " << g(dt) << " s = " << g(dt / built.critical.limit)
+        << " x critical; " << std::llround(std::ceil(scene.time.end_time / dt * (1 - 1e-9)))
+        << " steps to t = " << g(scene.time.end_time) << " s\n";
+
+    // memory: particle arrays (5 vectors, 4 scalars, material, id), the stepper's per-particle
+    // state (predicted velocities, wall history per wall) and about 8 neighbour entries per
+    // particle in a dense packing (two indices, a history vector and a force slot each)
+    const double n = double(s.particles.n_particles()) + n_poured;
+    const double per_particle = 5 * 24 + 4 * 8 + 4 + 8 + 2 * 24 + 24.0 * s.walls.n_walls() + 8 * 64;
+    out << "memory estimate  about " << g(n * per_particle / 1048576.0) << " MiB for "
+        << std::llround(n) << " particles (" << g(per_particle) << " bytes each)\n";
+    out << "skin             " << g(built.options.skin) << " m\n";
+    if (built.scale_number > 0)
+      out << "scale number     S_n = " << g(built.scale_number) << " ("
+          << scene.coarse_graining.length_name << " / largest radius, eq. 4)\n";
+    for (const std::string &w : built.warnings)
+      out << "warning: " << w << "\n";
+  }
+} // namespace app

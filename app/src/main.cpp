@@ -1,0 +1,190 @@
+/// @file
+/// The `demfem` command: a thin dispatcher over the app library.
+
+#include <app/input_error.h>
+#include <app/keyword_deck.h>
+#include <app/output.h>
+#include <app/run.h>
+#include <app/scene_file.h>
+
+#include <dem/core/error.h>
+
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+  constexpr const char *usage =
+      "usage: demfem run <scene.prm|scene.json|deck.k> [--restart <checkpoint>] "
+      "[--progress|--quiet]\n"
+      "                  [--output-dir <directory>]\n"
+      "       demfem check <scene.prm|scene.json|deck.k>\n"
+      "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
+      "       demfem --print-parameters\n"
+      "       demfem --help\n"
+      "exit status: 0 success, 1 bad input or failed output, 2 bad command line, 3 blow-up,\n"
+      "             130 interrupted (a checkpoint was written)\n";
+
+  /// A bad command line: the message and the usage go to stderr, exit status 2.
+  struct UsageError : std::runtime_error
+  {
+    using std::runtime_error::runtime_error;
+  };
+
+  bool is_keyword_deck(const std::filesystem::path &p)
+  {
+    const std::string e = p.extension().string();
+    return e == ".k" || e == ".key" || e == ".dyn";
+  }
+
+  /// A scene from a scene file or, through the keyword importer, from an LS-DYNA deck.
+  app::Scene load(const std::filesystem::path &file, app::SourceMap &source)
+  {
+    if (!is_keyword_deck(file))
+      return app::read_scene_file(file, &source);
+    app::KeywordImport imported = app::import_keyword_deck(file);
+    for (const std::string &w : imported.warnings)
+      std::cerr << "demfem: warning: " << w << "\n";
+    source.file = file.string();
+    return imported.scene;
+  }
+
+  int run(const std::vector<std::string> &args)
+  {
+    app::RunOptions options;
+    std::string file;
+    for (std::size_t i = 0; i < args.size(); ++i)
+      {
+        const std::string &a = args[i];
+        auto value = [&]() -> std::string {
+          if (i + 1 >= args.size())
+            throw UsageError(a + " needs a value");
+          return args[++i];
+        };
+        if (a == "--restart")
+          options.restart = value();
+        else if (a == "--output-dir")
+          options.output_directory = value();
+        else if (a == "--progress")
+          options.progress = app::ProgressMode::always;
+        else if (a == "--quiet")
+          options.progress = app::ProgressMode::never;
+        else if (!a.empty() && a[0] == '-')
+          throw UsageError("unknown option " + a);
+        else if (file.empty())
+          file = a;
+        else
+          throw UsageError("more than one scene file: " + file + ", " + a);
+      }
+    if (file.empty())
+      throw UsageError("run needs a scene file");
+    app::SourceMap source;
+    const app::Scene scene = load(file, source);
+    const app::RunResult r = app::run_scene(scene, file, &source, options, std::cerr);
+    switch (r.status)
+      {
+      case app::RunResult::Status::finished:
+        return 0;
+      case app::RunResult::Status::interrupted:
+        std::cerr << "demfem: " << r.message << "\n";
+        return 130;
+      case app::RunResult::Status::blew_up:
+        std::cerr << "demfem: error: " << r.message << "\n";
+        return 3;
+      }
+    return 1;
+  }
+
+  int check(const std::vector<std::string> &args)
+  {
+    if (args.size() != 1)
+      throw UsageError("check needs exactly one scene file");
+    app::SourceMap source;
+    const app::Scene scene = load(args[0], source);
+    std::ostringstream out; // nothing is printed unless the whole check succeeds
+    app::check_scene(scene, args[0], &source, out);
+    std::cout << out.str();
+    return 0;
+  }
+
+  int import(const std::vector<std::string> &args)
+  {
+    std::string deck, output;
+    for (std::size_t i = 0; i < args.size(); ++i)
+      if (args[i] == "-o")
+        {
+          if (i + 1 >= args.size())
+            throw UsageError("-o needs a file name");
+          output = args[++i];
+        }
+      else if (deck.empty())
+        deck = args[i];
+      else
+        throw UsageError("more than one deck: " + deck + ", " + args[i]);
+    if (deck.empty() || output.empty())
+      throw UsageError("import needs a deck and -o <scene.prm>");
+    const app::KeywordImport imported = app::import_keyword_deck(deck);
+    for (const std::string &w : imported.warnings)
+      std::cerr << "demfem: warning: " << w << "\n";
+    std::ostringstream text;
+    app::write_scene_file(imported.scene, text);
+    if (output == "-")
+      std::cout << text.str();
+    else
+      app::write_file_atomically(output, text.str());
+    return 0;
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  try
+    {
+      if (args.empty())
+        throw UsageError("no command given");
+      const std::string &command = args[0];
+      const std::vector<std::string> rest(args.begin() + 1, args.end());
+      if (command == "--help" || command == "-h")
+        {
+          std::cout << usage;
+          return 0;
+        }
+      if (command == "--print-parameters")
+        {
+          std::ostringstream out;
+          app::print_parameters(out);
+          std::cout << out.str();
+          return 0;
+        }
+      if (command == "run")
+        return run(rest);
+      if (command == "check")
+        return check(rest);
+      if (command == "import")
+        return import(rest);
+      throw UsageError("unknown command '" + command + "'");
+    }
+  catch (const UsageError &e)
+    {
+      std::cerr << "demfem: " << e.what() << "\n" << usage;
+      return 2;
+    }
+  catch (const app::InputError &e)
+    {
+      std::cerr << "demfem: error: " << e.what() << "\n";
+      return 1;
+    }
+  catch (const dem::CheckpointError &e)
+    {
+      std::cerr << "demfem: error: cannot restart: " << e.what() << "\n";
+      return 1;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "demfem: error: " << e.what() << "\n";
+      return 1;
+    }
+}

@@ -1,0 +1,224 @@
+#include <app/output.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace app
+{
+  namespace
+  {
+    using dem::Vec3;
+
+    /// 17 significant digits: a snapshot holds the exact doubles of the run.
+    std::string number(const double v)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.17g", v);
+      return b;
+    }
+
+    void vec3_array(std::ostringstream &o, const char *name, const std::vector<Vec3> &values)
+    {
+      o << "        <DataArray type=\"Float64\" Name=\"" << name
+        << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      for (const Vec3 &v : values)
+        o << number(v.x()) << ' ' << number(v.y()) << ' ' << number(v.z()) << '\n';
+      o << "        </DataArray>\n";
+    }
+
+    /// Polygons collected for the walls file.
+    struct Polygons
+    {
+      std::vector<Vec3> points;
+      std::vector<std::vector<std::size_t>> cells;
+      std::vector<unsigned> wall;
+
+      void add(const std::vector<Vec3> &corners, const unsigned w)
+      {
+        std::vector<std::size_t> c;
+        for (const Vec3 &p : corners)
+          {
+            c.push_back(points.size());
+            points.push_back(p);
+          }
+        cells.push_back(c);
+        wall.push_back(w);
+      }
+    };
+  } // namespace
+
+  void write_file_atomically(const std::filesystem::path &path, const std::string &content)
+  {
+    const std::filesystem::path temporary = path.string() + ".tmp";
+    {
+      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+      if (!out)
+        throw std::runtime_error("cannot write '" + temporary.string() + "'");
+      out.write(content.data(), static_cast<std::streamsize>(content.size()));
+      out.flush();
+      if (!out)
+        throw std::runtime_error("writing '" + temporary.string() + "' failed (disk full?)");
+    }
+    std::error_code ec;
+    std::filesystem::rename(temporary, path, ec);
+    if (ec)
+      throw std::runtime_error("cannot rename '" + temporary.string() + "' to '" + path.string() +
+                               "': " + ec.message());
+  }
+
+  std::string particles_vtu(const dem::System &system)
+  {
+    const dem::ParticleStore &p = system.particles;
+    const std::size_t n = p.n_particles();
+    std::ostringstream o;
+    o << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <UnstructuredGrid>\n"
+      << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
+      << "      <Points>\n";
+    vec3_array(o, "position", p.position);
+    o << "      </Points>\n      <Cells>\n"
+         "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i)
+      o << i << '\n';
+    o << "        </DataArray>\n"
+         "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i)
+      o << i + 1 << '\n';
+    o << "        </DataArray>\n"
+         "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i)
+      o << "1\n"; // VTK_VERTEX
+    o << "        </DataArray>\n      </Cells>\n"
+         "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
+         "        <DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n";
+    for (const auto id : p.id)
+      o << id << '\n';
+    o << "        </DataArray>\n"
+         "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
+    for (const double r : p.radius)
+      o << number(r) << '\n';
+    o << "        </DataArray>\n";
+    vec3_array(o, "velocity", p.velocity);
+    vec3_array(o, "angular_velocity", p.angular_velocity);
+    vec3_array(o, "force", p.force);
+    vec3_array(o, "torque", p.torque);
+    o << "        <DataArray type=\"Int32\" Name=\"material\" format=\"ascii\">\n";
+    for (const unsigned m : p.material)
+      o << m << '\n';
+    o << "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n"
+         "</VTKFile>\n";
+    return o.str();
+  }
+
+  std::string walls_vtu(const dem::System &system, const Vec3 &lo, const Vec3 &hi)
+  {
+    Polygons poly;
+    const dem::WallSet &walls = system.walls;
+    const Vec3 centre = 0.5 * (lo + hi);
+    const double half = 0.5 * (hi - lo).norm();
+    unsigned w = 0;
+    for (const dem::PlaneWall &p : walls.planes)
+      {
+        Vec3 c = p.origin, u = p.u, v = p.v;
+        double a = p.half_extent[0], b = p.half_extent[1];
+        if (!p.bounded)
+          {
+            // the square of the plane through the box, centred at the box centre's projection
+            u = p.normal.unitOrthogonal();
+            v = p.normal.cross(u);
+            c = centre - (centre - p.origin).dot(p.normal) * p.normal;
+            a = b = half;
+          }
+        poly.add({c - a * u - b * v, c + a * u - b * v, c + a * u + b * v, c - a * u + b * v}, w++);
+      }
+    for (const dem::CylinderWall &cyl : walls.cylinders)
+      {
+        const Vec3 axis = cyl.axis.normalized();
+        const Vec3 e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+        const double s0 = (centre - cyl.axis_point).dot(axis) - half;
+        const double s1 = s0 + 2.0 * half;
+        constexpr int n_facets = 48;
+        for (int k = 0; k < n_facets; ++k)
+          {
+            const double f0 = 2.0 * std::numbers::pi * k / n_facets;
+            const double f1 = 2.0 * std::numbers::pi * (k + 1) / n_facets;
+            const Vec3 r0 = cyl.radius * (std::cos(f0) * e1 + std::sin(f0) * e2);
+            const Vec3 r1 = cyl.radius * (std::cos(f1) * e1 + std::sin(f1) * e2);
+            const Vec3 b = cyl.axis_point;
+            poly.add(
+                {b + s0 * axis + r0, b + s0 * axis + r1, b + s1 * axis + r1, b + s1 * axis + r0},
+                w);
+          }
+        ++w;
+      }
+    for (const dem::MeshWall &m : walls.meshes)
+      {
+        for (const dem::MeshFace &f : m.faces)
+          {
+            std::vector<Vec3> corners;
+            for (unsigned k = 0; k < f.n_nodes; ++k)
+              corners.push_back(m.node_position[f.nodes[k]]);
+            poly.add(corners, w);
+          }
+        ++w;
+      }
+
+    std::ostringstream o;
+    o << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <UnstructuredGrid>\n"
+      << "    <Piece NumberOfPoints=\"" << poly.points.size() << "\" NumberOfCells=\""
+      << poly.cells.size() << "\">\n      <Points>\n";
+    vec3_array(o, "position", poly.points);
+    o << "      </Points>\n      <Cells>\n"
+         "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    std::size_t offset = 0;
+    for (const auto &c : poly.cells)
+      {
+        for (const std::size_t i : c)
+          o << i << ' ';
+        o << '\n';
+      }
+    o << "        </DataArray>\n"
+         "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (const auto &c : poly.cells)
+      o << (offset += c.size()) << '\n';
+    o << "        </DataArray>\n"
+         "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    for (const auto &c : poly.cells)
+      o << (c.size() == 3 ? 5 : c.size() == 4 ? 9 : 7) << '\n'; // triangle, quad, polygon
+    o << "        </DataArray>\n      </Cells>\n      <CellData>\n"
+         "        <DataArray type=\"Int32\" Name=\"wall\" format=\"ascii\">\n";
+    for (const unsigned k : poly.wall)
+      o << k << '\n';
+    o << "        </DataArray>\n";
+    std::vector<Vec3> force, torque;
+    for (const unsigned k : poly.wall)
+      {
+        force.push_back(walls.common(k).force);
+        torque.push_back(walls.common(k).torque);
+      }
+    vec3_array(o, "force", force);
+    vec3_array(o, "torque", torque);
+    o << "      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    return o.str();
+  }
+
+  std::string pvd(const std::vector<std::pair<double, std::string>> &snapshots)
+  {
+    std::ostringstream o;
+    o << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+    for (const auto &[time, file] : snapshots)
+      o << "    <DataSet timestep=\"" << number(time) << "\" group=\"\" part=\"0\" file=\"" << file
+        << "\"/>\n";
+    o << "  </Collection>\n</VTKFile>\n";
+    return o.str();
+  }
+} // namespace app

@@ -1,0 +1,804 @@
+#include <app/input_error.h>
+#include <app/output.h>
+#include <app/run.h>
+#include <app/scene_builder.h>
+
+#include <dem/core/error.h>
+#include <dem/system/checkpoint.h>
+#include <dem/system/energy.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <sstream>
+#include <unistd.h>
+
+namespace app
+{
+  namespace
+  {
+    using dem::Vec3;
+    namespace io = dem::checkpoint_io;
+
+    // ------------------------------------------------------------ signals
+
+    volatile std::sig_atomic_t received_signal = 0;
+
+    extern "C" void remember_signal(const int signal_number)
+    {
+      received_signal = signal_number;
+    }
+
+    /// Installs the SIGINT/SIGTERM handlers for the lifetime of a run and restores the old ones.
+    class SignalGuard
+    {
+    public:
+      SignalGuard()
+      {
+        received_signal = 0;
+        struct sigaction action = {};
+        action.sa_handler = remember_signal;
+        sigemptyset(&action.sa_mask);
+        sigaction(SIGINT, &action, &old_int_);
+        sigaction(SIGTERM, &action, &old_term_);
+      }
+      ~SignalGuard()
+      {
+        sigaction(SIGINT, &old_int_, nullptr);
+        sigaction(SIGTERM, &old_term_, nullptr);
+      }
+      SignalGuard(const SignalGuard &) = delete;
+      SignalGuard &operator=(const SignalGuard &) = delete;
+
+    private:
+      struct sigaction old_int_ = {}, old_term_ = {};
+    };
+
+    // ------------------------------------------------------------ formatting
+
+    std::string number(const double v)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.17g", v);
+      return b;
+    }
+    std::string short_number(const double v)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.4g", v);
+      return b;
+    }
+    std::string column_name(const std::string &wall)
+    {
+      std::string s = wall;
+      for (char &c : s)
+        if (c == ',' || c == ' ' || c == '"' || c == '\t')
+          c = '_';
+      return s;
+    }
+
+    /// The step before which an event at time t happens: ⌈t/Δt⌉ with a relative slack of 1e-9,
+    /// so that t = 1000 Δt computed with round-off is step 1000, not 1001.
+    std::uint64_t step_of(const double t, const double dt)
+    {
+      return static_cast<std::uint64_t>(std::ceil(t / dt * (1.0 - 1e-9)));
+    }
+
+    // ------------------------------------------------------------ the app's checkpoint blob
+
+    /// A particle a pour added, as a restart must re-create it before the checkpoint restores
+    /// its state (the checkpoint's scene fingerprint covers every particle).
+    struct AddedParticle
+    {
+      std::uint64_t id = 0;
+      double radius = 0.0;
+      std::uint32_t material = 0;
+      std::uint32_t convention = 0;
+      double position[3] = {0, 0, 0}; ///< at the checkpoint, so the new stepper's grid is sane
+    };
+
+    /// Everything of a run that is not in the System or the Stepper.
+    struct RunState
+    {
+      std::uint64_t step = 0;
+      std::array<std::uint64_t, 6> random{};
+      std::vector<Pour::State> pours;
+      dem::EnergyTally carried;     ///< tallies of the steppers replaced after pour batches
+      double inserted_energy = 0.0; ///< kinetic + potential energy the inserted particles brought
+      std::vector<AddedParticle> added;
+      std::uint64_t vtu_index = 0, diagnostics_index = 0, checkpoint_index = 0;
+      std::vector<std::pair<double, std::string>> particle_snapshots, wall_snapshots;
+      std::string diagnostics_csv;
+      std::vector<std::string> probe_csv;
+    };
+
+    constexpr char state_magic[] = "demfem-run-state";
+    constexpr std::uint32_t state_version = 1;
+
+    /// The blob is the serialised state followed by its own length, so that a restart can find
+    /// it at the end of the checkpoint file (checkpoint.h puts the user data last) before it has
+    /// a System to restore into: it needs the pour-added particles to rebuild that System.
+    std::string encode(const RunState &s)
+    {
+      std::ostringstream out;
+      io::write_string(out, state_magic);
+      io::write(out, state_version);
+      io::write(out, s.step);
+      io::write(out, s.random);
+      io::write_array(out, s.pours);
+      io::write(out, s.carried);
+      io::write(out, s.inserted_energy);
+      io::write_array(out, s.added);
+      io::write(out, s.vtu_index);
+      io::write(out, s.diagnostics_index);
+      io::write(out, s.checkpoint_index);
+      for (const auto *list : {&s.particle_snapshots, &s.wall_snapshots})
+        {
+          io::write<std::uint64_t>(out, list->size());
+          for (const auto &[t, f] : *list)
+            {
+              io::write(out, t);
+              io::write_string(out, f);
+            }
+        }
+      io::write_string(out, s.diagnostics_csv);
+      io::write<std::uint64_t>(out, s.probe_csv.size());
+      for (const std::string &p : s.probe_csv)
+        io::write_string(out, p);
+      std::string blob = out.str();
+      const std::uint64_t size = blob.size();
+      blob.append(reinterpret_cast<const char *>(&size), sizeof size);
+      return blob;
+    }
+
+    RunState decode(const std::string &blob, const std::string &file)
+    {
+      auto refuse = [&](const std::string &why) {
+        return dem::CheckpointError(dem::CheckpointError::Reason::corrupt, file,
+                                    "the run state stored by demfem is unusable: " + why);
+      };
+      if (blob.size() < sizeof(std::uint64_t))
+        throw refuse("it is missing (the file was not written by `demfem run`)");
+      std::istringstream in(blob.substr(0, blob.size() - sizeof(std::uint64_t)));
+      RunState s;
+      try
+        {
+          if (io::read_string(in, "magic") != state_magic)
+            throw refuse("it was not written by `demfem run`");
+          if (const auto v = io::read<std::uint32_t>(in, "version"); v != state_version)
+            throw refuse("version " + std::to_string(v) + ", this build reads " +
+                         std::to_string(state_version));
+          s.step = io::read<std::uint64_t>(in, "step");
+          s.random = io::read<std::array<std::uint64_t, 6>>(in, "random state");
+          io::read_array(in, s.pours, "pours");
+          s.carried = io::read<dem::EnergyTally>(in, "energy tally");
+          s.inserted_energy = io::read<double>(in, "inserted energy");
+          io::read_array(in, s.added, "added particles");
+          s.vtu_index = io::read<std::uint64_t>(in, "vtu index");
+          s.diagnostics_index = io::read<std::uint64_t>(in, "diagnostics index");
+          s.checkpoint_index = io::read<std::uint64_t>(in, "checkpoint index");
+          for (auto *list : {&s.particle_snapshots, &s.wall_snapshots})
+            {
+              const auto n = io::read<std::uint64_t>(in, "snapshots");
+              if (n > (1u << 30))
+                throw refuse("implausible snapshot count");
+              for (std::uint64_t k = 0; k < n; ++k)
+                {
+                  const double t = io::read<double>(in, "snapshot time");
+                  list->emplace_back(t, io::read_string(in, "snapshot file"));
+                }
+            }
+          s.diagnostics_csv = io::read_string(in, "diagnostics");
+          const auto n_probes = io::read<std::uint64_t>(in, "probes");
+          if (n_probes > (1u << 20))
+            throw refuse("implausible probe count");
+          for (std::uint64_t k = 0; k < n_probes; ++k)
+            s.probe_csv.push_back(io::read_string(in, "probe"));
+        }
+      catch (const io::FormatError &e)
+        {
+          throw refuse(e.what());
+        }
+      return s;
+    }
+
+    /// The user data at the end of a verified checkpoint file (see encode()).
+    std::string user_data_of(const std::filesystem::path &path)
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      constexpr std::size_t header = 40, u64 = sizeof(std::uint64_t);
+      if (bytes.size() < header + 2 * u64)
+        return {};
+      std::uint64_t size;
+      std::memcpy(&size, bytes.data() + bytes.size() - u64, u64);
+      if (size > bytes.size() - header - 2 * u64)
+        return {};
+      std::uint64_t stored_length; // the length prefix checkpoint_io::write_string put before it
+      std::memcpy(&stored_length, bytes.data() + bytes.size() - 2 * u64 - size, u64);
+      if (stored_length != size + u64)
+        return {};
+      return bytes.substr(bytes.size() - u64 - size, size + u64);
+    }
+
+    // ------------------------------------------------------------ diagnostics
+
+    struct Loads
+    {
+      std::size_t wall_contacts = 0;
+      double max_overlap_ratio = 0.0;
+    };
+
+    /// Wall contact count and the largest overlap / radius over pairs and walls.
+    Loads contact_survey(const dem::System &s, const dem::Stepper *stepper)
+    {
+      Loads l;
+      const dem::ParticleStore &p = s.particles;
+      if (stepper)
+        {
+          std::map<dem::ParticleId, double> radius_of;
+          const auto pairs = stepper->pair_contacts();
+          if (!pairs.empty())
+            for (std::size_t i = 0; i < p.n_particles(); ++i)
+              radius_of[p.id[i]] = p.radius[i];
+          for (const dem::PairContactRecord &c : pairs)
+            l.max_overlap_ratio = std::max(
+                l.max_overlap_ratio, c.overlap / std::min(radius_of[c.id_i], radius_of[c.id_j]));
+        }
+      dem::WallContact c;
+      std::vector<dem::MeshContact> mesh;
+      for (std::size_t i = 0; i < p.n_particles(); ++i)
+        {
+          const Vec3 &x = p.position[i];
+          const double r = p.radius[i];
+          auto count = [&](const double overlap) {
+            ++l.wall_contacts;
+            l.max_overlap_ratio = std::max(l.max_overlap_ratio, overlap / r);
+          };
+          for (const auto &w : s.walls.planes)
+            if (w.contact(x, r, c) && c.overlap > 0)
+              count(c.overlap);
+          for (const auto &w : s.walls.cylinders)
+            if (w.contact(x, r, c) && c.overlap > 0)
+              count(c.overlap);
+          for (const auto &w : s.walls.meshes)
+            {
+              mesh.clear();
+              w.contacts(x, r, mesh);
+              for (const auto &m : mesh)
+                if (m.overlap > 0 && m.weight > 0)
+                  count(m.overlap);
+            }
+        }
+      return l;
+    }
+
+    std::string diagnostics_header(const dem::System &s)
+    {
+      std::string h = "time,step,n_particles,kinetic_translational,kinetic_rotational,potential,"
+                      "contact_elastic,dissipated_normal_damping,dissipated_tangential_damping,"
+                      "dissipated_friction,dissipated_rolling_friction,wall_work,inserted_energy,"
+                      "energy_balance,n_pair_contacts,n_wall_contacts,max_overlap_over_radius";
+      for (unsigned w = 0; w < s.walls.n_walls(); ++w)
+        {
+          const std::string n = column_name(s.walls.common(w).name);
+          for (const char *q : {"fx", "fy", "fz", "tx", "ty", "tz"})
+            h += "," + n + "_" + q;
+        }
+      return h + "\n";
+    }
+
+    // ------------------------------------------------------------ the run
+
+    class Runner
+    {
+    public:
+      Runner(const Scene &scene, const std::filesystem::path &scene_file, const SourceMap *source,
+             const RunOptions &options, std::ostream &log)
+          : scene_(scene), scene_file_(scene_file), options_(options), log_(log),
+            built_(build_scene(scene, scene_file, source)), s_(built_.system)
+      {
+        dt_ = built_.options.time_step;
+        built_.options.energy = dem::EnergyTracking::on;
+        end_step_ = step_of(scene.time.end_time, dt_);
+        directory_ = options.output_directory.empty()
+                         ? std::filesystem::path(scene.output.directory)
+                         : options.output_directory;
+        checkpoint_path_ = directory_ / "checkpoint.bin";
+        state_.probe_csv.resize(scene.probes.size());
+        for (const std::string &w : built_.warnings)
+          log_ << "demfem: warning: " << w << "\n";
+      }
+
+      RunResult run()
+      {
+        if (!options_.restart.empty())
+          restart();
+        else
+          {
+            stepper_or_null();
+            state_.diagnostics_csv = diagnostics_header(s_);
+            for (std::size_t k = 0; k < scene_.probes.size(); ++k)
+              state_.probe_csv[k] =
+                  "time,step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,radius\n";
+          }
+        std::error_code ec;
+        std::filesystem::create_directories(directory_, ec);
+        if (ec)
+          throw std::runtime_error("cannot create the output directory '" + directory_.string() +
+                                   "': " + ec.message());
+        if (options_.progress != ProgressMode::never)
+          log_ << "demfem: " << s_.particles.n_particles()
+               << " particles, dt = " << short_number(dt_) << " s (critical "
+               << short_number(built_.critical.limit) << " s), " << end_step_
+               << " steps to t = " << short_number(scene_.time.end_time) << " s; output in "
+               << directory_.string() << "\n";
+
+        const SignalGuard guard;
+        const auto started = std::chrono::steady_clock::now();
+        auto last_progress = started;
+        const std::uint64_t first_step = state_.step;
+        std::uint64_t particle_steps = 0;
+        const bool progress = options_.progress == ProgressMode::always ||
+                              (options_.progress == ProgressMode::automatic && isatty(2));
+        std::uint64_t chunk = 64;
+
+        RunResult result;
+        try
+          {
+            while (true)
+              {
+                insert_due_batches();
+                write_due_outputs();
+                if (state_.step >= end_step_)
+                  break;
+                const bool asked_to_stop =
+                    received_signal != 0 ||
+                    (options_.interrupt_after_steps > 0 &&
+                     state_.step - first_step >= options_.interrupt_after_steps);
+                if (asked_to_stop)
+                  return interrupted();
+
+                std::uint64_t target = std::min(next_event_step(), state_.step + chunk);
+                if (options_.interrupt_after_steps > 0)
+                  target = std::min(target, first_step + options_.interrupt_after_steps);
+                const auto t0 = std::chrono::steady_clock::now();
+                advance_to(target);
+                particle_steps += (target - state_.step) * s_.particles.n_particles();
+                state_.step = target;
+                const auto now = std::chrono::steady_clock::now();
+                // chunks of about 0.1 s of wall time between checks for signals and progress
+                const double seconds = std::chrono::duration<double>(now - t0).count();
+                chunk = seconds < 0.05  ? std::min<std::uint64_t>(chunk * 2, 1u << 20)
+                        : seconds > 0.2 ? std::max<std::uint64_t>(chunk / 2, 1)
+                                        : chunk;
+                if (progress && now - last_progress > std::chrono::seconds(1))
+                  {
+                    last_progress = now;
+                    print_progress(started, now, first_step, particle_steps);
+                  }
+              }
+          }
+        catch (const dem::BlowUp &e)
+          {
+            if (progress)
+              log_ << "\n";
+            write_csvs();
+            result.status = RunResult::Status::blew_up;
+            result.message = std::string("blow-up: ") + e.what() + "\n" + last_good();
+            result.time = s_.time;
+            result.steps = state_.step;
+            result.n_particles = s_.particles.n_particles();
+            return result;
+          }
+        if (progress)
+          {
+            print_progress(started, std::chrono::steady_clock::now(), first_step, particle_steps);
+            log_ << "\n";
+          }
+        write_checkpoint();
+        write_csvs();
+        result.time = s_.time;
+        result.steps = state_.step;
+        result.n_particles = s_.particles.n_particles();
+        for (std::size_t k = 0; k < built_.pours.size(); ++k)
+          {
+            const Pour &p = built_.pours[k].pour;
+            const InsertionSpec *spec = nullptr;
+            for (std::size_t i = 0, n = 0; i < scene_.insertions.size(); ++i)
+              if (scene_.insertions[i].kind == InsertionSpec::Kind::pour && n++ == k)
+                spec = &scene_.insertions[i];
+            const bool by_mass = spec->rate_kind == InsertionSpec::RateKind::mass;
+            if (!std::isfinite(p.next_time()) && p.backlog_particles() >= 1.0)
+              log_ << "demfem: warning: the inlet of '"
+                   << (spec->name.empty() ? "pour " + std::to_string(k + 1) : spec->name)
+                   << "' could not take its rate: " << short_number(p.backlog())
+                   << (by_mass ? " kg were" : " particles were") << " not inserted ("
+                   << p.n_inserted() << " were); enlarge the inlet or lower the rate\n";
+          }
+        if (options_.progress != ProgressMode::never)
+          log_ << "demfem: finished at t = " << short_number(s_.time) << " s after " << state_.step
+               << " steps; " << result.n_particles << " particles\n";
+        return result;
+      }
+
+    private:
+      const Scene &scene_;
+      const std::filesystem::path scene_file_;
+      const RunOptions &options_;
+      std::ostream &log_;
+      BuiltScene built_;
+      dem::System &s_;
+      std::unique_ptr<dem::Stepper> stepper_;
+      RunState state_;
+      double dt_ = 0.0;
+      std::uint64_t end_step_ = 0;
+      std::filesystem::path directory_, checkpoint_path_;
+      double last_checkpoint_time_ = -1.0;
+
+      /// Makes the stepper if there are particles to step (a pour may start from none).
+      void stepper_or_null()
+      {
+        if (stepper_)
+          state_.carried = add(state_.carried, stepper_->energy_tally());
+        stepper_.reset();
+        if (s_.particles.n_particles() > 0)
+          try
+            {
+              stepper_ = dem::make_stepper(s_, built_.options);
+            }
+          catch (const dem::InvalidParameter &e)
+            {
+              throw InputError(scene_file_.string(), 0, e.parameter(), "", e.what());
+            }
+      }
+
+      static dem::EnergyTally add(dem::EnergyTally a, const dem::EnergyTally &b)
+      {
+        a.normal_damping += b.normal_damping;
+        a.tangential_damping += b.tangential_damping;
+        a.friction += b.friction;
+        a.rolling_friction += b.rolling_friction;
+        a.wall_work += b.wall_work;
+        a.mesh_wall_work += b.mesh_wall_work;
+        return a;
+      }
+
+      dem::EnergyTally tally() const
+      {
+        return stepper_ ? add(state_.carried, stepper_->energy_tally()) : state_.carried;
+      }
+
+      std::uint64_t next_event_step() const
+      {
+        std::uint64_t next = end_step_;
+        for (const ScheduledPour &p : built_.pours)
+          if (std::isfinite(p.pour.next_time()))
+            next = std::min(next, step_of(p.pour.next_time(), dt_));
+        auto interval = [&](const double T, const std::uint64_t j) {
+          if (T > 0)
+            next = std::min(next, step_of(double(j) * T, dt_));
+        };
+        interval(scene_.output.vtu_interval, state_.vtu_index);
+        interval(scene_.output.diagnostics_interval, state_.diagnostics_index);
+        interval(scene_.output.checkpoint_interval, state_.checkpoint_index + 1);
+        for (const ProbeSpec &p : scene_.probes)
+          next = std::min(next, (state_.step / p.every_n_steps + 1) * p.every_n_steps);
+        return std::max(next, state_.step + 1);
+      }
+
+      /// Steps to `target`; without particles (a pour yet to start) time and walls just move on.
+      void advance_to(const std::uint64_t target)
+      {
+        const std::uint64_t n = target - state_.step;
+        if (stepper_)
+          stepper_->step(n);
+        else
+          {
+            const double elapsed = double(n) * dt_;
+            for (auto &w : s_.walls.planes)
+              w.advance(elapsed);
+            for (auto &w : s_.walls.cylinders)
+              w.advance(elapsed);
+            for (auto &w : s_.walls.meshes)
+              w.advance(elapsed);
+            s_.time = double(target) * dt_;
+          }
+      }
+
+      void insert_due_batches()
+      {
+        bool added = false;
+        for (ScheduledPour &p : built_.pours)
+          while (std::isfinite(p.pour.next_time()) &&
+                 step_of(p.pour.next_time(), dt_) <= state_.step)
+            {
+              const auto batch = p.pour.batch(positions(), s_.particles.radius, built_.random);
+              for (const ParticleRecord &r : batch)
+                {
+                  const Vec3 x(r.position.x, r.position.y, r.position.z);
+                  const Vec3 v(r.velocity.x, r.velocity.y, r.velocity.z);
+                  const auto slot = s_.add_particle(x, r.radius, p.material, v, p.convention);
+                  const double m = s_.particles.mass[slot];
+                  state_.inserted_energy += 0.5 * m * v.squaredNorm() - m * s_.gravity.dot(x);
+                  AddedParticle a;
+                  a.id = s_.particles.id[slot];
+                  a.radius = r.radius;
+                  a.material = p.material;
+                  a.convention = p.convention == dem::MassConvention::volume ? 1 : 0;
+                  state_.added.push_back(a);
+                  added = true;
+                }
+            }
+        if (added || (!stepper_ && s_.particles.n_particles() > 0))
+          stepper_or_null();
+      }
+
+      std::vector<Vector3> positions() const
+      {
+        std::vector<Vector3> x;
+        x.reserve(s_.particles.n_particles());
+        for (const Vec3 &p : s_.particles.position)
+          x.push_back({p.x(), p.y(), p.z()});
+        return x;
+      }
+
+      void write_due_outputs()
+      {
+        const bool at_end = state_.step >= end_step_;
+        auto due = [&](const double T, const std::uint64_t j) {
+          return T > 0 && step_of(double(j) * T, dt_) <= state_.step;
+        };
+        bool csv_changed = false;
+        // snapshot at every interval, and a last one at the end unless one was just written
+        const bool vtu_due = due(scene_.output.vtu_interval, state_.vtu_index);
+        const bool vtu_final = at_end && (state_.particle_snapshots.empty() ||
+                                          state_.particle_snapshots.back().first != s_.time);
+        if (vtu_due || vtu_final)
+          {
+            write_snapshot();
+            while (due(scene_.output.vtu_interval, state_.vtu_index))
+              ++state_.vtu_index;
+          }
+        const bool diagnostics_due =
+            due(scene_.output.diagnostics_interval, state_.diagnostics_index);
+        if (diagnostics_due || (at_end && scene_.output.diagnostics_interval > 0 &&
+                                last_diagnostics_step_ != state_.step))
+          {
+            append_diagnostics();
+            while (due(scene_.output.diagnostics_interval, state_.diagnostics_index))
+              ++state_.diagnostics_index;
+            csv_changed = true;
+          }
+        for (std::size_t k = 0; k < scene_.probes.size(); ++k)
+          if (state_.step % scene_.probes[k].every_n_steps == 0 && last_probe_step_ != state_.step)
+            append_probe(k);
+        last_probe_step_ = state_.step;
+        if (due(scene_.output.checkpoint_interval, state_.checkpoint_index + 1) && !at_end)
+          {
+            while (due(scene_.output.checkpoint_interval, state_.checkpoint_index + 1))
+              ++state_.checkpoint_index;
+            write_checkpoint();
+            csv_changed = true;
+          }
+        if (csv_changed || vtu_due)
+          write_csvs();
+      }
+      std::uint64_t last_diagnostics_step_ = std::numeric_limits<std::uint64_t>::max();
+      std::uint64_t last_probe_step_ = std::numeric_limits<std::uint64_t>::max();
+
+      void write_snapshot()
+      {
+        char name[64];
+        const std::size_t k = state_.particle_snapshots.size();
+        std::snprintf(name, sizeof name, "particles_%06zu.vtu", k);
+        write_file_atomically(directory_ / name, particles_vtu(s_));
+        state_.particle_snapshots.emplace_back(s_.time, name);
+        write_file_atomically(directory_ / "particles.pvd", pvd(state_.particle_snapshots));
+
+        Vec3 lo = Vec3::Constant(-0.5), hi = Vec3::Constant(0.5);
+        if (s_.particles.n_particles() > 0)
+          {
+            lo = hi = s_.particles.position[0];
+            for (const Vec3 &x : s_.particles.position)
+              {
+                lo = lo.cwiseMin(x);
+                hi = hi.cwiseMax(x);
+              }
+            const Vec3 margin = Vec3::Constant(0.25 * (hi - lo).maxCoeff() + 1e-3);
+            lo -= margin;
+            hi += margin;
+          }
+        std::snprintf(name, sizeof name, "walls_%06zu.vtu", k);
+        write_file_atomically(directory_ / name, walls_vtu(s_, lo, hi));
+        state_.wall_snapshots.emplace_back(s_.time, name);
+        write_file_atomically(directory_ / "walls.pvd", pvd(state_.wall_snapshots));
+      }
+
+      void append_diagnostics()
+      {
+        last_diagnostics_step_ = state_.step;
+        const dem::ParticleStore &p = s_.particles;
+        double kt = 0, kr = 0, pe = 0;
+        for (std::size_t i = 0; i < p.n_particles(); ++i)
+          {
+            if (p.inverse_mass[i] == 0)
+              continue;
+            kt += 0.5 * p.mass[i] * p.velocity[i].squaredNorm();
+            kr += 0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i];
+            pe -= p.mass[i] * s_.gravity.dot(p.position[i]);
+          }
+        const double elastic = stepper_ ? stepper_->contact_elastic_energy() : 0.0;
+        const dem::EnergyTally t = tally();
+        const Loads l = contact_survey(s_, stepper_.get());
+        const double balance =
+            kt + kr + pe + elastic + t.dissipated() - t.work() - state_.inserted_energy;
+        std::string row = number(s_.time) + "," + std::to_string(state_.step) + "," +
+                          std::to_string(p.n_particles());
+        for (const double v :
+             {kt, kr, pe, elastic, t.normal_damping, t.tangential_damping, t.friction,
+              t.rolling_friction, t.work(), state_.inserted_energy, balance})
+          row += "," + number(v);
+        row += "," + std::to_string(stepper_ ? stepper_->n_contacts() : 0) + "," +
+               std::to_string(l.wall_contacts) + "," + number(l.max_overlap_ratio);
+        for (unsigned w = 0; w < s_.walls.n_walls(); ++w)
+          {
+            const dem::WallCommon &c = s_.walls.common(w);
+            for (const double v :
+                 {c.force.x(), c.force.y(), c.force.z(), c.torque.x(), c.torque.y(), c.torque.z()})
+              row += "," + number(v);
+          }
+        state_.diagnostics_csv += row + "\n";
+      }
+
+      void append_probe(const std::size_t k)
+      {
+        const dem::ParticleStore &p = s_.particles;
+        for (const std::uint64_t id : scene_.probes[k].ids)
+          for (std::size_t i = 0; i < p.n_particles(); ++i)
+            if (p.id[i] == id)
+              {
+                std::string row =
+                    number(s_.time) + "," + std::to_string(state_.step) + "," + std::to_string(id);
+                for (const Vec3 *v : {&p.position[i], &p.velocity[i], &p.angular_velocity[i],
+                                      &p.force[i], &p.torque[i]})
+                  row += "," + number(v->x()) + "," + number(v->y()) + "," + number(v->z());
+                state_.probe_csv[k] += row + "," + number(p.radius[i]) + "\n";
+                break;
+              }
+      }
+
+      void write_csvs()
+      {
+        if (scene_.output.diagnostics_interval > 0)
+          write_file_atomically(directory_ / "diagnostics.csv", state_.diagnostics_csv);
+        for (std::size_t k = 0; k < scene_.probes.size(); ++k)
+          write_file_atomically(directory_ / (scene_.probes[k].name + ".csv"), state_.probe_csv[k]);
+      }
+
+      void write_checkpoint()
+      {
+        if (!stepper_)
+          return; // nothing to restore yet: the pour has not started
+        state_.random = built_.random.state();
+        state_.pours.clear();
+        for (const ScheduledPour &p : built_.pours)
+          state_.pours.push_back(p.pour.state());
+        // where the added particles are now, so that a restart's first grid is the right size
+        std::map<dem::ParticleId, std::size_t> slot;
+        if (!state_.added.empty())
+          for (std::size_t i = 0; i < s_.particles.n_particles(); ++i)
+            slot[s_.particles.id[i]] = i;
+        for (AddedParticle &a : state_.added)
+          {
+            const Vec3 &x = s_.particles.position[slot[a.id]];
+            a.position[0] = x.x(), a.position[1] = x.y(), a.position[2] = x.z();
+          }
+        dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper_, encode(state_));
+        last_checkpoint_time_ = s_.time;
+      }
+
+      void restart()
+      {
+        const std::string file = options_.restart.string();
+        dem::read_checkpoint_info(file); // header, size and checksum first: refuse garbage early
+        RunState state = decode(user_data_of(options_.restart), file);
+        for (const AddedParticle &a : state.added)
+          {
+            const auto slot = s_.add_particle(Vec3(a.position[0], a.position[1], a.position[2]),
+                                              a.radius, a.material, Vec3::Zero(),
+                                              a.convention == 1 ? dem::MassConvention::volume
+                                                                : dem::MassConvention::density);
+            if (s_.particles.id[slot] != a.id)
+              throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
+                                         "the particles it holds do not follow this scene's "
+                                         "insertions");
+          }
+        stepper_or_null();
+        if (!stepper_)
+          throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
+                                     "this scene has no particles to restore");
+        dem::read_checkpoint(file, s_, *stepper_);
+        if (state.pours.size() != built_.pours.size())
+          throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
+                                     "written for a scene with another number of pours");
+        for (std::size_t k = 0; k < built_.pours.size(); ++k)
+          built_.pours[k].pour.set_state(state.pours[k]);
+        built_.random.set_state(state.random);
+        state.probe_csv.resize(scene_.probes.size());
+        state_ = std::move(state);
+        last_checkpoint_time_ = s_.time;
+        // what was written at the checkpoint's step is not written again
+        last_diagnostics_step_ = last_probe_step_ = state_.step;
+        if (options_.progress != ProgressMode::never)
+          log_ << "demfem: restarting from " << file << " at t = " << short_number(s_.time)
+               << " s (step " << state_.step << ")\n";
+      }
+
+      RunResult interrupted()
+      {
+        write_checkpoint();
+        write_csvs();
+        RunResult r;
+        r.status = RunResult::Status::interrupted;
+        r.time = s_.time;
+        r.steps = state_.step;
+        r.n_particles = s_.particles.n_particles();
+        r.message = "interrupted at t = " + short_number(s_.time) + " s (step " +
+                    std::to_string(state_.step) + "); " +
+                    (stepper_ ? "checkpoint written to " + checkpoint_path_.string() +
+                                    "; continue with --restart " + checkpoint_path_.string()
+                              : std::string("no particles yet, so no checkpoint"));
+        return r;
+      }
+
+      std::string last_good() const
+      {
+        std::string s = last_checkpoint_time_ >= 0
+                            ? "the last good checkpoint is " + checkpoint_path_.string() +
+                                  " (t = " + short_number(last_checkpoint_time_) + " s)"
+                            : std::string("no checkpoint was written before it");
+        if (!state_.particle_snapshots.empty())
+          s += "; the last snapshot is " +
+               (directory_ / state_.particle_snapshots.back().second).string() +
+               " (t = " + short_number(state_.particle_snapshots.back().first) + " s)";
+        return s;
+      }
+
+      void print_progress(const std::chrono::steady_clock::time_point started,
+                          const std::chrono::steady_clock::time_point now,
+                          const std::uint64_t first_step, const std::uint64_t particle_steps)
+      {
+        const double wall = std::chrono::duration<double>(now - started).count();
+        const double rate = wall > 0 ? double(particle_steps) / wall : 0.0;
+        const double steps_per_second = wall > 0 ? double(state_.step - first_step) / wall : 0.0;
+        const double eta =
+            steps_per_second > 0 ? double(end_step_ - state_.step) / steps_per_second : 0.0;
+        char line[200];
+        std::snprintf(
+            line, sizeof line,
+            "\rt = %-10.4g of %.4g s  %5.1f %%  %7.3g M particle-steps/s  ETA %02d:%02d:%02d ",
+            s_.time, scene_.time.end_time, 100.0 * double(state_.step) / double(end_step_),
+            rate * 1e-6, int(eta / 3600), int(eta / 60) % 60, int(eta) % 60);
+        log_ << line << std::flush;
+      }
+    };
+  } // namespace
+
+  RunResult run_scene(const Scene &scene, const std::filesystem::path &scene_file,
+                      const SourceMap *source, const RunOptions &options, std::ostream &log)
+  {
+    Runner runner(scene, scene_file, source, options, log);
+    return runner.run();
+  }
+} // namespace app

@@ -1,0 +1,270 @@
+#include <app/input_error.h>
+#include <app/scene_builder.h>
+
+#include <dem/core/error.h>
+#include <dem/walls/stl_reader.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace app
+{
+  namespace
+  {
+    using dem::Vec3;
+    Vec3 eigen(const Vector3 &v)
+    {
+      return {v.x, v.y, v.z};
+    }
+
+    std::string format(const double v)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      return b;
+    }
+
+    dem::InteractionParameters interaction(const InteractionSpec &s)
+    {
+      dem::InteractionParameters p;
+      p.ndamp = s.ndamp;
+      p.tdamp = s.tdamp;
+      p.fric = s.fric;
+      p.fricr = s.fricr;
+      p.normk = s.normk;
+      p.sheark = s.sheark;
+      p.restitution = s.restitution;
+      return p;
+    }
+
+    /// Errors at a scene entry, with its line when the scene came from a file.
+    struct Blame
+    {
+      std::string file;
+      const SourceMap *source;
+      InputError operator()(const std::string &path, const std::string &value,
+                            const std::string &problem, const std::string &range = {}) const
+      {
+        return InputError(file, source ? source->line_of(path) : 0, path, value, problem, range);
+      }
+    };
+
+    int material_index(const Scene &scene, const std::string &name, const std::string &path,
+                       const Blame &blame)
+    {
+      if (name.empty())
+        return -1;
+      for (std::size_t m = 0; m < scene.materials.size(); ++m)
+        if (scene.materials[m].name == name)
+          return int(m);
+      throw blame(path, name, "no material of this name");
+    }
+
+    void set_common(dem::WallCommon &w, const WallCommonSpec &s, const std::string &section,
+                    const Scene &scene, const Blame &blame)
+    {
+      w.name = s.name.empty() ? section : s.name;
+      w.coupling = interaction(s.coupling);
+      w.material = material_index(scene, s.material, section + "/Material", blame);
+      w.velocity = eigen(s.velocity);
+      w.angular_velocity = eigen(s.angular_velocity);
+      w.pivot = eigen(s.pivot);
+      w.surface_velocity = eigen(s.surface_velocity);
+    }
+  } // namespace
+
+  dem::ContactModel contact_model(const Scene &scene)
+  {
+    dem::ContactModel c;
+    c.normal = scene.contact.normal == NormalLaw::hertz ? dem::NormalModel::hertz
+                                                        : dem::NormalModel::linear_lsdyna;
+    c.sign = scene.contact.sign == ForceSign::tensile_allowed
+                 ? dem::NormalForceSign::tensile_allowed
+                 : dem::NormalForceSign::repulsive_only;
+    c.particle = interaction(scene.contact.control.particle);
+    return c;
+  }
+
+  BuiltScene build_scene(const Scene &scene, const std::filesystem::path &scene_file,
+                         const SourceMap *source)
+  {
+    const Blame blame{scene_file.string(), source};
+    const std::filesystem::path base = scene_file.parent_path();
+    BuiltScene built;
+    dem::System &s = built.system;
+
+    if (scene.contact.control.cap != 0)
+      throw blame("Contact/CAP", std::to_string(scene.contact.control.cap),
+                  "capillary forces are not supported yet: the DEM core has no liquid-bridge "
+                  "model, and running the scene dry would silently change its physics",
+                  "CAP = 0");
+
+    for (const MaterialSpec &m : scene.materials)
+      {
+        s.add_material({m.name, m.young_modulus, m.poisson_ratio, m.density});
+        built.conventions.push_back(m.mass_convention == MassConvention::volume
+                                        ? dem::MassConvention::volume
+                                        : dem::MassConvention::density);
+      }
+    s.contact = contact_model(scene);
+    s.gravity = eigen(scene.gravity);
+
+    // largest radius anything can insert, for grids and the mesh broad phase
+    const double scale = scene.coarse_graining.scale_factor;
+    double r_max = 0.0, r_min = std::numeric_limits<double>::infinity();
+    for (const InsertionSpec &in : scene.insertions)
+      if (in.kind == InsertionSpec::Kind::list)
+        for (const ParticleRecord &p : in.particles)
+          r_max = std::max(r_max, p.radius * scale);
+      else if (in.kind != InsertionSpec::Kind::csv)
+        {
+          r_max = std::max(r_max, max_radius(in.size) * scale);
+          r_min = std::min(r_min, min_radius(in.size) * scale);
+        }
+
+    try
+      {
+        for (std::size_t i = 0; i < scene.planes.size(); ++i)
+          {
+            const PlaneSpec &p = scene.planes[i];
+            const std::string sec = "Plane wall " + std::to_string(i + 1);
+            const Vec3 n = eigen(p.normal).normalized();
+            dem::PlaneWall w;
+            if (p.kind == PlaneSpec::Kind::infinite)
+              w = dem::PlaneWall::infinite(eigen(p.origin), n);
+            else
+              {
+                const Vec3 u = (eigen(p.u) - eigen(p.u).dot(n) * n).normalized();
+                w = dem::PlaneWall::rectangle(eigen(p.origin), u, n.cross(u), p.half_extent_u,
+                                              p.half_extent_v);
+              }
+            set_common(w, p.common, sec, scene, blame);
+            s.walls.planes.push_back(w);
+          }
+        for (std::size_t i = 0; i < scene.cylinders.size(); ++i)
+          {
+            const CylinderSpec &c = scene.cylinders[i];
+            dem::CylinderWall w;
+            set_common(w, c.common, "Cylinder wall " + std::to_string(i + 1), scene, blame);
+            w.axis_point = eigen(c.axis_point);
+            w.axis = eigen(c.axis).normalized();
+            w.radius = c.radius;
+            w.side = c.side == CylinderSpec::Side::inside ? dem::CylinderWall::Side::inside
+                                                          : dem::CylinderWall::Side::outside;
+            s.walls.cylinders.push_back(w);
+          }
+        for (std::size_t i = 0; i < scene.meshes.size(); ++i)
+          {
+            const MeshWallSpec &m = scene.meshes[i];
+            const std::string sec = "Mesh wall " + std::to_string(i + 1);
+            const std::filesystem::path stl = base / m.stl_file;
+            dem::MeshWall w;
+            try
+              {
+                w = dem::read_stl(stl.string(), m.merge_tolerance);
+              }
+            catch (const dem::InvalidParameter &e)
+              {
+                throw blame(sec + "/STL file", m.stl_file, e.what(), "a readable STL file");
+              }
+            for (Vec3 &x : w.node_position)
+              x = m.scale * x + eigen(m.translation);
+            const std::string stl_name = w.name;
+            set_common(w, m.common, sec, scene, blame);
+            if (m.common.name.empty() && !stl_name.empty())
+              w.name = stl_name;
+            w.update_broad_phase(r_max > 0 ? r_max : 1.0);
+            s.walls.meshes.push_back(std::move(w));
+          }
+      }
+    catch (const dem::InvalidParameter &e)
+      {
+        throw blame("", "", e.what());
+      }
+
+    // the initial insertions
+    built.random = Random(scene.seed);
+    OverlapGrid placed(r_max > 0 ? 2.0 * r_max : 1.0);
+    for (std::size_t i = 0; i < scene.insertions.size(); ++i)
+      {
+        const InsertionSpec &in = scene.insertions[i];
+        const std::string sec = "Insertion " + std::to_string(i + 1);
+        const int material = material_index(scene, in.material, sec + "/Material", blame);
+        if (material < 0)
+          throw blame(sec + "/Material", "", "an insertion needs a material", "a material name");
+        const InsertionContext where{blame.file, sec, base, [source](const std::string &path) {
+                                       return source ? source->line_of(path) : std::size_t(0);
+                                     }};
+        if (in.kind == InsertionSpec::Kind::pour)
+          {
+            built.pours.push_back(
+                {Pour(in, scale, scene.materials[material].density, s.walls, scene.gravity, where),
+                 unsigned(material), built.conventions[material]});
+            continue;
+          }
+        for (const ParticleRecord &p :
+             insert_initial(in, scale, s.walls, built.random, placed, where))
+          {
+            s.add_particle(eigen(p.position), p.radius, unsigned(material), eigen(p.velocity),
+                           built.conventions[material]);
+            r_min = std::min(r_min, p.radius);
+            r_max = std::max(r_max, p.radius);
+          }
+      }
+    if (s.particles.n_particles() == 0 && built.pours.empty())
+      throw blame("", "", "the scene has no particles", "at least one 'Insertion N' section");
+
+    // coarse graining: the scale number of eq. (4) for the largest particle (the smallest S_n)
+    if (!scene.coarse_graining.length_name.empty() && scene.coarse_graining.length > 0)
+      {
+        built.scale_number = scene.coarse_graining.length / r_max;
+        if (built.scale_number < 10.0)
+          built.warnings.push_back("scale number S_n = D/r = " + format(built.scale_number) +
+                                   " for " + scene.coarse_graining.length_name +
+                                   " D = " + format(scene.coarse_graining.length) +
+                                   " m and the largest radius r = " + format(r_max) +
+                                   " m is below 10 (eq. 4): fewer than 5 particles fit across D");
+      }
+
+    // Δt and skin for the whole run: the initial particles plus the extreme radii of every pour
+    dem::System probe = s;
+    for (const ScheduledPour &p : built.pours)
+      for (const InsertionSpec &in : scene.insertions)
+        if (in.kind == InsertionSpec::Kind::pour && in.material == scene.materials[p.material].name)
+          for (const double r : {min_radius(in.size) * scale, max_radius(in.size) * scale})
+            {
+              // far apart and away from every wall: only their sizes matter here
+              probe.add_particle(Vec3(1e9 + 10 * probe.particles.n_particles(), 1e9, 1e9) * 1.0, r,
+                                 p.material, Vec3::Zero(), p.convention);
+              r_min = std::min(r_min, r);
+            }
+    try
+      {
+        probe.validate();
+        built.critical = dem::critical_time_step(probe);
+      }
+    catch (const dem::InvalidParameter &e)
+      {
+        throw blame(e.parameter(), "", e.what());
+      }
+    const double limit = built.critical.limit;
+    if (scene.time.step_kind == TimeSpec::StepKind::absolute)
+      {
+        if (scene.time.time_step > limit)
+          throw blame("Time/Time step", format(scene.time.time_step),
+                      "above the critical time step " + format(limit) + " s (set by " +
+                          built.critical.governing + "): the run would be unstable",
+                      "Time step <= " + format(limit) +
+                          " s, or Time step kind = critical_fraction");
+        built.options.time_step = scene.time.time_step;
+      }
+    else
+      built.options.time_step = scene.time.fraction * limit;
+    built.options.skin = scene.time.skin > 0 ? scene.time.skin : 0.2 * r_min;
+    built.options.n_threads = scene.time.n_threads;
+    built.options.max_overlap_fraction = scene.time.max_overlap_fraction;
+    return built;
+  }
+} // namespace app

@@ -1,0 +1,317 @@
+// The bad-input table: each wrong scene is refused with a message that names the file, the line,
+// the entry, the value and the valid range (as far as they apply), before any output is
+// written. Each case states the pieces of the message it expects.
+
+#include <app/input_error.h>
+#include <app/scene_builder.h>
+#include <app/scene_file.h>
+
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <unistd.h>
+
+namespace
+{
+  /// Lines 1–6 of most cases: a material and a floor. Case text starts on line 7.
+  const std::string base = "subsection Material 1\n"
+                           "  set Name = rock\n"
+                           "end\n"
+                           "subsection Plane wall 1\n"
+                           "  set Name = floor\n"
+                           "end\n";
+
+  /// An explicit list insertion; its Particles entry is its 4th line.
+  std::string list(const std::string &particles, const std::string &material = "rock")
+  {
+    return "subsection Insertion 1\n  set Kind = list\n  set Material = " + material +
+           "\n  set Particles = " + particles + "\nend\n";
+  }
+  const std::string two_particles = list("0 0 0.02 0.01; 0 0 0.05 0.01");
+
+  struct Case
+  {
+    std::string name;
+    std::string scene;                 ///< contents of the scene file
+    std::vector<std::string> expected; ///< pieces of the message, "@" stands for the scene path
+    std::string file_name = "scene.prm";
+    std::vector<std::pair<std::string, std::string>> other_files = {};
+  };
+
+  std::vector<Case> table()
+  {
+    return {
+        {"syntax error",
+         "sett Title = x\n",
+         {"@:1: syntax error: 'sett Title = x' is not a statement"}},
+        {"set without =", "set Title x\n", {"@:1: syntax error: 'set Title x' has no '='"}},
+        {"end without subsection", base + "end\n", {"@:7: 'end' without an open subsection"}},
+        {"unclosed subsection",
+         "subsection Contact\n  set NDAMP = 0.5\n",
+         {"@:1: Contact: subsection is never closed with 'end'"}},
+        {"unknown top-level entry",
+         "set Tittle = x\n",
+         {"@:1: Tittle = x: unknown entry; valid: ", "Title"}},
+        {"unknown entry in a section",
+         "subsection Contact\n  set DAMP = 0.5\nend\n",
+         {"@:2: Contact/DAMP = 0.5: unknown entry in this section; valid: ", "NDAMP"}},
+        {"unknown section",
+         "subsection Contacts\nend\n",
+         {"@:1: Contacts: unknown section; valid: ", "Contact"}},
+        {"unknown numbered section",
+         "subsection Sphere 1\nend\n",
+         {"@:1: Sphere 1: unknown section", "Material N"}},
+        {"wrong type",
+         "subsection Contact\n  set NDAMP = abc\nend\n",
+         {"@:2: Contact/NDAMP = abc: not a finite number; valid: 0 <= NDAMP <= 1"}},
+        {"NDAMP above 1",
+         "subsection Contact\n  set NDAMP = 1.5\nend\n",
+         {"@:2: Contact/NDAMP = 1.5: out of range; valid: 0 <= NDAMP <= 1"}},
+        {"NORMK zero",
+         "subsection Contact\n  set NORMK = 0\nend\n",
+         {"@:2: Contact/NORMK = 0: out of range; valid: NORMK != 0"}},
+        {"SHEARK zero",
+         "subsection Contact\n  set SHEARK = 0\nend\n",
+         {"@:2: Contact/SHEARK = 0: out of range; valid: 0 < SHEARK <= 1"}},
+        {"negative friction on a wall",
+         "subsection Plane wall 1\n  subsection Coupling\n    set FRIC = -0.1\n  end\nend\n",
+         {"@:3: Plane wall 1/Coupling/FRIC = -0.1: out of range; valid: 0 <= FRIC"}},
+        {"Poisson ratio 0.5",
+         "subsection Material 1\n  set Name = r\n  set Poisson ratio = 0.5\nend\n",
+         {"@:3: Material 1/Poisson ratio = 0.5: out of range; valid: -1 < Poisson ratio < 0.5"}},
+        {"negative Young modulus",
+         "subsection Material 1\n  set Young modulus = -1\nend\n",
+         {"@:2: Material 1/Young modulus = -1: out of range; valid: 0 < Young modulus"}},
+        {"infinite density",
+         "subsection Material 1\n  set Density = inf\nend\n",
+         {"@:2: Material 1/Density = inf: not a finite number"}},
+        {"unknown choice",
+         "subsection Contact\n  set Normal law = hertzian\nend\n",
+         {"@:2: Contact/Normal law = hertzian: not one of the choices; valid: one of "
+          "linear_lsdyna|hertz"}},
+        {"vector of two",
+         "set Gravity = 0, -9.81\n",
+         {"@:1: Gravity = 0, -9.81: not a vector of three finite numbers"}},
+        {"zero normal",
+         base.substr(0, base.size() - 4) + "  set Normal = 0, 0, 0\nend\n",
+         {"@:6: Plane wall 1/Normal = 0, 0, 0: a zero vector has no direction"}},
+        {"non-integer seed",
+         "set Random seed = 1.5\n",
+         {"@:1: Random seed = 1.5: not an integer; valid: 0 <= Random seed <= 2147483647"}},
+        {"CAP on",
+         "subsection Contact\n  set CAP = 1\nend\n",
+         {"@:2: Contact/CAP = 1: capillary forces are not supported yet", "valid: CAP = 0"}},
+        {"CAPANG above 90",
+         "subsection Contact\n  set CAPANG = 120\nend\n",
+         {"@:2: Contact/CAPANG = 120: out of range; valid: 0 <= CAPANG <= 90"}},
+        {"entry set twice",
+         "subsection Contact\n  set NDAMP = 0.5\n  set NDAMP = 0.6\nend\n",
+         {"@:3: Contact/NDAMP = 0.6: set a second time (first on line 2)"}},
+        {"gap in numbering",
+         base + "subsection Material 3\n  set Name = sand\nend\n",
+         {"@:7: Material 3: 'Material 2' is missing"}},
+        {"duplicate material name",
+         base + "subsection Material 2\n  set Name = rock\nend\n",
+         {"@:8: Material 2/Name = rock: a second material of this name; valid: unique names"}},
+        {"undefined material",
+         base + list("0 0 0.02 0.01", "granite"),
+         {"@:9: Insertion 1/Material = granite: no material of this name; valid: rock"}},
+        {"negative radius",
+         base + list("0 0 0.02 -0.01"),
+         {"@:10: Insertion 1/Particles = 0 0 0.02 -0.01: particle 1 has radius -0.01 (must be > "
+          "0)"}},
+        {"particle row of 5 numbers",
+         base + list("0 0 0.02 0.01 1"),
+         {"@:10: Insertion 1/Particles", "particle 1 has 5 numbers"}},
+        {"overlapping inserted particles",
+         base + list("0 0 0.02 0.01; 0 0 0.025 0.01"),
+         {"@:10: Insertion 1/Particles: particle 2 at (0, 0, 0.025) overlaps particle 1 of this "
+          "insertion by 0.015 m",
+          "valid: particles that do not overlap"}},
+        {"particle inside the floor",
+         base + list("0 0 0.005 0.01"),
+         {"@:10: Insertion 1/Particles: particle 1 at (0, 0, 0.005) with radius 0.01 overlaps wall "
+          "'floor'"}},
+        {"no particles", base, {"@: the scene has no particles"}},
+        {"time step above the limit",
+         base + "subsection Time\n  set Time step kind = absolute\n  set Time step = 1\nend\n" +
+             two_particles,
+         {"@:9: Time/Time step = 1: above the critical time step", "valid: Time step <= "}},
+        {"absolute time step missing",
+         base + "subsection Time\n  set Time step kind = absolute\nend\n" + two_particles,
+         {"@:7: Time/Time step = 0: Time step kind = absolute needs a step; valid: Time step > 0"}},
+        {"lattice spacing below a diameter",
+         base + "subsection Insertion 1\n  set Material = rock\n  set Lattice origin = 0, 0, 0.1\n"
+                "  set Lattice spacing = 0.01, 0.01, 0.01\n  set Lattice counts = 2, 2, 2\n"
+                "  subsection Size distribution\n    set Radius = 0.01\n  end\nend\n",
+         {"@:10: Insertion 1/Lattice spacing = (0.01, 0.01, 0.01): below the largest diameter 0.02",
+          "valid: each spacing >= 0.02"}},
+        {"fill box upside down",
+         base + "subsection Insertion 1\n  set Kind = fill_box\n  set Material = rock\n  set Count "
+                "= 5\n"
+                "  set Box min = 0, 0, 1\n  set Box max = 1, 1, 0.5\nend\n",
+         {"@:12: Insertion 1/Box max = 1, 1, 0.5: not above Box min = 0, 0, 1"}},
+        {"fill that cannot reach its count",
+         base + "subsection Insertion 1\n  set Kind = fill_box\n  set Material = rock\n  set Count "
+                "= 100\n"
+                "  set Box min = 0, 0, 0.1\n  set Box max = 0.05, 0.05, 0.15\n"
+                "  subsection Size distribution\n    set Radius = 0.01\n  end\nend\n",
+         {"@:10: Insertion 1/Count = 100: the random fill stopped at ",
+          "failed placements in a row"}},
+        {"sieve fractions not summing to 1",
+         base +
+             "subsection Insertion 1\n  set Kind = fill_box\n  set Material = rock\n  set Count = "
+             "5\n"
+             "  set Box min = 0, 0, 0.1\n  set Box max = 1, 1, 1\n  subsection Size distribution\n"
+             "    set Kind = sieve\n    set Sieve table = 0.001 0.002 0.5; 0.002 0.003 0.3\n  "
+             "end\nend\n",
+         {"@:15: Insertion 1/Size distribution/Sieve table", "the mass fractions sum to 0.8"}},
+        {"normal mean outside its bounds",
+         base +
+             "subsection Insertion 1\n  set Kind = fill_box\n  set Material = rock\n  set Count = "
+             "5\n"
+             "  set Box min = 0, 0, 0.1\n  set Box max = 1, 1, 1\n  subsection Size distribution\n"
+             "    set Kind = normal\n    set Min radius = 0.01\n    set Max radius = 0.02\n"
+             "    set Std dev = 0.001\n    set Mean radius = 0.03\n  end\nend\n",
+         {"@:18: Insertion 1/Size distribution/Mean radius = 0.03: outside the truncation bounds"}},
+        {"inlet below the floor",
+         base +
+             "subsection Insertion 1\n  set Kind = pour\n  set Material = rock\n"
+             "  set Inlet centre = 0, 0, -0.1\n  set Inlet half u = 0.1\n  set Inlet half v = 0.1\n"
+             "  set Rate = 100\n  set Stop time = 1\nend\n",
+         {"@:10: Insertion 1/Inlet centre = (0, 0, -0.1): the inlet point (0, 0, -0.1) lies inside "
+          "wall 'floor'"}},
+        {"pour stopping before it starts",
+         base + "subsection Insertion 1\n  set Kind = pour\n  set Material = rock\n"
+                "  set Inlet half u = 0.1\n  set Inlet half v = 0.1\n  set Rate = 100\n"
+                "  set Start time = 1\n  set Stop time = 0.5\nend\n",
+         {"@:14: Insertion 1/Stop time = 0.5: not after Start time = 1; valid: Stop time > Start "
+          "time"}},
+        {"inlet edges parallel",
+         base + "subsection Insertion 1\n  set Kind = pour\n  set Material = rock\n"
+                "  set Inlet v = 2, 0, 0\n  set Inlet half u = 0.1\n  set Inlet half v = 0.1\n"
+                "  set Rate = 100\n  set Stop time = 1\nend\n",
+         {"@:10: Insertion 1/Inlet v = 2, 0, 0: parallel to Inlet u: the inlet has no area"}},
+        {"probe without ids",
+         base + two_particles + "subsection Probe 1\n  set Name = p\nend\n",
+         {"@:12: Probe 1/Ids: a probe needs particle ids; valid: at least one id"}},
+        {"Hertz wall without material",
+         "subsection Contact\n  set Normal law = hertz\nend\n" + base,
+         {"@:7: Plane wall 1/Material: a Hertz-Mindlin wall needs a material"}},
+        {"missing CSV file",
+         base + "subsection Insertion 1\n  set Kind = csv\n  set Material = rock\n  set CSV file = "
+                "none.csv\nend\n",
+         {"@:10: Insertion 1/CSV file = none.csv: cannot open", "valid: a readable CSV file"}},
+        {"CSV row of words",
+         base + "subsection Insertion 1\n  set Kind = csv\n  set Material = rock\n  set CSV file = "
+                "p.csv\nend\n",
+         {"p.csv:3: row = 0,0,zero,0.01: not a row of numbers; valid: x,y,z,r or x,y,z,r,vx,vy,vz"},
+         "scene.prm",
+         {{"p.csv", "x,y,z,r\n0,0,0.1,0.01\n0,0,zero,0.01\n"}}},
+        {"CSV radius zero",
+         base + "subsection Insertion 1\n  set Kind = csv\n  set Material = rock\n  set CSV file = "
+                "p.csv\nend\n",
+         {"p.csv:1: r = 0: non-positive radius; valid: r > 0"},
+         "scene.prm",
+         {{"p.csv", "0,0,0.1,0\n"}}},
+        {"missing STL file",
+         base + "subsection Mesh wall 1\n  set STL file = drum.stl\nend\n" + two_particles,
+         {"@:8: Mesh wall 1/STL file = drum.stl: ", "valid: a readable STL file"}},
+        {"JSON syntax error",
+         "{\n  \"Title\": \"x\",\n  \"Contact\": { \"NDAMP\" 0.5 }\n}\n",
+         {"@:3: JSON syntax error: expected ':'"},
+         "scene.json"},
+        {"JSON unknown entry",
+         "{\n  \"Contact\": {\n    \"NDAMP\": 0.5,\n    \"NDAMPP\": 0.5\n  }\n}\n",
+         {"@:4: Contact/NDAMPP = 0.5: unknown entry in this section"},
+         "scene.json"},
+        {"JSON value out of range",
+         "{\n  \"Time\": { \"End time\": -1 }\n}\n",
+         {"@:2: Time/End time = -1: out of range; valid: 0 < End time"},
+         "scene.json"},
+        {"wrong extension",
+         "set Title = x\n",
+         {"@: a scene file must end in .prm or .json"},
+         "scene.txt"},
+    };
+  }
+
+  /// Cases print as their name in test output.
+  [[maybe_unused]] void PrintTo(const Case &c, std::ostream *os)
+  {
+    *os << c.name;
+  }
+
+  std::string replace_at(std::string text, const std::string &path)
+  {
+    for (std::size_t p; (p = text.find('@')) != std::string::npos;)
+      text.replace(p, 1, path);
+    return text;
+  }
+} // namespace
+
+class BadInput : public testing::TestWithParam<Case>
+{
+};
+
+TEST_P(BadInput, IsRefusedWithItsMessage)
+{
+  const Case &c = GetParam();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("demfem_bad_input_" + std::to_string(::getpid()) + "_" +
+                    std::to_string(testing::UnitTest::GetInstance()->random_seed()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto file = dir / c.file_name;
+  std::ofstream(file) << c.scene;
+  for (const auto &[name, content] : c.other_files)
+    std::ofstream(dir / name) << content;
+  try
+    {
+      app::SourceMap source;
+      const app::Scene scene = app::read_scene_file(file, &source);
+      app::build_scene(scene, file, &source);
+      ADD_FAILURE() << "accepted: " << c.name;
+    }
+  catch (const app::InputError &e)
+    {
+      for (const std::string &piece : c.expected)
+        EXPECT_NE(std::string(e.what()).find(replace_at(piece, file.string())), std::string::npos)
+            << "case '" << c.name << "'\n  message: " << e.what()
+            << "\n  expected: " << replace_at(piece, file.string());
+    }
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadInput, testing::ValuesIn(table()),
+                         [](const testing::TestParamInfo<Case> &info) {
+                           std::string n = info.param.name;
+                           for (char &ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch)))
+                               ch = '_';
+                           return n;
+                         });
+
+TEST(BadInputTable, HasAtLeastThirtyCases)
+{
+  EXPECT_GE(table().size(), 30u);
+}
+
+TEST(BadInput, MissingSceneFile)
+{
+  try
+    {
+      app::read_scene_file("/nonexistent/scene.prm");
+      FAIL();
+    }
+  catch (const app::InputError &e)
+    {
+      EXPECT_STREQ(e.what(), "/nonexistent/scene.prm: no such file");
+    }
+}
