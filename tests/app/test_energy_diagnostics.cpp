@@ -2,8 +2,8 @@
 /// The energy balance of diagnostics.csv closes in a `demfem run`: 1000 spheres filled at random
 /// into a box settle on a frictional floor (normal and tangential damping, Coulomb friction)
 /// for 0.4 s. The column energy_balance = kinetic + potential + elastic + dissipated − work −
-/// inserted must stay at its initial value (the potential energy of the fill). Measured drift
-/// 4.6e-4 of it; tolerance 2e-3. The tallies of dissipation only grow.
+/// inserted must stay at its initial value (the potential energy of the fill). Measured: largest
+/// deviation 1.5e-3 of it (during the impact on the floor), 4.6e-4 at the end; tolerance 2e-3. The tallies of dissipation only grow.
 
 #include <app/run.h>
 #include <app/scene_file.h>
