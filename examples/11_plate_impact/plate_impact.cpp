@@ -183,9 +183,10 @@ int main(int argc, char **argv)
            "set ylabel 'centre deflection [mm]'\n"
            "plot 'plate_impact.csv' using ($1*1e3):($2*1e3) with lines title 'plate centre'\n"
            "set xlabel 'time [ms]'\nset ylabel 'force [N]'\n"
-           "plot 'plate_impact.csv' using ($1*1e3):3 with lines title 'support reaction', "
-           "'' using ($1*1e3):5 with lines lw 2 title 'support reaction, 0.25 ms mean', "
-           "'' using ($1*1e3):(-$4) with lines title 'load of the spheres'\nunset multiplot\n";
+           "plot 'plate_impact.csv' using ($1*1e3):3 with lines lc rgb '#bbbbbb' title 'support reaction', "
+           "'' using ($1*1e3):(-$4) with lines lc rgb '#d62728' title 'load of the spheres', "
+           "'' using ($1*1e3):5 with lines lw 2 lc rgb '#1f77b4' title 'support reaction, 0.25 ms "
+           "mean'\nunset multiplot\n";
       if (examples::run_gnuplot(o.output_dir, {"plate_impact.gp"}) == examples::PlotResult::failed)
         std::cerr << "plate_impact: gnuplot failed on plate_impact.gp\n";
       std::printf("written: %s (plate_impact.csv, plate_impact.png, plate.pvd, spheres.pvd)\n",
