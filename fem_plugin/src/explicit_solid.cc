@@ -405,6 +405,29 @@ namespace fem_plugin
           }
       }
     triangulation.refine_global(m.global_refinements);
+    for (const BoundaryPatch &patch : prm.boundary_patches)
+      {
+        unsigned int n_faces = 0;
+        for (const auto &cell : triangulation.active_cell_iterators())
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                const Point<dim> c = cell->face(f)->center();
+                bool inside = true;
+                for (unsigned int d = 0; d < dim; ++d)
+                  inside = inside && c[d] >= patch.lower[d] && c[d] <= patch.upper[d];
+                if (inside)
+                  {
+                    cell->face(f)->set_boundary_id(patch.boundary_id);
+                    ++n_faces;
+                  }
+              }
+        if (Utilities::MPI::sum(n_faces, mpi_communicator) == 0)
+          throw dem::InvalidParameter("boundary_patches",
+                                      "the patch for boundary id " +
+                                        std::to_string(patch.boundary_id) +
+                                        " contains no boundary face centre");
+      }
 
     for (const auto &cell : triangulation.active_cell_iterators())
       if (cell->is_locally_owned() && cell->material_id() >= prm.materials.size())

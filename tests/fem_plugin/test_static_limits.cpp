@@ -6,6 +6,8 @@
 
 #include "solid_fixtures.h"
 
+#include <dem/core/error.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -149,4 +151,34 @@ TEST(StaticLimits, SimplySupportedBeamUnderCentralLoad)
       EXPECT_NEAR(r.reaction.z(), P, 1e-4 * P);
     }
   EXPECT_LT(previous_error, 0.02);
+}
+
+// A belt span resting on two idlers: u_z = 0 on two strips of the bottom face (boundary patches
+// 10 and 11, one cell wide), under its own weight (the body force). Statics: the idlers carry
+// the weight ρ g V (tolerance 1e-4 after relaxation; measured 5e-7). The split is even only
+// nearly: strip 10 holds x, y and z over its width, strip 11 only z, so strip 10 also takes a
+// moment (measured 0.36 % of the weight between them; tolerance 1 %).
+TEST(StaticLimits, IdlerPatchesCarryTheWeight)
+{
+  constexpr double length = 1.0, width = 0.4, thick = 0.01;
+  SolidParameters p = box({length, width, thick}, {20, 4, 1}, 1, 2e7, 0.45, 1100.0);
+  p.materials[0].law = ElasticLaw::st_venant_kirchhoff;
+  p.body_acceleration = dem::Vec3(0, 0, -9.81);
+  p.boundary_patches = {{10, {0.1, -1, -1}, {0.15, 2, 1e-9}}, {11, {0.85, -1, -1}, {0.9, 2, 1e-9}}};
+  p.dirichlet = {{10, DirichletKind::fixed, {true, true, true}, {}},
+                 {11, DirichletKind::fixed, {false, false, true}, {}}};
+  const double weight = 1100.0 * 9.81 * length * width * thick;
+  // first bending mode of the span between the idlers (pinned–pinned, 0.75 m)
+  const double omega_1 = 9.87 * std::sqrt(2e7 * thick * thick / 12 / 1100.0) / (0.75 * 0.75);
+  p.rayleigh_mass = 2 * omega_1;
+  ExplicitSolid belt(p, MPI_COMM_SELF);
+  while (belt.time() < 14 / omega_1)
+    belt.step();
+  const double r10 = belt.reaction(10).z(), r11 = belt.reaction(11).z();
+  std::printf("idlers carry %.6f + %.6f N of a weight %.6f N\n", r10, r11, weight);
+  EXPECT_NEAR(r10 + r11, weight, 1e-4 * weight);
+  EXPECT_NEAR(r10, r11, 1e-2 * weight);
+
+  p.boundary_patches.push_back({12, {5, 5, 5}, {6, 6, 6}}); // outside the belt
+  EXPECT_THROW(ExplicitSolid(p, MPI_COMM_SELF), dem::InvalidParameter);
 }

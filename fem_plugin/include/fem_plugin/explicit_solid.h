@@ -97,6 +97,18 @@ namespace fem_plugin
     unsigned int global_refinements = 0;
   };
 
+  /**
+   * A boundary id given to the boundary faces whose centre lies inside an axis-aligned box,
+   * applied after the mesh is made and refined, in order (a later patch wins): the supports of a
+   * belt on its idlers (strips of the bottom face), a clamped region, a loaded patch.
+   */
+  struct BoundaryPatch
+  {
+    unsigned int boundary_id = 0;
+    dem::Vec3 lower = dem::Vec3::Zero(); ///< box corner [m]
+    dem::Vec3 upper = dem::Vec3::Zero(); ///< opposite corner [m]
+  };
+
   /// How the internal force of the small-strain law is applied.
   enum class StiffnessOperator
   {
@@ -114,6 +126,7 @@ namespace fem_plugin
   struct SolidParameters
   {
     MeshSource mesh;
+    std::vector<BoundaryPatch> boundary_patches; ///< re-labelled boundary faces, see BoundaryPatch
     unsigned int degree = 1; ///< polynomial degree of FE_Q: 1 or 2
     std::vector<SolidMaterial> materials; ///< indexed by the cells' material id
     /// Rayleigh damping C = α M + β K₀ (K₀: the small-strain stiffness): α [1/s] damps every mode
