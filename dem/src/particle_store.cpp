@@ -61,14 +61,16 @@ namespace dem
     template <class T>
     void apply(std::vector<T> &a, const std::vector<Index> &p)
     {
-      std::vector<T> b(a.size());
+      std::vector<T> b(p.size());
       for (std::size_t k = 0; k < p.size(); ++k)
         b[k] = a[p[k]];
       a.swap(b);
     }
   } // namespace
 
-  void ParticleStore::permute(const std::vector<Index> &p)
+  void ParticleStore::permute(const std::vector<Index> &p) { select(p); }
+
+  void ParticleStore::select(const std::vector<Index> &p)
   {
     apply(position, p);
     apply(velocity, p);

@@ -110,8 +110,10 @@ namespace coupling
    *    structure.
    *
    * Δt_d is the DEM's step from `dem_options` (the fraction of the scene's critical step, which
-   * now includes the surface); the sub-step used is Δt_s/m ≤ Δt_d. The scheme owns the stepper; the
-   * System must not gain particles or walls while the scheme holds it.
+   * now includes the surface); the sub-step used is Δt_s/m ≤ Δt_d. The scheme owns the stepper;
+   * while it holds the System, particles come and go only through stepper().insert() and
+   * stepper().remove_if() (an inlet, an outlet), between structure steps, and walls not at all.
+   * The coupled stable step is estimated for the particle sizes present when the scheme is made.
    *
    * Throws dem::InvalidParameter when Δt_s exceeds the plugin's own stable step, or (with
    * OverLimit::refuse) the coupled stable step; messages carry both numbers. A refused scheme

@@ -50,6 +50,10 @@ namespace dem
     /// Reorders every array so that new slot k holds what was in slot permutation[k].
     void permute(const std::vector<Index> &permutation);
 
+    /// Keeps the particles of the listed slots, in that order (new slot k ← old slot keep[k]);
+    /// the others are removed. permute() is select() with every slot listed.
+    void select(const std::vector<Index> &keep);
+
     /// Current slot of a stable id (linear search; for tests and probes, not for kernels).
     Index slot_of(const ParticleId stable_id) const;
 

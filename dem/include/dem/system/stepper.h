@@ -8,8 +8,10 @@
 #include <dem/system/time_step.h>
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,13 +58,24 @@ namespace dem
     Vec3 tangential_history;
   };
 
+  /// A particle to add to a running scene (Stepper::insert).
+  struct NewParticle
+  {
+    Vec3 position = Vec3::Zero(); ///< centre [m]
+    double radius = 0.0;          ///< [m], > 0
+    unsigned int material = 0;    ///< index into System::materials
+    Vec3 velocity = Vec3::Zero();         ///< [m/s]
+    Vec3 angular_velocity = Vec3::Zero(); ///< [rad/s]
+  };
+
   /**
    * Advances a System with velocity Verlet: half kick, drift, neighbour check (rebuild when the
    * largest displacement since the last build exceeds half the skin, re-sorting particles along a
    * Z-curve and carrying contact history over), contact forces, half kick. Walls move with their
    * prescribed motion and report their load after every step.
    *
-   * The System must not gain or lose particles while a stepper holds it.
+   * While a stepper holds the System, particles are added and removed only through insert()
+   * and remove_if(), which keep the contact history of every other particle.
    */
   class Stepper
   {
@@ -71,6 +84,25 @@ namespace dem
 
     /// Advances by n steps of time_step().
     virtual void step(const unsigned long n_steps = 1) = 0;
+
+    /**
+     * Adds particles between steps (an inlet, a hopper being filled) and returns their stable
+     * ids. Every existing contact keeps its tangential history; the new particles start without
+     * contacts, with the force of gravity alone for their first half kick, so they should be
+     * placed free of contact. Mass and inertia follow eq. (2) (ParticleStore::add). Throws
+     * InvalidParameter, leaving the System as it was, for a bad radius, position or material,
+     * or when the particles lower the critical step below the step in use (the message names
+     * both): the step was chosen for the particles present when the stepper was made.
+     */
+    virtual std::vector<ParticleId> insert(std::span<const NewParticle> particles) = 0;
+
+    /**
+     * Removes the particles whose slot `remove` returns true for (e.g. those that left the
+     * domain), keeping the history of the contacts between the others; returns how many were
+     * removed. Their energy leaves the system: kinetic and potential energy and the elastic
+     * energy of their contacts are no longer counted, while the tally keeps what they dissipated.
+     */
+    virtual std::size_t remove_if(const std::function<bool(Index slot)> &remove) = 0;
 
     /// Δt in use [s].
     virtual double time_step() const = 0;

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 namespace dem
@@ -129,6 +130,114 @@ namespace dem
           times_.force += seconds(t3 - t2);
           ++n_steps_;
         }
+    }
+
+    std::vector<ParticleId> insert(std::span<const NewParticle> batch) override
+    {
+      const Index n0 = p_.n_particles();
+      std::vector<ParticleId> ids;
+      ids.reserve(batch.size());
+      try
+        {
+          for (const NewParticle &q : batch)
+            {
+              if (q.material >= system_.materials.size())
+                throw InvalidParameter("material of inserted particle " +
+                                         std::to_string(ids.size()),
+                                       double(q.material),
+                                       "0 <= material < " +
+                                         std::to_string(system_.materials.size()));
+              const Index k = system_.add_particle(q.position, q.radius, q.material, q.velocity);
+              p_.angular_velocity[k] = q.angular_velocity;
+              p_.force[k] = p_.mass[k] * system_.gravity; // free flight until the next evaluation
+              ids.push_back(p_.id[k]);
+            }
+          const CriticalTimeStep now = dem::critical_time_step(system_);
+          if (dt_ > now.limit)
+            {
+              std::ostringstream range;
+              range.precision(6);
+              range << "dt <= " << now.limit << " s, the critical step with the inserted "
+                    << "particles (" << now.governing << "); the step in use is " << dt_
+                    << " s, chosen for the particles present when the stepper was made";
+              throw InvalidParameter("inserted particles", dt_, range.str());
+            }
+        }
+      catch (...)
+        {
+          std::vector<Index> keep(n0);
+          std::iota(keep.begin(), keep.end(), Index(0));
+          p_.select(keep);
+          throw;
+        }
+      const Index n = p_.n_particles();
+      for (Index i = n0; i < n; ++i)
+        max_radius_ = std::max(max_radius_, p_.radius[i]);
+      // per-particle state, laid out by slot: the new slots come last, with empty histories
+      if constexpr (Law::has_tangential)
+        wall_history_.resize(std::size_t(n) * system_.walls.n_walls(), Vec3::Zero());
+      const std::size_t n_meshes = system_.walls.meshes.size();
+      mesh_history_point_.resize(std::size_t(n) * n_meshes * mesh_history_slots, Vec3::Zero());
+      if constexpr (Law::has_tangential)
+        mesh_history_xi_.resize(mesh_history_point_.size(), Vec3::Zero());
+      mesh_history_weight_.resize(mesh_history_point_.size(), 0);
+      mesh_history_count_.resize(std::size_t(n) * n_meshes, 0);
+      if (initialized_)
+        {
+          const auto t0 = std::chrono::steady_clock::now();
+          v_pred_.insert(v_pred_.end(), p_.velocity.begin() + n0, p_.velocity.end());
+          if constexpr (Law::rotational)
+            w_pred_.insert(w_pred_.end(), p_.angular_velocity.begin() + n0,
+                           p_.angular_velocity.end());
+          x_at_build_.insert(x_at_build_.end(), p_.position.begin() + n0, p_.position.end());
+          // the list's slots are the current ones; the new particles have none
+          std::vector<Index> list_slot(n);
+          std::iota(list_slot.begin(), list_slot.begin() + n0, Index(0));
+          std::fill(list_slot.begin() + n0, list_slot.end(), list_.n_rows());
+          rebuild(&list_slot);
+          times_.neighbor += seconds(std::chrono::steady_clock::now() - t0);
+        }
+      return ids;
+    }
+
+    std::size_t remove_if(const std::function<bool(Index)> &remove) override
+    {
+      const Index n0 = p_.n_particles();
+      std::vector<Index> keep;
+      keep.reserve(n0);
+      for (Index i = 0; i < n0; ++i)
+        if (!remove(i))
+          keep.push_back(i);
+      if (keep.size() == n0)
+        return 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      p_.select(keep);
+      auto select_blocks = [&](auto &a, const std::size_t width) {
+        auto b = a;
+        b.resize(keep.size() * width);
+        for (std::size_t k = 0; k < keep.size(); ++k)
+          std::copy_n(a.begin() + std::size_t(keep[k]) * width, width, b.begin() + k * width);
+        a.swap(b);
+      };
+      if constexpr (Law::has_tangential)
+        select_blocks(wall_history_, system_.walls.n_walls());
+      const std::size_t n_meshes = system_.walls.meshes.size();
+      select_blocks(mesh_history_point_, n_meshes * mesh_history_slots);
+      if constexpr (Law::has_tangential)
+        select_blocks(mesh_history_xi_, n_meshes * mesh_history_slots);
+      select_blocks(mesh_history_weight_, n_meshes * mesh_history_slots);
+      select_blocks(mesh_history_count_, n_meshes);
+      if (initialized_)
+        {
+          select_blocks(v_pred_, 1);
+          if constexpr (Law::rotational)
+            select_blocks(w_pred_, 1);
+          select_blocks(x_at_build_, 1);
+          rebuild(&keep); // keep[k]: the slot the list knows particle k by
+          power_valid_ = false; // the last powers included the removed particles' contacts
+        }
+      times_.neighbor += seconds(std::chrono::steady_clock::now() - t0);
+      return n0 - keep.size();
     }
 
     double time_step() const override { return dt_; }
@@ -428,10 +537,31 @@ namespace dem
         }
     }
 
-    /// Re-sorts the particles along the Z-curve, rebuilds the list and carries the history over.
-    void rebuild()
+    /**
+     * Re-sorts the particles along the Z-curve, rebuilds the list and carries the history over.
+     * `list_slot`, when given, maps each current slot to the slot the current list knows the
+     * particle by (list_.n_rows() for a particle it does not know): the slots changed since the
+     * list was built, by remove_if() or insert().
+     */
+    void rebuild(const std::vector<Index> *list_slot = nullptr)
     {
       const Index n = p_.n_particles();
+      if (n == 0)
+        {
+          list_ = NeighborList{};
+          list_.row_start = {0};
+          list_.column_start = {0};
+          history_.clear();
+          column_pos_.clear();
+          pair_force_.clear();
+          pair_torque_j_.clear();
+          row_force_.clear();
+          row_torque_.clear();
+          x_at_build_.clear();
+          update_plane_reach();
+          ++times_.n_rebuilds;
+          return;
+        }
       const std::vector<Index> order =
         NeighborList::space_filling_order(p_, grid_cell_size(p_, skin_));
       p_.permute(order);
@@ -467,7 +597,12 @@ namespace dem
       fresh.build(p_, skin_, n_threads_);
       if constexpr (Law::has_tangential)
         {
-          const std::vector<std::int64_t> match = fresh.match_entries(list_, order, n_threads_);
+          std::vector<Index> to_list = order;
+          if (list_slot)
+            for (Index &k : to_list)
+              k = (*list_slot)[k];
+          const std::vector<std::int64_t> match =
+            fresh.match_entries(list_, to_list, n_threads_);
           std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
           for (std::size_t k = 0; k < h.size(); ++k)
             if (match[k] >= 0)
