@@ -91,8 +91,15 @@ namespace coupling
     double step_work_on_particles = 0.0; ///< the same, last structure step only
     double step_work_on_structure = 0.0;
 
-    /// Energy the interface created: the two works are by equal and opposite forces, so a perfect
-    /// interface gives 0; positive means the coupling injected energy.
+    /// The mismatch of the two works, which are by equal and opposite forces: 0 for a perfect
+    /// interface. It sees only the jump of the surface between what the particles saw at the end
+    /// of a step, x^n + v^n Δt_s, and x^{n+1} (½ a Δt_s² per step). It is *not* the whole energy
+    /// error of the staggering: the DEM books the faces' power with v^n while the faces it sees
+    /// follow x^n + v^n τ, and that error lands in the particles' own balance. Measured on
+    /// spheres hitting a plate (CoupledValidation.EnergyBalanceOfSpheresHittingAPlate): coupled
+    /// drift 2.7e-3 of the impact energy, error() −1.5e-4; without contact damping the drift
+    /// was −error(). Check the coupled total (particles + structure) instead; it is first order
+    /// in Δt_s.
     double error() const { return work_on_particles + work_on_structure; }
     double step_error() const { return step_work_on_particles + step_work_on_structure; }
   };
@@ -120,10 +127,11 @@ namespace coupling
    * leaves the System as it was; a scheme that was made leaves its mesh wall in the System when
    * it is destroyed.
    *
-   * The first-order error of step 2 (the structure moves by x^{n+1} − x^n, the surface the
-   * particles saw by v^n Δt_s) is what the interface energy measures: for a prescribed motion of
-   * constant acceleration a it is exactly ½ a Δt_s × the impulse, and it halves with Δt_s.
-   * write_csv_row() reports it with the loads, one row per call.
+   * Step 2 is first order: the structure moves by x^{n+1} − x^n, the surface the particles saw
+   * by v^n Δt_s. InterfaceEnergy::error() measures that jump (for a prescribed motion of constant
+   * acceleration a, exactly ½ a Δt_s × the impulse; it halves with Δt_s) but not the whole energy
+   * error of the scheme, see InterfaceEnergy::error(). write_csv_row() reports it with the loads,
+   * one row per call.
    */
   class StaggeredScheme
   {

@@ -29,7 +29,9 @@ namespace dem
     Vec3 angular_velocity = Vec3::Zero(); ///< prescribed rotation [rad/s] about `pivot`
     Vec3 pivot = Vec3::Zero();        ///< point the rotation is about; moves with `velocity` [m]
     /// Conveyor surface velocity [m/s]: the surface material moves in its own plane while the
-    /// geometry stays; only its tangential part acts. Planes only (a cylinder's is its spin).
+    /// geometry stays; only its tangential part acts. Planes and mesh walls (on a mesh wall it
+    /// adds to the faces' own motion, MeshWall::velocity_at: a deformable conveyor belt); a
+    /// cylinder ignores it (its surface speed is its spin, angular_velocity).
     Vec3 surface_velocity = Vec3::Zero();
 
     // reported each step
