@@ -21,6 +21,7 @@
 #include <optional>
 #include <ostream>
 #include <sstream>
+#include <unordered_map>
 #include <unistd.h>
 
 namespace app
@@ -518,29 +519,60 @@ namespace app
 
       void insert_due_batches()
       {
-        bool added = false;
         for (ScheduledPour &p : built_.pours)
           while (std::isfinite(p.pour.next_time()) &&
                  step_of(p.pour.next_time(), dt_) <= state_.step)
             {
               const auto batch = p.pour.batch(positions(), s_.particles.radius, built_.random);
+              std::vector<dem::NewParticle> fresh;
               for (const ParticleRecord &r : batch)
                 {
-                  const Vec3 x(r.position.x, r.position.y, r.position.z);
-                  const Vec3 v(r.velocity.x, r.velocity.y, r.velocity.z);
-                  const auto slot = s_.add_particle(x, r.radius, p.material, v, p.convention);
-                  const double m = s_.particles.mass[slot];
-                  state_.inserted_energy += 0.5 * m * v.squaredNorm() - m * s_.gravity.dot(x);
+                  dem::NewParticle q;
+                  q.position = Vec3(r.position.x, r.position.y, r.position.z);
+                  q.velocity = Vec3(r.velocity.x, r.velocity.y, r.velocity.z);
+                  q.radius = r.radius;
+                  q.material = p.material;
+                  q.convention = p.convention;
+                  fresh.push_back(q);
+                }
+              // a running stepper takes the batch and keeps the contact history of the others;
+              // before the first particle there is no stepper yet
+              std::vector<dem::ParticleId> ids;
+              if (stepper_)
+                try
+                  {
+                    ids = stepper_->insert(fresh);
+                  }
+                catch (const dem::InvalidParameter &e)
+                  {
+                    throw InputError(scene_file_.string(), 0, e.parameter(), "", e.what());
+                  }
+              else
+                for (const dem::NewParticle &q : fresh)
+                  ids.push_back(s_.particles.id[s_.add_particle(q.position, q.radius, q.material,
+                                                                q.velocity, q.convention)]);
+              std::unordered_map<dem::ParticleId, std::size_t> batch_index;
+              for (std::size_t k = 0; k < ids.size(); ++k)
+                batch_index[ids[k]] = k;
+              std::vector<double> mass(ids.size(), 0.0);
+              for (dem::Index i = 0; i < s_.particles.n_particles(); ++i)
+                if (const auto it = batch_index.find(s_.particles.id[i]); it != batch_index.end())
+                  mass[it->second] = s_.particles.mass[i];
+              for (std::size_t k = 0; k < fresh.size(); ++k)
+                {
+                  const dem::NewParticle &q = fresh[k];
+                  const double m = mass[k];
+                  state_.inserted_energy +=
+                    0.5 * m * q.velocity.squaredNorm() - m * s_.gravity.dot(q.position);
                   AddedParticle a;
-                  a.id = s_.particles.id[slot];
-                  a.radius = r.radius;
-                  a.material = p.material;
-                  a.convention = p.convention == dem::MassConvention::volume ? 1 : 0;
+                  a.id = ids[k];
+                  a.radius = q.radius;
+                  a.material = q.material;
+                  a.convention = q.convention == dem::MassConvention::volume ? 1 : 0;
                   state_.added.push_back(a);
-                  added = true;
                 }
             }
-        if (added || (!stepper_ && s_.particles.n_particles() > 0))
+        if (!stepper_ && s_.particles.n_particles() > 0)
           stepper_or_null();
       }
 

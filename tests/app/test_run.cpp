@@ -1,5 +1,5 @@
 // Runs end to end: a restart continues bitwise identically to an uninterrupted run (contact
-// history, neighbour lists, pours re-made after batches, outputs), also after a real SIGINT to
+// history, neighbour lists, pour batches inserted into the running stepper, outputs), also after a real SIGINT to
 // the `demfem` executable; bad checkpoints are refused with their reason; a blow-up is reported
 // with the last good output; the command's exit codes and `demfem check` output.
 

@@ -109,15 +109,15 @@ namespace app
   /**
    * A pour: particles leaving an inlet rectangle at a rate between its start and stop times.
    *
-   * The stepper cannot gain particles while it holds the System, so particles come in batches:
-   * batch b, inserted at start + (b + 1) T, is the stream the inlet emitted during
+   * Particles come in batches: batch b, inserted at start + (b + 1) T, is the stream the inlet
+   * emitted during
    * [start + b T, start + (b + 1) T): each particle leaves a random inlet point at a uniformly
    * random time in that window and is placed where free flight has taken it since,
    * x = p + v0 τ + g τ²/2, with v = v0 + g τ (a constant flux), not overlapping any particle. The
-   * driver asks next_time() before each chunk of steps, adds batch() to the System and makes a
-   * new stepper. A longer T re-makes the stepper less often (each re-make starts the contact
-   * history — the tangential springs — afresh); the default T is the time to fall ten
-   * diameters, shortened while the stream would reach a wall.
+   * driver asks next_time() before each chunk of steps and hands batch() to the running
+   * stepper (dem::Stepper::insert, which keeps the contact history of the particles already
+   * there). The default T is the time to fall ten diameters, shortened while the stream would
+   * reach a wall.
    */
   class Pour
   {

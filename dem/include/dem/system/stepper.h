@@ -4,6 +4,7 @@
 /// physics choice into one compile-time contact law, once per scene.
 
 #include <dem/core/types.h>
+#include <dem/particles/particle_store.h>
 #include <dem/system/energy.h>
 #include <dem/system/time_step.h>
 
@@ -66,6 +67,7 @@ namespace dem
     unsigned int material = 0;    ///< index into System::materials
     Vec3 velocity = Vec3::Zero();         ///< [m/s]
     Vec3 angular_velocity = Vec3::Zero(); ///< [rad/s]
+    MassConvention convention = MassConvention::density; ///< how mass and inertia are found
   };
 
   /**

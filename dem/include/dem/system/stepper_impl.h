@@ -147,7 +147,8 @@ namespace dem
                                        double(q.material),
                                        "0 <= material < " +
                                          std::to_string(system_.materials.size()));
-              const Index k = system_.add_particle(q.position, q.radius, q.material, q.velocity);
+              const Index k = system_.add_particle(q.position, q.radius, q.material, q.velocity,
+                                                   q.convention);
               p_.angular_velocity[k] = q.angular_velocity;
               p_.force[k] = p_.mass[k] * system_.gravity; // free flight until the next evaluation
               ids.push_back(p_.id[k]);
