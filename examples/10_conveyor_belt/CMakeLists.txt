@@ -11,6 +11,15 @@ if(DEMFEM_BUILD_TESTS)
             --output-dir ${CMAKE_CURRENT_BINARY_DIR}/test-output)
   set_tests_properties(example_conveyor_belt_smoke PROPERTIES TIMEOUT 300 LABELS example
     ENVIRONMENT "${conveyor_env}")
+  # the same on 2 MPI ranks (belt distributed, DEM on every rank, rank 0 writing)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_test(NAME example_conveyor_belt_smoke_2_ranks
+    COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --allow-run-as-root --oversubscribe
+            $<TARGET_FILE:conveyor_belt> ${CMAKE_CURRENT_SOURCE_DIR}/conveyor.prm --quiet
+            --end-time 0.35 --output-dir ${CMAKE_CURRENT_BINARY_DIR}/test-output-2-ranks)
+  set_tests_properties(example_conveyor_belt_smoke_2_ranks PROPERTIES TIMEOUT 300 LABELS example
+    PROCESSORS 2 ENVIRONMENT "${conveyor_env}"
+    PASS_REGULAR_EXPRESSION "written: .*conveyor.csv")
   # a bad scene file is refused with its file, line, entry and range, and exit status 1
   add_test(NAME example_conveyor_belt_bad_input
     COMMAND sh -c "$<TARGET_FILE:conveyor_belt> ${CMAKE_CURRENT_SOURCE_DIR}/tests/bad_pretension.prm --quiet; test $? -eq 1")

@@ -8,6 +8,8 @@
 ///
 ///   conveyor_belt [SCENE.prm] [--output-dir DIR] [--end-time T] [--quiet]
 ///   conveyor_belt --print-parameters
+///   mpirun -np 2 conveyor_belt ...   (the belt is distributed; every rank runs the same DEM, and
+///                                     rank 0 writes the files and prints)
 
 #include "conveyor_parameters.h"
 #include "gnuplot.h"
@@ -124,6 +126,11 @@ namespace
 int main(int argc, char **argv)
 {
   fem_plugin::MpiSession mpi(argc, argv);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const bool root = rank == 0;
+  if (!root)
+    std::freopen("/dev/null", "w", stdout); // rank 0 reports; the others compute the same
   Options o;
   conveyor::Parameters p;
   try
@@ -149,7 +156,8 @@ int main(int argc, char **argv)
     }
   catch (const std::exception &e)
     {
-      std::cerr << "conveyor_belt: " << e.what() << '\n';
+      if (root)
+        std::cerr << "conveyor_belt: " << e.what() << '\n';
       return 1;
     }
 
@@ -325,15 +333,16 @@ int main(int argc, char **argv)
                   scheme.structure_step(), scheme.n_substeps(), scheme.substep(),
                   scheme.stepper().critical_time_step().limit, scheme.coupled_stable_step().limit,
                   f.mass_rate, f.mass_rate / particle_mass, b.speed);
-      if (scale_number < 10.0)
+      if (scale_number < 10.0 && root)
         std::fprintf(stderr, "conveyor_belt: warning: scale number S_n = %.1f < 10 (eq. 4)\n",
                      scale_number);
 
       // ---- 5. The run.
       const std::filesystem::path dir = p.output.directory;
-      std::filesystem::create_directories(dir);
-      const std::filesystem::path csv_path = dir / "conveyor.csv";
-      std::ofstream csv(csv_path.string() + ".tmp");
+      if (root)
+        std::filesystem::create_directories(dir);
+      MPI_Barrier(MPI_COMM_WORLD);
+      std::ostringstream csv; // written by rank 0 at the end
       csv << "time_s,particles,mass_on_belt_kg,mass_fed_kg,mass_passed_kg,mass_flow_kg_per_s";
       for (std::size_t s = 0; s < n_spans; ++s)
         csv << ",sag_span_" << s + 1 << "_m";
@@ -451,16 +460,19 @@ int main(int argc, char **argv)
               const unsigned int frame = static_cast<unsigned int>(particle_frames.size());
               solid.write_output(dir, "belt", frame);
               const std::string name = "gravel_" + std::to_string(frame) + ".vtu";
-              app::write_file_atomically(dir / name, app::particles_vtu(system));
               particle_frames.emplace_back(t, name);
-              app::write_file_atomically(dir / "gravel.pvd", app::pvd(particle_frames));
-              if (frame == 0)
+              if (root)
+                {
+                  app::write_file_atomically(dir / name, app::particles_vtu(system));
+                  app::write_file_atomically(dir / "gravel.pvd", app::pvd(particle_frames));
+                }
+              if (frame == 0 && root)
                 app::write_file_atomically(
                   dir / "skirts.vtu",
                   app::walls_vtu(system, dem::Vec3(0, -0.5 * b.width, 0),
                                  dem::Vec3(b.length, 0.5 * b.width, p.skirts.height)));
             }
-          if (!o.quiet && n > 0 && (n >= next_progress || n == n_steps))
+          if (root && !o.quiet && n > 0 && (n >= next_progress || n == n_steps))
             {
               next_progress += progress_every;
               const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() -
@@ -474,8 +486,8 @@ int main(int argc, char **argv)
                            particle_steps / wall, seconds_text(eta).c_str());
             }
         }
-      csv.close();
-      std::filesystem::rename(csv_path.string() + ".tmp", csv_path);
+      if (root)
+        app::write_file_atomically(dir / "conveyor.csv", csv.str());
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                         wall_start).count();
 
@@ -561,11 +573,14 @@ int main(int argc, char **argv)
                 << p.run.flow_section << " m [kg/s] (0.25 s mean)', " << f.mass_rate
                 << " with lines dt 2 title 'feed rate', '' using 1:3 with lines title 'gravel "
                    "on the belt [kg]'\n";
-      std::ofstream(dir / "sag.gp") << sag_plot.str();
-      std::ofstream(dir / "idler_forces.gp") << idler_plot.str();
-      std::ofstream(dir / "mass_flow.gp") << flow_plot.str();
-      if (examples::run_gnuplot(dir, {"sag.gp", "idler_forces.gp", "mass_flow.gp"}) ==
-          examples::PlotResult::failed)
+      if (root)
+        {
+          app::write_file_atomically(dir / "sag.gp", sag_plot.str());
+          app::write_file_atomically(dir / "idler_forces.gp", idler_plot.str());
+          app::write_file_atomically(dir / "mass_flow.gp", flow_plot.str());
+        }
+      if (root && examples::run_gnuplot(dir, {"sag.gp", "idler_forces.gp", "mass_flow.gp"}) ==
+                    examples::PlotResult::failed)
         std::cerr << "conveyor_belt: gnuplot failed on the plot scripts in " << dir << '\n';
       std::printf("written: %s (conveyor.csv, sag.png, idler_forces.png, mass_flow.png, belt.pvd, "
                   "gravel.pvd, skirts.vtu)\n",
@@ -573,17 +588,20 @@ int main(int argc, char **argv)
     }
   catch (const dem::BlowUp &e)
     {
-      std::cerr << "conveyor_belt: the run blew up: " << e.what() << '\n';
+      if (root)
+        std::cerr << "conveyor_belt: the run blew up: " << e.what() << '\n';
       return 3;
     }
   catch (const conveyor::InputError &e)
     {
-      std::cerr << "conveyor_belt: " << e.what() << '\n';
+      if (root)
+        std::cerr << "conveyor_belt: " << e.what() << '\n';
       return 1;
     }
   catch (const std::exception &e)
     {
-      std::cerr << "conveyor_belt: " << e.what() << '\n';
+      if (root)
+        std::cerr << "conveyor_belt: " << e.what() << '\n';
       return 1;
     }
   return 0;
