@@ -7,6 +7,7 @@
 ///   plate_impact [--output-dir DIR] [--duration SECONDS] [--spheres N]
 
 #include "gnuplot.h"
+#include "plate_scene.h"
 
 #include <app/output.h>
 #include <coupling/staggered_scheme.h>
@@ -66,44 +67,15 @@ int main(int argc, char **argv)
       const Options o = parse(argc, argv);
       std::filesystem::create_directories(o.output_dir);
 
-      // The plate: 300 × 300 × 5 mm aluminium, clamped on its four edges (box ids 0–3), top face
-      // (id 5) coupled, Q2 elements, 2 % of critical damping at its first mode. Mass-proportional
-      // (α = 2ζω₁): stiffness-proportional damping βK would give the highest FE mode ζ = βω_max/2
-      // ≫ 1 and cut the explicit step by that factor.
-      constexpr double side = 0.3, thickness = 0.005;
-      fem_plugin::SolidParameters plate;
-      plate.mesh.upper = dem::Vec3(side, side, thickness);
-      plate.mesh.subdivisions = {10, 10, 1};
-      plate.degree = 2;
-      plate.materials = {{70e9, 0.33, 2700.0, fem_plugin::ElasticLaw::linear, {}}};
-      for (unsigned int b = 0; b < 4; ++b)
-        plate.dirichlet.push_back({b, fem_plugin::DirichletKind::fixed, {true, true, true}, {}});
-      plate.coupled_boundaries = {5};
-      // first mode of a clamped square plate: ω₁ = 35.99/a² √(D/ρh), D = E h³/12(1 − ν²)
-      const double D = 70e9 * std::pow(thickness, 3) / (12 * (1 - 0.33 * 0.33));
-      const double omega_1 = 35.99 / (side * side) * std::sqrt(D / (2700.0 * thickness));
-      plate.rayleigh_mass = 2 * 0.02 * omega_1;
-      fem_plugin::ExplicitSolid solid(plate);
-
-      // The stream: steel spheres of r = 5 mm falling at 5 m/s in a column, 12.5 mm apart, so
-      // that one arrives every 2.5 ms near the plate centre (scattered by up to 10 mm).
-      constexpr double radius = 0.005, speed = 5.0, period = 2.5e-3;
+      // The scene (plate_scene.h): the plate, clamped on its edges, is the deal.II solid; the
+      // stream of steel spheres the DEM; the scheme runs at 0.9 of the plate's stable step.
+      using namespace plate_scene;
+      const double omega_1 = first_mode();
+      fem_plugin::ExplicitSolid solid(plate_parameters());
       dem::System system;
-      system.add_material({"steel", 200e9, 0.3, 7850.0});
-      system.contact.particle.ndamp = 0.2;
-      for (unsigned int k = 0; k < o.n_spheres; ++k)
-        {
-          const double offset = 0.01 * std::sin(2.3 * k);
-          system.add_particle(dem::Vec3(0.5 * side + offset, 0.5 * side - offset,
-                                        thickness + 1.01 * radius + speed * period * k),
-                              radius, 0, dem::Vec3(0, 0, -speed));
-        }
+      add_stream(system, o.n_spheres);
       const double sphere_mass = system.particles.mass[0];
-
-      coupling::StaggeredOptions options;
-      options.surface.ndamp = 0.2;
-      options.surface_name = "aluminium plate";
-      options.structure_step_fraction = 0.9;
+      const coupling::StaggeredOptions options = coupling_options();
       coupling::StaggeredScheme scheme(system, solid, {}, options);
 
       std::printf("plate: %zu dofs, %s, stable step %.3e s (element-size estimate %.3e s)\n",
@@ -133,9 +105,7 @@ int main(int argc, char **argv)
         {
           if (n > 0)
             scheme.advance();
-          dem::Vec3 reaction = dem::Vec3::Zero();
-          for (unsigned int b = 0; b < 4; ++b)
-            reaction += solid.reaction(b);
+          const dem::Vec3 reaction = support_reaction(solid);
           load_impulse += scheme.total_average_load().z() * scheme.structure_step();
           block_sum += reaction.z();
           if (n % block == block - 1)
@@ -143,7 +113,7 @@ int main(int argc, char **argv)
               block_mean = block_sum / block;
               block_sum = 0.0;
             }
-          const double w = solid.displacement_at({0.5 * side, 0.5 * side, thickness}).z();
+          const double w = solid.displacement_at(centre()).z();
           peak = std::min(peak, w);
           if (n % csv_every == 0)
             csv << scheme.time() << ',' << w << ',' << reaction.z() << ','
