@@ -184,6 +184,7 @@ int main(int argc, char **argv)
       belt.dirichlet = {{0, fem_plugin::DirichletKind::fixed, {true, true, true}, {}},
                         {1, fem_plugin::DirichletKind::fixed, {true, true, true}, {}}};
       const double dx = b.length / b.cells_along;
+      std::vector<double> strip_width(n_idlers); // the length of belt each idler holds flat
       for (std::size_t k = 0; k < n_idlers; ++k)
         {
           const double x = p.idlers.positions[k], half = 0.5 * p.idlers.contact_width;
@@ -196,6 +197,7 @@ int main(int argc, char **argv)
               " m: no row of belt cells (each " + std::to_string(dx) + " m long) has its centre "
               "within half of it around the idler at x = " + std::to_string(x) +
               " m; valid: a wider contact width or more Belt/Cells along length");
+          strip_width[k] = double(rows) * dx;
           const unsigned int id = first_idler_id + static_cast<unsigned int>(k);
           belt.boundary_patches.push_back(
             {id, dem::Vec3(x - half, -b.width, -1.5 * b.thickness),
@@ -295,6 +297,12 @@ int main(int argc, char **argv)
       while (first.empty())
         {
           const double due = pour.next_time();
+          if (!(due < p.run.end_time))
+            throw conveyor::InputError(
+              "Run/End time = " + std::to_string(p.run.end_time) +
+              " s: the feed puts no particle in before it (first batch " +
+              (std::isfinite(due) ? "at " + std::to_string(due) + " s" : "never") +
+              "); valid: an end time after the first batch, a feed that runs longer");
           while (solid.time() + 0.5 * solid.time_step() < due)
             solid.step();
           first = next_batch();
@@ -349,7 +357,14 @@ int main(int argc, char **argv)
       csv << ",tail_pulley_z_N";
       for (std::size_t k = 0; k < n_idlers; ++k)
         csv << ",idler_" << k + 1 << "_z_N";
-      csv << ",head_pulley_z_N,belt_tension_N\n";
+      csv << ",head_pulley_z_N,belt_tension_N";
+      for (std::size_t s = 0; s < n_spans; ++s)
+        csv << ",width_mean_sag_span_" << s + 1 << "_m";
+      csv << '\n';
+      // the top surface's support points across the width, for the width-mean sag
+      std::vector<double> y_nodes;
+      for (unsigned int j = 0; j <= b.degree * b.cells_across; ++j)
+        y_nodes.push_back(-0.5 * b.width + b.width * j / (b.degree * b.cells_across));
 
       const double dt_s = scheme.structure_step();
       const auto step_of = [&](const double t) {
@@ -362,13 +377,18 @@ int main(int argc, char **argv)
       unsigned long next_progress = progress_every;
       std::vector<std::pair<double, std::string>> particle_frames;
       std::unordered_set<dem::ParticleId> passed;
-      double mass_fed = 0.0, mass_passed = 0.0, mass_removed = 0.0;
-      for (const double m : system.particles.mass)
-        mass_fed += m;
+      const auto system_mass = [&]() {
+        double m = 0.0;
+        for (const double mi : system.particles.mass)
+          m += mi;
+        return m;
+      };
+      double mass_fed = system_mass(), mass_passed = 0.0;
       unsigned long particle_steps = 0, n_removed = 0;
       // steady-state means over the last quarter of the run
       const double steady_from = p.run.end_time - 0.25 * (p.run.end_time - f.start);
-      std::vector<double> sag_sum(n_spans, 0.0), span_mass_sum(n_spans, 0.0),
+      std::vector<double> sag_sum(n_spans, 0.0), mean_sag_sum(n_spans, 0.0),
+        span_mass_sum(n_spans, 0.0),
         idler_sum(n_idlers, 0.0);
       double tension_sum = 0.0, flow_sum = 0.0, reaction_sum = 0.0, on_belt_sum = 0.0;
       unsigned long n_steady = 0;
@@ -384,10 +404,9 @@ int main(int argc, char **argv)
               scheme.advance();
               while (pour.next_time() <= scheme.time() + 0.5 * dt_s)
                 {
-                  const auto batch = next_batch();
-                  scheme.stepper().insert(batch);
-                  for (const dem::NewParticle &q : batch)
-                    mass_fed += 4.0 / 3.0 * std::numbers::pi * std::pow(q.radius, 3) * gr.density;
+                  const double before = system_mass();
+                  scheme.stepper().insert(next_batch());
+                  mass_fed += system_mass() - before;
                 }
             }
           // mass flow: each particle counted once, when it first passes the section
@@ -401,10 +420,7 @@ int main(int argc, char **argv)
           n_removed += scheme.stepper().remove_if([&](const dem::Index i) {
             const bool gone = ps.position[i].z() < -p.run.outlet_depth;
             if (gone)
-              {
-                mass_removed += ps.mass[i];
-                passed.erase(ps.id[i]);
-              }
+              passed.erase(ps.id[i]);
             return gone;
           });
           const double t = scheme.time();
@@ -423,9 +439,18 @@ int main(int argc, char **argv)
                              (x_support.begin() + 1);
               span_mass[static_cast<std::size_t>(s)] += ps.mass[i];
             }
-          std::vector<double> sag(n_spans);
+          // sag: mid-span deflection of the top centre line, and its mean across the width
+          // (trapezoidal over the surface nodes)
+          std::vector<double> sag(n_spans), mean_sag(n_spans, 0.0);
           for (std::size_t s = 0; s < n_spans; ++s)
-            sag[s] = -solid.displacement_at({0.5 * (x_support[s] + x_support[s + 1]), 0.0, 0.0}).z();
+            {
+              const double xm = 0.5 * (x_support[s] + x_support[s + 1]);
+              sag[s] = -solid.displacement_at({xm, 0.0, 0.0}).z();
+              for (std::size_t j = 0; j < y_nodes.size(); ++j)
+                mean_sag[s] -= (j == 0 || j + 1 == y_nodes.size() ? 0.5 : 1.0) *
+                               solid.displacement_at({xm, y_nodes[j], 0.0}).z() /
+                               double(y_nodes.size() - 1);
+            }
           const double tail = solid.reaction(0).z(), head = solid.reaction(1).z();
           const double tension = solid.reaction(1).x(); // the head pulley pulls the belt along +x
           std::vector<double> idler(n_idlers);
@@ -439,12 +464,16 @@ int main(int argc, char **argv)
           csv << ',' << tail;
           for (const double r : idler)
             csv << ',' << r;
-          csv << ',' << head << ',' << tension << '\n';
+          csv << ',' << head << ',' << tension;
+          for (const double s : mean_sag)
+            csv << ',' << s;
+          csv << '\n';
           if (t >= steady_from)
             {
               for (std::size_t s = 0; s < n_spans; ++s)
                 {
                   sag_sum[s] += sag[s];
+                  mean_sag_sum[s] += mean_sag[s];
                   span_mass_sum[s] += span_mass[s];
                 }
               for (std::size_t k = 0; k < n_idlers; ++k)
@@ -506,23 +535,27 @@ int main(int argc, char **argv)
       // The belt is held flat over each idler's strip and at the pulleys, so a span is a beam
       // under tension T clamped at both ends of its free length l_f: mid-span deflection
       // w = q l_f²/(8T) · [1 − (4/(k l_f)) tanh(k l_f/4)], k = √(T/EI), EI = E w h³/12 (the
-      // string's q l²/(8T) when bending is negligible).
+      // string's q l²/(8T) when bending is negligible). A beam carries its load spread over the
+      // width, so it is compared with the width-mean sag: the gravel lies between the skirts,
+      // and the centre line, which has no transverse tension, sags below the mean.
       const double EI = b.youngs_modulus * b.width * std::pow(b.thickness, 3) / 12.0;
       const double k_beam = std::sqrt(T / EI);
       for (std::size_t s = 0; s < n_spans; ++s)
         {
           const double l = x_support[s + 1] - x_support[s];
-          const double l_free = l - 0.5 * p.idlers.contact_width * ((s > 0) + (s + 1 < n_spans));
+          const double l_free = l - (s > 0 ? 0.5 * strip_width[s - 1] : 0.0) -
+                                (s + 1 < n_spans ? 0.5 * strip_width[s] : 0.0);
           const double q = q_belt + span_mass_sum[s] / ns / l * g;
           const double string_sag = q * l_free * l_free / (8.0 * T);
           const double kl = k_beam * l_free;
           const double beam_sag = string_sag * (1.0 - 4.0 / kl * std::tanh(0.25 * kl));
-          std::printf("  span %zu (x = %.2f .. %.2f m, free length %.2f m): sag %.2f mm = %.2f %% "
-                      "of the span; tensioned clamped beam %.2f mm (%+.1f %%), string q l^2/(8T) "
-                      "%.2f mm; q = %.1f N/m with %.2f kg of gravel\n",
+          std::printf("  span %zu (x = %.2f .. %.2f m, free length %.2f m): sag %.2f mm on the "
+                      "centre line (%.2f %% of the span), %.2f mm mean across the width; "
+                      "tensioned clamped beam %.2f mm (mean %+.1f %%), string q l^2/(8T) %.2f mm; "
+                      "q = %.1f N/m with %.2f kg of gravel\n",
                       s + 1, x_support[s], x_support[s + 1], l_free, 1e3 * sag_sum[s] / ns,
-                      100.0 * sag_sum[s] / ns / l, 1e3 * beam_sag,
-                      100.0 * (sag_sum[s] / ns / beam_sag - 1.0), 1e3 * string_sag, q,
+                      100.0 * sag_sum[s] / ns / l, 1e3 * mean_sag_sum[s] / ns, 1e3 * beam_sag,
+                      100.0 * (mean_sag_sum[s] / ns / beam_sag - 1.0), 1e3 * string_sag, q,
                       span_mass_sum[s] / ns);
         }
       for (std::size_t k = 0; k < n_idlers; ++k)
@@ -550,13 +583,16 @@ int main(int argc, char **argv)
       // ---- 7. Plots.
       std::ostringstream sag_plot, idler_plot, flow_plot;
       sag_plot << "set terminal pngcairo size 1000,600\nset output 'sag.png'\n"
-                  "set datafile separator ','\nset key autotitle columnhead\nset grid\n"
+                  "set datafile separator ','\nset key bottom right\nset grid\n"
                   "set xlabel 'time [s]'\nset ylabel 'sag between supports [mm]'\nplot ";
+      const std::size_t first_reaction = 7 + n_spans, first_mean_sag = first_reaction + n_idlers + 3;
       for (std::size_t s = 0; s < n_spans; ++s)
         sag_plot << (s ? ", " : "") << "'conveyor.csv' using 1:($" << 7 + s
-                 << "*1e3) with lines lw 2 title 'span " << s + 1 << "'";
+                 << "*1e3) with lines lw 2 lc " << s + 1 << " title 'span " << s + 1
+                 << ", centre line', '' using 1:($" << first_mean_sag + s
+                 << "*1e3) with lines dt 2 lc " << s + 1 << " title 'span " << s + 1
+                 << ", mean across the width'";
       sag_plot << '\n';
-      const std::size_t first_reaction = 7 + n_spans;
       idler_plot << "set terminal pngcairo size 1000,600\nset output 'idler_forces.png'\n"
                     "set datafile separator ','\nset grid\nset key top left\nset xlabel 'time [s]'\n"
                     "set ylabel 'support force on the belt, z [N]'\nplot 'conveyor.csv' using 1:"
