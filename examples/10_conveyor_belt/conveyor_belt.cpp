@@ -11,6 +11,7 @@
 ///   mpirun -np 2 conveyor_belt ...   (the belt is distributed; every rank runs the same DEM, and
 ///                                     rank 0 writes the files and prints)
 
+#include "command_line.h"
 #include "conveyor_parameters.h"
 #include "gnuplot.h"
 
@@ -49,19 +50,15 @@ namespace
   Options parse(int argc, char **argv)
   {
     Options o;
-    for (int i = 1; i < argc; ++i)
+    examples::CommandLine line(argc, argv);
+    while (line.next())
       {
-        const std::string a = argv[i];
-        const auto value = [&]() -> std::string {
-          if (i + 1 >= argc)
-            throw std::invalid_argument(a + " needs a value");
-          return argv[++i];
-        };
+        const std::string a = line.current();
         if (a == "--output-dir")
-          o.output_dir = value();
+          o.output_dir = line.text();
         else if (a == "--end-time")
           {
-            o.end_time = std::stod(value());
+            o.end_time = line.number();
             if (!(o.end_time > 0.0))
               throw std::invalid_argument("--end-time must be > 0 s");
           }

@@ -6,6 +6,7 @@
 ///
 ///   plate_impact [--output-dir DIR] [--duration SECONDS] [--spheres N]
 
+#include "command_line.h"
 #include "gnuplot.h"
 #include "plate_scene.h"
 
@@ -35,22 +36,17 @@ namespace
   Options parse(int argc, char **argv)
   {
     Options o;
-    for (int i = 1; i < argc; ++i)
+    examples::CommandLine line(argc, argv);
+    while (line.next())
       {
-        const std::string a = argv[i];
-        const auto value = [&]() -> std::string {
-          if (i + 1 >= argc)
-            throw std::invalid_argument(a + " needs a value");
-          return argv[++i];
-        };
-        if (a == "--output-dir")
-          o.output_dir = value();
-        else if (a == "--duration")
-          o.duration = std::stod(value());
-        else if (a == "--spheres")
-          o.n_spheres = std::stoul(value());
+        if (line.is("--output-dir"))
+          o.output_dir = line.text();
+        else if (line.is("--duration"))
+          o.duration = line.number();
+        else if (line.is("--spheres"))
+          o.n_spheres = static_cast<unsigned int>(line.count());
         else
-          throw std::invalid_argument("unknown option '" + a +
+          throw std::invalid_argument("unknown option '" + line.current() +
                                       "' (valid: --output-dir DIR, --duration S, --spheres N)");
       }
     if (!(o.duration > 0.0) || o.n_spheres == 0)

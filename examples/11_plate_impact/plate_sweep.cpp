@@ -13,6 +13,7 @@
 /// which sees amplitude and phase of the whole response; the error of the peak deflection and
 /// the max norm ‖w − w_ref‖∞ / ‖w_ref‖∞ are written next to it.
 
+#include "command_line.h"
 #include "gnuplot.h"
 #include "plate_scene.h"
 
@@ -48,35 +49,30 @@ namespace
   {
     Options o;
     bool duration_given = false, spheres_given = false, repeat_given = false;
-    for (int i = 1; i < argc; ++i)
+    examples::CommandLine line(argc, argv);
+    while (line.next())
       {
-        const std::string a = argv[i];
-        const auto value = [&]() -> std::string {
-          if (i + 1 >= argc)
-            throw std::invalid_argument(a + " needs a value");
-          return argv[++i];
-        };
-        if (a == "--output-dir")
-          o.output_dir = value();
-        else if (a == "--duration")
+        if (line.is("--output-dir"))
+          o.output_dir = line.text();
+        else if (line.is("--duration"))
           {
-            o.duration = std::stod(value());
+            o.duration = line.number();
             duration_given = true;
           }
-        else if (a == "--spheres")
+        else if (line.is("--spheres"))
           {
-            o.n_spheres = std::stoul(value());
+            o.n_spheres = static_cast<unsigned int>(line.count());
             spheres_given = true;
           }
-        else if (a == "--repeat")
+        else if (line.is("--repeat"))
           {
-            o.repeat = std::stoul(value());
+            o.repeat = static_cast<unsigned int>(line.count());
             repeat_given = true;
           }
-        else if (a == "--quick")
+        else if (line.is("--quick"))
           o.quick = true;
         else
-          throw std::invalid_argument("unknown option '" + a +
+          throw std::invalid_argument("unknown option '" + line.current() +
                                       "' (valid: --output-dir DIR, --duration S, --spheres N, "
                                       "--repeat N, --quick)");
       }
