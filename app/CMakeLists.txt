@@ -6,7 +6,9 @@ list(REMOVE_ITEM app_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(demfem_app ${app_sources})
 add_library(demfem::app ALIAS demfem_app)
 target_include_directories(demfem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(demfem_app PUBLIC demfem::dem PRIVATE demfem_dealii demfem_warnings)
+# structures (app/src/structure.cpp) are fem_plugin's deal.II solids behind a deal.II-free header
+target_link_libraries(demfem_app PUBLIC demfem::dem demfem::coupling
+                                 PRIVATE demfem::fem_plugin demfem_dealii demfem_warnings)
 # GCC 12 reports -Wrestrict on std::string concatenation inlined at -O2/-O3 (a false positive,
 # GCC bug 105329); the code it points at is the standard library's own.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -14,7 +16,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 add_executable(demfem src/main.cpp)
-target_link_libraries(demfem PRIVATE demfem_app demfem_warnings)
+target_link_libraries(demfem PRIVATE demfem_app demfem::fem_plugin demfem_warnings)
 install(TARGETS demfem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Smoke test of the scene example: `demfem run` on a shortened pile (a pour onto a floor).

@@ -21,5 +21,6 @@ demfem_add_tests(dem demfem::dem)
 demfem_add_tests(coupling demfem::coupling)
 add_subdirectory(fem_plugin)
 demfem_add_tests(app demfem::app)
+add_subdirectory(app_coupled)
 
 add_subdirectory(install)

@@ -5,6 +5,8 @@
 #include <app/run.h>
 #include <app/scene_builder.h>
 
+#include "structure.h"
+
 #include <dem/contact/cohesion/capillary.h>
 #include <dem/contact/interaction_coefficients.h>
 #include <dem/core/error.h>
@@ -45,7 +47,13 @@ namespace app
   void check_scene(const Scene &scene, const std::filesystem::path &scene_file,
                    const SourceMap *source, std::ostream &out)
   {
-    BuiltScene built = build_scene(scene, scene_file, source);
+    std::unique_ptr<BuiltStructure> structure;
+    if (!scene.structures.empty())
+      structure = std::make_unique<BuiltStructure>(
+          build_structure(scene.structures[0], "Structure 1", scene, scene_file, source));
+    BuiltScene built = build_scene(scene, scene_file, source,
+                                   structure ? std::vector<dem::MeshWall>{structure->surface}
+                                             : std::vector<dem::MeshWall>{});
     const dem::System &s = built.system;
     const double scale = scene.coarse_graining.scale_factor;
 
@@ -67,7 +75,9 @@ namespace app
           Range &r = range[m];
           r.lo = std::min(r.lo, min_radius(in.size) * scale);
           r.hi = std::max(r.hi, max_radius(in.size) * scale);
-          double n = in.rate * (in.stop_time - in.start_time);
+          // a pour runs from its start to its stop or the end of the run, whichever is first
+          double n = in.rate * std::max(0.0, std::min(in.stop_time, scene.time.end_time) -
+                                                 in.start_time);
           if (in.rate_kind == InsertionSpec::RateKind::mass)
             {
               // the mean sphere mass of the distribution, from a sample (not the run's stream)
@@ -236,6 +246,57 @@ namespace app
     const double per_particle = 5 * 24 + 4 * 8 + 4 + 8 + 2 * 24 + 24.0 * s.walls.n_walls() + 8 * 64;
     out << "memory estimate  about " << g(n * per_particle / 1048576.0) << " MiB for "
         << std::llround(n) << " particles (" << g(per_particle) << " bytes each)\n";
+    if (structure)
+      {
+        const StructureSpec &t = *structure->spec;
+        const fem_plugin::ExplicitSolid &solid = *structure->solid;
+        const fem_plugin::StableStep &st = solid.stable_step();
+        out << "structure        '" << t.name << "' ("
+            << (t.model == StructureSpec::Model::deformable ? "deformable" : "rigid mesh wall")
+            << "): " << solid.n_cells() << " cells of Q" << solid.degree() << ", "
+            << solid.n_dofs() << " dofs, " << solid.n_faces() << " coupled faces on "
+            << solid.n_nodes() << " nodes, "
+            << (t.law == StructureLaw::st_venant_kirchhoff ? "St. Venant-Kirchhoff" : "linear")
+            << (t.pretension > 0 ? ", pretension " + g(t.pretension) + " N" : std::string())
+            << "\n";
+        if (t.model == StructureSpec::Model::deformable)
+          {
+            // the coupled stable step for every size the run will hold
+            dem::System sizes = probe;
+            const coupling::CoupledStableStep c = coupling::coupled_stable_step(
+                sizes, solid, structure->options.surface, structure->options.surface_material);
+            const double dt_s = structure->options.structure_step;
+            const double dt_d = built.options.time_step;
+            const double m = std::max(1.0, std::ceil(dt_s / dt_d * (1.0 - 1e-12)));
+            out << "structure step   " << g(dt_s) << " s = " << g(dt_s / st.limit)
+                << " x its stable step " << g(st.limit) << " s (Lanczos, " << st.n_iterations
+                << " products; element wave speed " << g(st.wave_speed) << " s)\n";
+            if (dt_s > c.limit)
+              {
+                // refused as `demfem run` refuses it
+                const std::string entry = "Structure 1/" + std::string(t.time_step > 0
+                                                                           ? "Time step"
+                                                                           : "Time step fraction");
+                throw InputError(scene_file.string(), source ? source->line_of(entry) : 0, entry,
+                                 g(t.time_step > 0 ? t.time_step : t.time_step_fraction),
+                                 "the structure step " + g(dt_s) +
+                                     " s is above the coupled stable step (" + c.governing + ")",
+                                 "a structure step <= " + g(c.limit) + " s");
+              }
+            out << "coupled step     limit " << g(c.limit) << " s (" << c.governing << ")\n";
+            out << "DEM sub-steps    " << g(m) << " of " << g(dt_s / m)
+                << " s per structure step (DEM step " << g(dt_d) << " s); "
+                << std::llround(std::ceil(scene.time.end_time / dt_s * (1 - 1e-9)))
+                << " structure steps to t = " << g(scene.time.end_time) << " s\n";
+            // about 14 distributed vectors of the dofs (u, v, a, f_int, f_ext, mass, ...) and
+            // the matrix-free data (quadrature-point geometry, about 100 doubles per cell)
+            out << "structure memory about "
+                << g((14.0 * 8.0 * double(solid.n_dofs()) + 800.0 * double(solid.n_cells()) *
+                                                                std::pow(solid.degree() + 1, 3)) /
+                     1048576.0)
+                << " MiB\n";
+          }
+      }
     out << "skin             " << g(built.options.skin) << " m\n";
     if (built.scale_number > 0)
       out << "scale number     S_n = " << g(built.scale_number) << " ("

@@ -6,11 +6,15 @@
 #include <app/output.h>
 #include <app/run.h>
 #include <app/scene_file.h>
+#include <fem_plugin/explicit_solid.h>
 
 #include <dem/core/error.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,7 +24,7 @@ namespace
   constexpr const char *usage =
       "usage: demfem run <scene.prm|scene.json|deck.k> [--restart <checkpoint>] "
       "[--progress|--quiet]\n"
-      "                  [--output-dir <directory>]\n"
+      "                  [--output-dir <directory>] [--end-time <seconds>]\n"
       "       demfem check <scene.prm|scene.json|deck.k>\n"
       "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
       "       demfem --print-parameters\n"
@@ -40,6 +44,18 @@ namespace
     return e == ".k" || e == ".key" || e == ".dyn";
   }
 
+  /// MPI, made when a scene has a structure (the deal.II solid needs it) and finalised at the
+  /// end of main(); rigid scenes never start MPI.
+  std::optional<fem_plugin::MpiSession> mpi_session;
+  int *main_argc = nullptr;
+  char ***main_argv = nullptr;
+
+  void start_mpi_for(const app::Scene &scene)
+  {
+    if (!scene.structures.empty() && !mpi_session)
+      mpi_session.emplace(*main_argc, *main_argv);
+  }
+
   /// A scene from a scene file or, through the keyword importer, from an LS-DYNA deck.
   app::Scene load(const std::filesystem::path &file, app::SourceMap &source)
   {
@@ -56,6 +72,7 @@ namespace
   {
     app::RunOptions options;
     std::string file;
+    double end_time = 0.0; // 0: the scene's
     for (std::size_t i = 0; i < args.size(); ++i)
       {
         const std::string &a = args[i];
@@ -68,6 +85,15 @@ namespace
           options.restart = value();
         else if (a == "--output-dir")
           options.output_directory = value();
+        else if (a == "--end-time")
+          {
+            const std::string v = value();
+            char *end = nullptr;
+            end_time = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end != '\0' || !(end_time > 0.0) || !std::isfinite(end_time))
+              throw UsageError("--end-time " + v + ": valid: a time > 0 in seconds (it replaces "
+                               "the scene's Time/End time, e.g. for a shorter run)");
+          }
         else if (a == "--progress")
           options.progress = app::ProgressMode::always;
         else if (a == "--quiet")
@@ -82,7 +108,10 @@ namespace
     if (file.empty())
       throw UsageError("run needs a scene file");
     app::SourceMap source;
-    const app::Scene scene = load(file, source);
+    app::Scene scene = load(file, source);
+    if (end_time > 0.0)
+      scene.time.end_time = end_time;
+    start_mpi_for(scene);
     const app::RunResult r = app::run_scene(scene, file, &source, options, std::cerr);
     switch (r.status)
       {
@@ -104,6 +133,7 @@ namespace
       throw UsageError("check needs exactly one scene file");
     app::SourceMap source;
     const app::Scene scene = load(args[0], source);
+    start_mpi_for(scene);
     std::ostringstream out; // nothing is printed unless the whole check succeeds
     app::check_scene(scene, args[0], &source, out);
     std::cout << out.str();
@@ -153,7 +183,23 @@ namespace
   }
 } // namespace
 
+namespace
+{
+  int dispatch(int argc, char **argv);
+}
+
 int main(int argc, char **argv)
+{
+  main_argc = &argc;
+  main_argv = &argv;
+  const int status = dispatch(argc, argv);
+  mpi_session.reset(); // MPI ends here, not among the static destructors
+  return status;
+}
+
+namespace
+{
+int dispatch(int argc, char **argv)
 {
   const std::vector<std::string> args(argv + 1, argv + argc);
   try
@@ -203,3 +249,4 @@ int main(int argc, char **argv)
       return 1;
     }
 }
+} // namespace

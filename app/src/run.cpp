@@ -3,6 +3,8 @@
 #include <app/run.h>
 #include <app/scene_builder.h>
 
+#include "structure.h"
+
 #include <dem/core/error.h>
 #include <dem/system/checkpoint.h>
 #include <dem/system/energy.h>
@@ -116,6 +118,10 @@ namespace app
       std::vector<Pour::State> pours;
       dem::EnergyTally carried;     ///< tallies of the steppers replaced after pour batches
       double inserted_energy = 0.0; ///< kinetic + potential energy the inserted particles brought
+      double removed_energy = 0.0;  ///< kinetic + potential energy the outlets took away
+      std::uint64_t n_removed = 0;  ///< particles the outlets took away
+      /// A deformable structure: its staggered scheme's and its solid's own state.
+      std::string scheme_state, solid_state;
       std::vector<AddedParticle> added;
       std::uint64_t vtu_index = 0, diagnostics_index = 0, checkpoint_index = 0;
       std::vector<std::pair<double, std::string>> particle_snapshots, wall_snapshots;
@@ -124,7 +130,8 @@ namespace app
     };
 
     constexpr char state_magic[] = "demfem-run-state";
-    constexpr std::uint32_t state_version = 1;
+    // 2: outlets (removed energy and count); 3: the state of a deformable structure
+    constexpr std::uint32_t state_version = 3;
 
     /// The blob is the serialised state followed by its own length, so that a restart can find
     /// it at the end of the checkpoint file (checkpoint.h puts the user data last) before it has
@@ -139,6 +146,10 @@ namespace app
       io::write_array(out, s.pours);
       io::write(out, s.carried);
       io::write(out, s.inserted_energy);
+      io::write(out, s.removed_energy);
+      io::write(out, s.n_removed);
+      io::write_string(out, s.scheme_state);
+      io::write_string(out, s.solid_state);
       io::write_array(out, s.added);
       io::write(out, s.vtu_index);
       io::write(out, s.diagnostics_index);
@@ -184,6 +195,10 @@ namespace app
           io::read_array(in, s.pours, "pours");
           s.carried = io::read<dem::EnergyTally>(in, "energy tally");
           s.inserted_energy = io::read<double>(in, "inserted energy");
+          s.removed_energy = io::read<double>(in, "removed energy");
+          s.n_removed = io::read<std::uint64_t>(in, "removed count");
+          s.scheme_state = io::read_string(in, "scheme state");
+          s.solid_state = io::read_string(in, "structure state");
           io::read_array(in, s.added, "added particles");
           s.vtu_index = io::read<std::uint64_t>(in, "vtu index");
           s.diagnostics_index = io::read<std::uint64_t>(in, "diagnostics index");
@@ -289,7 +304,7 @@ namespace app
       std::string h = "time,step,n_particles,kinetic_translational,kinetic_rotational,potential,"
                       "contact_elastic,dissipated_normal_damping,dissipated_tangential_damping,"
                       "dissipated_friction,dissipated_rolling_friction,dissipated_capillary,wall_work,"
-                      "inserted_energy,"
+                      "inserted_energy,removed_energy,"
                       "energy_balance,n_pair_contacts,n_wall_contacts,max_overlap_over_radius";
       for (unsigned w = 0; w < s.walls.n_walls(); ++w)
         {
@@ -308,10 +323,20 @@ namespace app
       Runner(const Scene &scene, const std::filesystem::path &scene_file, const SourceMap *source,
              const RunOptions &options, std::ostream &log)
           : scene_(scene), scene_file_(scene_file), options_(options), log_(log),
-            built_(build_scene(scene, scene_file, source)), s_(built_.system)
+            source_(source), structure_(make_structure(scene, scene_file, source)),
+            built_(build_scene(scene, scene_file, source, surfaces(structure_.get()))),
+            s_(built_.system)
       {
         dt_ = built_.options.time_step;
         built_.options.energy = dem::EnergyTracking::on;
+        if (structure_ && structure_->spec->model == StructureSpec::Model::deformable)
+          {
+            // the run's step is the structure step; a restart makes the scheme once the
+            // particles of the checkpoint are back (see restart())
+            dt_ = structure_->options.structure_step;
+            if (options.restart.empty())
+              couple();
+          }
         end_step_ = step_of(scene.time.end_time, dt_);
         directory_ = options.output_directory.empty()
                          ? std::filesystem::path(scene.output.directory)
@@ -330,9 +355,11 @@ namespace app
           {
             stepper_or_null();
             state_.diagnostics_csv = diagnostics_header(s_);
+            if (scheme_)
+              state_.diagnostics_csv.insert(state_.diagnostics_csv.size() - 1,
+                                            structure_header());
             for (std::size_t k = 0; k < scene_.probes.size(); ++k)
-              state_.probe_csv[k] =
-                  "time,step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,radius\n";
+              state_.probe_csv[k] = probe_header(scene_.probes[k]);
           }
         std::error_code ec;
         std::filesystem::create_directories(directory_, ec);
@@ -361,6 +388,7 @@ namespace app
             while (true)
               {
                 insert_due_batches();
+                apply_due_outlets();
                 write_due_outputs();
                 if (state_.step >= end_step_)
                   break;
@@ -451,9 +479,83 @@ namespace app
       const std::filesystem::path scene_file_;
       const RunOptions &options_;
       std::ostream &log_;
+      const SourceMap *source_;
+      std::unique_ptr<BuiltStructure> structure_; ///< the scene's Structure, if any
       BuiltScene built_;
       dem::System &s_;
-      std::unique_ptr<dem::Stepper> stepper_;
+      std::unique_ptr<dem::Stepper> stepper_;     ///< rigid scenes
+      std::unique_ptr<coupling::StaggeredScheme> scheme_; ///< a deformable structure's scheme
+      std::size_t surface_wall_ = 0;               ///< its mesh wall in s_.walls.meshes
+
+      static std::unique_ptr<BuiltStructure> make_structure(const Scene &scene,
+                                                            const std::filesystem::path &file,
+                                                            const SourceMap *source)
+      {
+        if (scene.structures.empty())
+          return nullptr;
+        return std::make_unique<BuiltStructure>(
+            build_structure(scene.structures[0], "Structure 1", scene, file, source));
+      }
+
+      static std::vector<dem::MeshWall> surfaces(const BuiltStructure *b)
+      {
+        if (!b)
+          return {};
+        return {b->surface};
+      }
+
+      /// The stepper of the run: the scheme's when coupled (null until the first particle).
+      dem::Stepper *stepper() const
+      {
+        if (scheme_)
+          return scheme_->has_stepper() ? &scheme_->stepper() : nullptr;
+        return stepper_.get();
+      }
+
+      /// Makes the staggered scheme of a deformable structure: the run's step becomes the
+      /// structure step Δt_s, each with m DEM sub-steps of at most the scene's DEM step.
+      void couple()
+      {
+        const SourceMap *source = source_;
+        const std::string sec = structure_->section;
+        auto blame = [&](const std::string &entry, const std::string &value,
+                         const std::string &problem, const std::string &range) {
+          const std::string path = sec + "/" + entry;
+          return InputError(scene_file_.string(), source ? source->line_of(path) : 0, path, value,
+                            problem, range);
+        };
+        if (structure_->solid->n_mpi_ranks() > 1)
+          throw std::runtime_error(
+              "a run with a deformable structure runs on one MPI rank for now: every rank would "
+              "run the whole DEM and write the same files (the distributed DEM is issue 16's "
+              "work); run `demfem run` without mpirun");
+        surface_wall_ = s_.walls.meshes.size() - 1; // build_scene put the surface last
+        // the coupled stable step must cover every size the run will hold
+        dem::System sizes = s_;
+        for (const BuiltScene::PourRadius &r : built_.pour_radii)
+          sizes.add_particle(Vec3(1e9 + 10.0 * double(sizes.particles.n_particles()), 1e9, 1e9),
+                             r.radius, r.material, Vec3::Zero(), r.convention);
+        coupling::StaggeredOptions o = structure_->options;
+        o.existing_wall = static_cast<long>(surface_wall_);
+        o.size_probe = &sizes;
+        o.over_limit = coupling::OverLimit::refuse;
+        try
+          {
+            scheme_ = std::make_unique<coupling::StaggeredScheme>(s_, *structure_->solid,
+                                                                  built_.options, o);
+          }
+        catch (const dem::InvalidParameter &e)
+          {
+            const std::string entry =
+                structure_->spec->time_step > 0 ? "Time step" : "Time step fraction";
+            throw blame(entry,
+                        short_number(structure_->spec->time_step > 0
+                                         ? structure_->spec->time_step
+                                         : structure_->spec->time_step_fraction),
+                        e.what(), "a structure step below the coupled stable step");
+          }
+        scheme_->surface().surface_velocity = structure_->surface.surface_velocity;
+      }
       RunState state_;
       double dt_ = 0.0;
       std::uint64_t end_step_ = 0;
@@ -476,7 +578,7 @@ namespace app
        */
       std::string watch_energy()
       {
-        if (watch_fired_ || !stepper_)
+        if (watch_fired_ || !stepper())
           return {};
         const dem::ParticleStore &p = s_.particles;
         double kinetic = 0.0, potential = 0.0;
@@ -488,10 +590,10 @@ namespace app
                        0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i];
             potential -= p.mass[i] * s_.gravity.dot(p.position[i]);
           }
-        const double elastic = stepper_->contact_elastic_energy();
+        const double elastic = stepper()->contact_elastic_energy();
         const dem::EnergyTally t = tally();
         const double balance = kinetic + potential + elastic + t.dissipated() - t.work() -
-                               state_.inserted_energy;
+                               state_.inserted_energy + state_.removed_energy;
         if (!std::isfinite(balance))
           return {};
         if (!watch_started_)
@@ -544,6 +646,8 @@ namespace app
       /// Makes the stepper if there are particles to step (a pour may start from none).
       void stepper_or_null()
       {
+        if (scheme_)
+          return; // the scheme makes its stepper with its first particles
         if (stepper_)
           state_.carried = add(state_.carried, stepper_->energy_tally());
         stepper_.reset();
@@ -573,7 +677,7 @@ namespace app
 
       dem::EnergyTally tally() const
       {
-        return stepper_ ? add(state_.carried, stepper_->energy_tally()) : state_.carried;
+        return stepper() ? add(state_.carried, stepper()->energy_tally()) : state_.carried;
       }
 
       std::uint64_t next_event_step() const
@@ -591,6 +695,8 @@ namespace app
         interval(scene_.output.checkpoint_interval, state_.checkpoint_index + 1);
         for (const ProbeSpec &p : scene_.probes)
           next = std::min(next, (state_.step / p.every_n_steps + 1) * p.every_n_steps);
+        for (const OutletSpec &o : scene_.outlets)
+          next = std::min(next, (state_.step / o.every_n_steps + 1) * o.every_n_steps);
         return std::max(next, state_.step + 1);
       }
 
@@ -598,7 +704,9 @@ namespace app
       void advance_to(const std::uint64_t target)
       {
         const std::uint64_t n = target - state_.step;
-        if (stepper_)
+        if (scheme_)
+          scheme_->advance(n);
+        else if (stepper_)
           stepper_->step(n);
         else
           {
@@ -634,10 +742,10 @@ namespace app
               // a running stepper takes the batch and keeps the contact history of the others;
               // before the first particle there is no stepper yet
               std::vector<dem::ParticleId> ids;
-              if (stepper_)
+              if (stepper() || scheme_)
                 try
                   {
-                    ids = stepper_->insert(fresh);
+                    ids = scheme_ ? scheme_->insert(fresh) : stepper_->insert(fresh);
                   }
                 catch (const dem::InvalidParameter &e)
                   {
@@ -668,7 +776,7 @@ namespace app
                   state_.added.push_back(a);
                 }
             }
-        if (!stepper_ && s_.particles.n_particles() > 0)
+        if (!stepper() && s_.particles.n_particles() > 0)
           stepper_or_null();
       }
 
@@ -709,7 +817,8 @@ namespace app
             csv_changed = true;
           }
         for (std::size_t k = 0; k < scene_.probes.size(); ++k)
-          if (state_.step % scene_.probes[k].every_n_steps == 0 && last_probe_step_ != state_.step)
+          if ((state_.step % scene_.probes[k].every_n_steps == 0 || at_end) &&
+              last_probe_step_ != state_.step)
             append_probe(k);
         last_probe_step_ = state_.step;
         if (due(scene_.output.checkpoint_interval, state_.checkpoint_index + 1) && !at_end)
@@ -747,6 +856,9 @@ namespace app
             lo -= margin;
             hi += margin;
           }
+        if (scheme_)
+          structure_->solid->write_output(directory_, structure_->spec->name,
+                                          static_cast<unsigned int>(k));
         std::snprintf(name, sizeof name, "walls_%06zu.vtu", k);
         write_file_atomically(directory_ / name, walls_vtu(s_, lo, hi));
         state_.wall_snapshots.emplace_back(s_.time, name);
@@ -766,18 +878,19 @@ namespace app
             kr += 0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i];
             pe -= p.mass[i] * s_.gravity.dot(p.position[i]);
           }
-        const double elastic = stepper_ ? stepper_->contact_elastic_energy() : 0.0;
+        const double elastic = stepper() ? stepper()->contact_elastic_energy() : 0.0;
         const dem::EnergyTally t = tally();
-        const Loads l = contact_survey(s_, stepper_.get());
-        const double balance =
-            kt + kr + pe + elastic + t.dissipated() - t.work() - state_.inserted_energy;
+        const Loads l = contact_survey(s_, stepper());
+        const double balance = kt + kr + pe + elastic + t.dissipated() - t.work() -
+                               state_.inserted_energy + state_.removed_energy;
         std::string row = number(s_.time) + "," + std::to_string(state_.step) + "," +
                           std::to_string(p.n_particles());
         for (const double v :
              {kt, kr, pe, elastic, t.normal_damping, t.tangential_damping, t.friction,
-              t.rolling_friction, t.capillary, t.work(), state_.inserted_energy, balance})
+              t.rolling_friction, t.capillary, t.work(), state_.inserted_energy,
+              state_.removed_energy, balance})
           row += "," + number(v);
-        row += "," + std::to_string(stepper_ ? stepper_->n_contacts() : 0) + "," +
+        row += "," + std::to_string(stepper() ? stepper()->n_contacts() : 0) + "," +
                std::to_string(l.wall_contacts) + "," + number(l.max_overlap_ratio);
         for (unsigned w = 0; w < s_.walls.n_walls(); ++w)
           {
@@ -786,11 +899,127 @@ namespace app
                  {c.force.x(), c.force.y(), c.force.z(), c.torque.x(), c.torque.y(), c.torque.z()})
               row += "," + number(v);
           }
+        if (scheme_)
+          row += structure_row(kt + kr + pe + elastic + t.dissipated() - t.work() -
+                               state_.inserted_energy + state_.removed_energy);
         state_.diagnostics_csv += row + "\n";
+      }
+
+      // ---------------------------------------------------------- structures
+
+      std::string structure_header() const
+      {
+        const std::string n = column_name(structure_->spec->name);
+        std::string h;
+        for (const char *q : {"kinetic", "strain", "prestress_work", "body_force_work",
+                              "load_work", "damping_dissipated", "support_work", "balance"})
+          h += "," + n + "_" + q;
+        h += ",interface_energy_error,coupled_energy_balance";
+        for (const char *q : {"x", "y", "z"})
+          h += "," + n + "_load_impulse_" + q;
+        for (const unsigned int id : structure_->support_ids)
+          for (const char *q : {"x", "y", "z"})
+            h += "," + n + "_reaction_" + std::to_string(id) + "_" + q;
+        return h;
+      }
+
+      /// The structure's energies, the interface error, the coupled balance and the reactions.
+      /// The coupled balance is the particles' (`dem_balance`, which books the faces' work on
+      /// them) plus the structure's (which books the particles' loads on it), with both
+      /// interface works taken out: constant up to the integration and staggering error.
+      std::string structure_row(const double dem_balance) const
+      {
+        const fem_plugin::SolidEnergies e = structure_->solid->energies();
+        const coupling::InterfaceEnergy &i = scheme_->energy();
+        const double coupled = dem_balance + i.work_on_particles + e.balance() + e.external_work;
+        std::string row;
+        for (const double v : {e.kinetic, e.strain, e.initial_stress_work, e.body_force_work,
+                               e.external_work, e.damping_dissipation, e.prescribed_work,
+                               e.balance(), i.error(), coupled})
+          row += "," + number(v);
+        const Vec3 &J = scheme_->load_impulse();
+        row += "," + number(J.x()) + "," + number(J.y()) + "," + number(J.z());
+        for (const unsigned int id : structure_->support_ids)
+          {
+            const Vec3 r = structure_->solid->reaction(id);
+            row += "," + number(r.x()) + "," + number(r.y()) + "," + number(r.z());
+          }
+        return row;
+      }
+
+      /// The displacement of the probe's structure at X [m]; a rigid one does not move.
+      Vec3 structure_displacement(const Vector3 &X) const
+      {
+        if (!scheme_)
+          return Vec3::Zero();
+        return structure_->solid->displacement_at(Vec3(X.x, X.y, X.z));
+      }
+
+      // ---------------------------------------------------------- outlets
+
+      void apply_due_outlets()
+      {
+        for (const OutletSpec &o : scene_.outlets)
+          {
+            if (state_.step % o.every_n_steps != 0 || s_.particles.n_particles() == 0)
+              continue;
+            const Vec3 x0(o.point.x, o.point.y, o.point.z);
+            const Vec3 n = Vec3(o.normal.x, o.normal.y, o.normal.z).normalized();
+            const dem::ParticleStore &p = s_.particles;
+            auto gone = [&](const dem::Index i) { return (p.position[i] - x0).dot(n) < 0.0; };
+            double energy = 0.0;
+            std::size_t count = 0;
+            for (dem::Index i = 0; i < p.n_particles(); ++i)
+              if (gone(i) && p.inverse_mass[i] != 0)
+                {
+                  ++count;
+                  energy += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                            0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i] -
+                            p.mass[i] * s_.gravity.dot(p.position[i]);
+                }
+            if (count == 0)
+              continue;
+            if (dem::Stepper *st = stepper())
+              {
+                // the contact springs of the removed particles leave with them
+                const double elastic_before = st->contact_elastic_energy();
+                st->remove_if(gone);
+                energy += elastic_before - st->contact_elastic_energy();
+              }
+            state_.removed_energy += energy;
+            state_.n_removed += count;
+          }
+      }
+
+      // ---------------------------------------------------------- probes
+
+      static std::string probe_header(const ProbeSpec &p)
+      {
+        switch (p.kind)
+          {
+            case ProbeSpec::Kind::particles:
+              return "time,step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,radius\n";
+            case ProbeSpec::Kind::displacement:
+              return "time,step,ux,uy,uz\n";
+            case ProbeSpec::Kind::sag:
+              return "time,step,mean_sag,max_sag,min_sag\n";
+            case ProbeSpec::Kind::mass_flow:
+              return "time,step,mass_flow_kg_per_s,n_in_slab\n";
+            case ProbeSpec::Kind::region:
+              return "time,step,n_particles,mass_kg,momentum_x,momentum_y,momentum_z\n";
+          }
+        return "\n";
       }
 
       void append_probe(const std::size_t k)
       {
+        const ProbeSpec &q = scene_.probes[k];
+        if (q.kind != ProbeSpec::Kind::particles)
+          {
+            state_.probe_csv[k] += number(s_.time) + "," + std::to_string(state_.step) +
+                                   field_probe_row(q) + "\n";
+            return;
+          }
         const dem::ParticleStore &p = s_.particles;
         for (const std::uint64_t id : scene_.probes[k].ids)
           for (std::size_t i = 0; i < p.n_particles(); ++i)
@@ -806,6 +1035,78 @@ namespace app
               }
       }
 
+      /// The columns of a probe that is not of particles (see ProbeSpec).
+      std::string field_probe_row(const ProbeSpec &q) const
+      {
+        const dem::ParticleStore &p = s_.particles;
+        switch (q.kind)
+          {
+            case ProbeSpec::Kind::displacement:
+              {
+                const Vec3 u = structure_displacement(q.point);
+                return "," + number(u.x()) + "," + number(u.y()) + "," + number(u.z());
+              }
+            case ProbeSpec::Kind::sag:
+              {
+                // deflection along gravity (or −z without gravity), trapezoidal mean
+                const Vec3 g = s_.gravity.norm() > 0 ? Vec3(s_.gravity.normalized())
+                                                     : Vec3(-Vec3::UnitZ());
+                const Vec3 a(q.point.x, q.point.y, q.point.z),
+                    b(q.end_point.x, q.end_point.y, q.end_point.z);
+                double mean = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
+                for (unsigned int j = 0; j < q.n_points; ++j)
+                  {
+                    const Vec3 x = a + (b - a) * (double(j) / double(q.n_points - 1));
+                    const double d = structure_displacement({x.x(), x.y(), x.z()}).dot(g);
+                    const double w = (j == 0 || j + 1 == q.n_points) ? 0.5 : 1.0;
+                    mean += w * d / double(q.n_points - 1);
+                    lo = std::min(lo, d);
+                    hi = std::max(hi, d);
+                  }
+                return "," + number(mean) + "," + number(hi) + "," + number(lo);
+              }
+            case ProbeSpec::Kind::mass_flow:
+              {
+                // (1/h) Σ m v·n over the centres within h/2 of the plane: the mass flux
+                const Vec3 x0(q.point.x, q.point.y, q.point.z);
+                const Vec3 n = Vec3(q.normal.x, q.normal.y, q.normal.z).normalized();
+                double flux = 0.0;
+                std::size_t count = 0;
+                for (dem::Index i = 0; i < p.n_particles(); ++i)
+                  if (std::abs((p.position[i] - x0).dot(n)) < 0.5 * q.thickness &&
+                      p.inverse_mass[i] != 0)
+                    {
+                      flux += p.mass[i] * p.velocity[i].dot(n);
+                      ++count;
+                    }
+                return "," + number(flux / q.thickness) + "," + std::to_string(count);
+              }
+            case ProbeSpec::Kind::region:
+              {
+                double mass = 0.0;
+                Vec3 momentum = Vec3::Zero();
+                std::size_t count = 0;
+                for (dem::Index i = 0; i < p.n_particles(); ++i)
+                  {
+                    const Vec3 &x = p.position[i];
+                    if (x.x() >= q.point.x && x.x() <= q.end_point.x && x.y() >= q.point.y &&
+                        x.y() <= q.end_point.y && x.z() >= q.point.z && x.z() <= q.end_point.z)
+                      {
+                        mass += p.mass[i];
+                        momentum += p.mass[i] * p.velocity[i];
+                        ++count;
+                      }
+                  }
+                return "," + std::to_string(count) + "," + number(mass) + "," +
+                       number(momentum.x()) + "," + number(momentum.y()) + "," +
+                       number(momentum.z());
+              }
+            case ProbeSpec::Kind::particles:
+              break;
+          }
+        return {};
+      }
+
       void write_csvs()
       {
         if (scene_.output.diagnostics_interval > 0)
@@ -816,7 +1117,7 @@ namespace app
 
       void write_checkpoint()
       {
-        if (!stepper_)
+        if (!stepper())
           return; // nothing to restore yet: the pour has not started
         state_.random = built_.random.state();
         state_.pours.clear();
@@ -832,7 +1133,12 @@ namespace app
             const Vec3 &x = s_.particles.position[slot[a.id]];
             a.position[0] = x.x(), a.position[1] = x.y(), a.position[2] = x.z();
           }
-        dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper_, encode(state_));
+        if (scheme_)
+          {
+            state_.scheme_state = scheme_->save_state();
+            state_.solid_state = structure_->solid->save_state();
+          }
+        dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper(), encode(state_));
         last_checkpoint_time_ = s_.time;
       }
 
@@ -852,11 +1158,31 @@ namespace app
                                          "the particles it holds do not follow this scene's "
                                          "insertions");
           }
-        stepper_or_null();
-        if (!stepper_)
+        if (structure_ && structure_->spec->model == StructureSpec::Model::deformable)
+          couple(); // with the checkpoint's particles, so that the scheme makes its stepper
+        else
+          stepper_or_null();
+        if (!stepper())
           throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
                                      "this scene has no particles to restore");
-        dem::read_checkpoint(file, s_, *stepper_);
+        dem::read_checkpoint(file, s_, *stepper());
+        if (scheme_)
+          {
+            if (state.scheme_state.empty() || state.solid_state.empty())
+              throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
+                                         "it holds no structure state: it was written by a run "
+                                         "without this scene's deformable structure");
+            try
+              {
+                scheme_->load_state(state.scheme_state);
+                structure_->solid->load_state(state.solid_state);
+              }
+            catch (const dem::InvalidParameter &e)
+              {
+                throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
+                                           e.what());
+              }
+          }
         if (state.pours.size() != built_.pours.size())
           throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
                                      "written for a scene with another number of pours");
@@ -884,7 +1210,7 @@ namespace app
         r.n_particles = s_.particles.n_particles();
         r.message = "interrupted at t = " + short_number(s_.time) + " s (step " +
                     std::to_string(state_.step) + "); " +
-                    (stepper_ ? "checkpoint written to " + checkpoint_path_.string() +
+                    (stepper() ? "checkpoint written to " + checkpoint_path_.string() +
                                     "; continue with --restart " + checkpoint_path_.string()
                               : std::string("no particles yet, so no checkpoint"));
         return r;

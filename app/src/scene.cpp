@@ -208,6 +208,29 @@ namespace app
              if (!d.first && x.ids != y.ids)
                d.first = p + ".ids differ";
            });
+    d.list("probes", a.probes, b.probes,
+           [&](const std::string &p, const ProbeSpec &x, const ProbeSpec &y) {
+             d.field(p + ".kind", x.kind, y.kind);
+             d.field(p + ".structure", x.structure, y.structure);
+             d.field(p + ".point", x.point, y.point);
+             d.field(p + ".end_point", x.end_point, y.end_point);
+             d.field(p + ".normal", x.normal, y.normal);
+             d.field(p + ".thickness", x.thickness, y.thickness);
+             d.field(p + ".n_points", x.n_points, y.n_points);
+           });
+    d.list("outlets", a.outlets, b.outlets,
+           [&](const std::string &p, const OutletSpec &x, const OutletSpec &y) {
+             d.field(p + ".name", x.name, y.name);
+             d.field(p + ".point", x.point, y.point);
+             d.field(p + ".normal", x.normal, y.normal);
+             d.field(p + ".every_n_steps", x.every_n_steps, y.every_n_steps);
+           });
+    d.list("structures", a.structures, b.structures,
+           [&](const std::string &p, const StructureSpec &x, const StructureSpec &y) {
+             d.field(p + ".name", x.name, y.name);
+             if (!d.first && !(x == y))
+               d.first = p + " differ (an entry other than the name)";
+           });
     if (!d.first && !(a == b))
       d.first = "scenes differ in a field compare() does not name (a bug in compare())";
     return d.first.value_or("");

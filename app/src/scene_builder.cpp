@@ -277,7 +277,7 @@ namespace app
   }
 
   BuiltScene build_scene(const Scene &scene, const std::filesystem::path &scene_file,
-                         const SourceMap *source)
+                         const SourceMap *source, std::vector<dem::MeshWall> structure_surfaces)
   {
     const Blame blame{scene_file.string(), source};
     const std::filesystem::path base = scene_file.parent_path();
@@ -363,6 +363,12 @@ namespace app
             w.update_broad_phase(r_max > 0 ? r_max : 1.0);
             s.walls.meshes.push_back(std::move(w));
           }
+        // the structures' coupled surfaces, after the scene's own walls (diagnostics columns)
+        for (dem::MeshWall &w : structure_surfaces)
+          {
+            w.update_broad_phase(r_max > 0 ? r_max : 1.0);
+            s.walls.meshes.push_back(std::move(w));
+          }
       }
     catch (const dem::InvalidParameter &e)
       {
@@ -435,6 +441,7 @@ namespace app
               // far apart and away from every wall: only their sizes matter here
               probe.add_particle(Vec3(1e9 + 10 * probe.particles.n_particles(), 1e9, 1e9) * 1.0, r,
                                  p.material, Vec3::Zero(), p.convention);
+              built.pour_radii.push_back({r, p.material, p.convention});
               r_min = std::min(r_min, r);
             }
     try

@@ -887,6 +887,279 @@ namespace app
       f.push_back(integer<P>(
           "", "Every n steps", [](P & p) -> auto & { return p.every_n_steps; }, 1, INT_MAX,
           "Steps between two rows"));
+      f.insert(f.begin() + 1,
+               choice<P, P::Kind>(
+                   "", "Kind", [](P & p) -> auto & { return p.kind; },
+                   {{"particles", P::Kind::particles},
+                    {"displacement", P::Kind::displacement},
+                    {"sag", P::Kind::sag},
+                    {"mass_flow", P::Kind::mass_flow},
+                    {"region", P::Kind::region}},
+                   "particles: the state of particles Ids; displacement: a structure's "
+                   "displacement at Point; sag: its deflection along gravity on the line Point to "
+                   "End point (mean, largest, smallest); mass_flow: the mass flux through the plane "
+                   "(Point, Normal), from the particles in a slab of Thickness; region: count and "
+                   "mass of the particles in the box Point to End point"));
+      f.push_back(text<P>(
+          "", "Structure", [](P & p) -> auto & { return p.structure; },
+          "displacement, sag: the Name of the structure"));
+      f.push_back(vector<P>(
+          "", "Point", [](P & p) -> auto & { return p.point; }, "m",
+          "displacement: where; sag: the line's start; mass_flow: a point of the plane; region: "
+          "a corner of the box"));
+      f.push_back(vector<P>(
+          "", "End point", [](P & p) -> auto & { return p.end_point; }, "m",
+          "sag: the line's end; region: the opposite corner of the box"));
+      f.push_back(vector<P>(
+          "", "Normal", [](P & p) -> auto & { return p.normal; }, "",
+          "mass_flow: the plane's normal, the direction counted positive", true));
+      f.push_back(real<P>(
+          "", "Thickness", [](P & p) -> auto & { return p.thickness; }, non_negative, "m",
+          "mass_flow: slab thickness h of the estimate (1/h) sum m v.n; a few diameters"));
+      f.push_back(integer<P>(
+          "", "Points", [](P & p) -> auto & { return p.n_points; }, 2, 100000,
+          "sag: points along the line"));
+      return f;
+    }
+
+    std::vector<Field<OutletSpec>> outlet_fields()
+    {
+      using O = OutletSpec;
+      std::vector<Field<O>> f;
+      f.push_back(text<O>(
+          "", "Name", [](O & o) -> auto & { return o.name; }, "For messages"));
+      f.push_back(vector<O>(
+          "", "Point", [](O & o) -> auto & { return o.point; }, "m", "A point of the plane"));
+      f.push_back(vector<O>(
+          "", "Normal", [](O & o) -> auto & { return o.normal; }, "",
+          "Towards the side that is kept; particles whose centre is on the other side are removed",
+          true));
+      f.push_back(integer<O>(
+          "", "Every n steps", [](O & o) -> auto & { return o.every_n_steps; }, 1, INT_MAX,
+          "Steps between two checks"));
+      return f;
+    }
+
+    std::string format_ids(const std::vector<unsigned int> &ids)
+    {
+      std::string s;
+      for (const unsigned int id : ids)
+        s += (s.empty() ? "" : ", ") + std::to_string(id);
+      return s;
+    }
+
+    /// "a, b, c": boundary ids 0 <= id < 256 (deal.II's types::boundary_id).
+    std::string parse_ids(const std::string &text, std::vector<unsigned int> &ids)
+    {
+      ids.clear();
+      if (trim(text).empty())
+        return {};
+      for (const std::string &part : split(text, ','))
+        {
+          long long id;
+          if (!parse(part, id) || id < 0 || id > 254)
+            return "'" + trim(part) + "' is not a boundary id 0 ... 254";
+          ids.push_back(static_cast<unsigned int>(id));
+        }
+      return {};
+    }
+
+    std::vector<Field<StructureSpec>> structure_fields()
+    {
+      using T = StructureSpec;
+      std::vector<Field<T>> f;
+      f.push_back(text<T>(
+          "", "Name", [](T & t) -> auto & { return t.name; },
+          "Name of the structure: of its mesh wall, its output files <Name>.pvd and its "
+          "diagnostics columns", true));
+      f.push_back(choice<T, T::Model>(
+          "", "Model", [](T & t) -> auto & { return t.model; },
+          {{"deformable", T::Model::deformable}, {"rigid", T::Model::rigid}},
+          "deformable: the finite-element solid coupled by the staggered scheme; rigid: its "
+          "coupled surface as a rigid mesh wall at rest (with the surface velocity), the same "
+          "scene against a rigid wall"));
+      f.push_back(choice<T, T::MeshKind>(
+          "Mesh", "Kind", [](T & t) -> auto & { return t.mesh_kind; },
+          {{"box", T::MeshKind::box}, {"file", T::MeshKind::file}},
+          "box: Lower, Upper, Cells (boundary ids 0/1 at x = lower/upper, 2/3 at y, 4/5 at z, "
+          "material id 0); file: a Gmsh .msh, Abaqus .inp or UCD .ucd mesh with its own ids"));
+      f.push_back(vector<T>(
+          "Mesh", "Lower", [](T & t) -> auto & { return t.lower; }, "m", "box: lower corner"));
+      f.push_back(vector<T>(
+          "Mesh", "Upper", [](T & t) -> auto & { return t.upper; }, "m", "box: upper corner"));
+      f.push_back(custom<T>(
+          "Mesh", "Cells", "three integers >= 1 separated by commas",
+          "box: cells along x, y, z",
+          [](const T &t) {
+            return std::to_string(t.n_x) + ", " + std::to_string(t.n_y) + ", " +
+                   std::to_string(t.n_z);
+          },
+          [](T &t, const std::string &text) -> std::string {
+            const auto parts = split(text, ',');
+            long long n[3];
+            if (parts.size() != 3)
+              return "not three integers";
+            for (int k = 0; k < 3; ++k)
+              if (!parse(parts[k], n[k]) || n[k] < 1 || n[k] > 100000)
+                return "'" + trim(parts[k]) + "' is not an integer 1 ... 100000";
+            t.n_x = unsigned(n[0]), t.n_y = unsigned(n[1]), t.n_z = unsigned(n[2]);
+            return {};
+          }));
+      f.push_back(text<T>(
+          "Mesh", "File", [](T & t) -> auto & { return t.mesh_file; },
+          "file: the mesh file, relative to the scene file"));
+      f.push_back(integer<T>(
+          "Mesh", "Global refinements", [](T & t) -> auto & { return t.global_refinements; }, 0,
+          6, "Times every cell is cut in 8"));
+      f.push_back(integer<T>(
+          "", "Degree", [](T & t) -> auto & { return t.degree; }, 1, 2,
+          "Polynomial degree of the FE_Q elements (Q1 locks in bending: belts need Q2)"));
+      f.push_back(real<T>(
+          "Material", "Young modulus", [](T & t) -> auto & { return t.young_modulus; },
+          non_negative, "Pa", "E of the structure (required, > 0)"));
+      f.push_back(real<T>(
+          "Material", "Poisson ratio", [](T & t) -> auto & { return t.poisson_ratio; },
+          Bounds{-1.0, 0.5, true, true}, "", "nu of the structure"));
+      f.push_back(real<T>(
+          "Material", "Density", [](T & t) -> auto & { return t.density; }, non_negative,
+          "kg/m^3", "rho of the structure (required, > 0)"));
+      f.push_back(choice<T, StructureLaw>(
+          "Material", "Law", [](T & t) -> auto & { return t.law; },
+          {{"linear", StructureLaw::linear},
+           {"st_venant_kirchhoff", StructureLaw::st_venant_kirchhoff}},
+          "linear: small strain (a rigid rotation strains it); st_venant_kirchhoff: total "
+          "Lagrangian, exact under large rotations (belts, and needed for a pretension)"));
+      f.push_back(real<T>(
+          "Material", "Pretension", [](T & t) -> auto & { return t.pretension; }, non_negative,
+          "N",
+          "Belt tension T along x, as the initial stress S0_xx = T / (the box's y-z "
+          "cross-section); box meshes and st_venant_kirchhoff only"));
+      f.push_back(real<T>(
+          "Damping", "Rayleigh mass", [](T & t) -> auto & { return t.rayleigh_mass; },
+          non_negative, "1/s",
+          "alpha of C = alpha M + beta K: mode omega gets the damping ratio alpha/(2 omega)"));
+      f.push_back(real<T>(
+          "Damping", "Rayleigh stiffness", [](T & t) -> auto & { return t.rayleigh_stiffness; },
+          non_negative, "s", "beta of C = alpha M + beta K: mode omega gets beta omega / 2"));
+      f.push_back(custom<T>(
+          "", "Patches",
+          "'id: x0 y0 z0 x1 y1 z1' items separated by ';' (ids 0 ... 254, x0 < x1, ...)",
+          "Boundary ids given to the boundary faces whose centre lies in a box (corners "
+          "x0 y0 z0, x1 y1 z1 in m), in order after the mesh is made: idler strips, clamps",
+          [](const T &t) {
+            std::string s;
+            for (const PatchSpec &p : t.patches)
+              s += (s.empty() ? "" : "; ") + std::to_string(p.boundary_id) + ": " +
+                   format(p.lower.x) + " " + format(p.lower.y) + " " + format(p.lower.z) + " " +
+                   format(p.upper.x) + " " + format(p.upper.y) + " " + format(p.upper.z);
+            return s;
+          },
+          [](T &t, const std::string &text) -> std::string {
+            t.patches.clear();
+            if (trim(text).empty())
+              return {};
+            for (const std::string &item : split(text, ';'))
+              {
+                const std::string which = "patch " + std::to_string(t.patches.size() + 1);
+                const auto colon = item.find(':');
+                if (colon == std::string::npos)
+                  return which + " is not 'id: x0 y0 z0 x1 y1 z1'";
+                PatchSpec p;
+                long long id;
+                if (!parse(item.substr(0, colon), id) || id < 0 || id > 254)
+                  return which + ": '" + trim(item.substr(0, colon)) +
+                         "' is not a boundary id 0 ... 254";
+                p.boundary_id = unsigned(id);
+                std::istringstream in(item.substr(colon + 1));
+                std::vector<double> v;
+                std::string word;
+                while (in >> word)
+                  {
+                    double x;
+                    if (!parse(word, x))
+                      return which + ": '" + word + "' is not a finite number";
+                    v.push_back(x);
+                  }
+                if (v.size() != 6)
+                  return which + " has " + std::to_string(v.size()) + " coordinates, not 6";
+                p.lower = {v[0], v[1], v[2]};
+                p.upper = {v[3], v[4], v[5]};
+                if (!(p.lower.x < p.upper.x && p.lower.y < p.upper.y && p.lower.z < p.upper.z))
+                  return which + " is not a box: needs x0 < x1, y0 < y1, z0 < z1";
+                t.patches.push_back(p);
+              }
+            return {};
+          }));
+      f.push_back(custom<T>(
+          "", "Supports", "'id: components' items separated by ';', components from x, y, z",
+          "Dirichlet conditions: the listed components of the faces of a boundary id are held "
+          "fixed, e.g. '0: xyz; 1: xyz; 6: z'",
+          [](const T &t) {
+            std::string s;
+            for (const SupportSpec &p : t.supports)
+              s += (s.empty() ? "" : "; ") + std::to_string(p.boundary_id) + ": " +
+                   (p.x ? "x" : "") + (p.y ? "y" : "") + (p.z ? "z" : "");
+            return s;
+          },
+          [](T &t, const std::string &text) -> std::string {
+            t.supports.clear();
+            if (trim(text).empty())
+              return {};
+            for (const std::string &item : split(text, ';'))
+              {
+                const std::string which = "support " + std::to_string(t.supports.size() + 1);
+                const auto colon = item.find(':');
+                long long id;
+                if (colon == std::string::npos)
+                  return which + " is not 'id: components'";
+                if (!parse(item.substr(0, colon), id) || id < 0 || id > 254)
+                  return which + ": '" + trim(item.substr(0, colon)) +
+                         "' is not a boundary id 0 ... 254";
+                SupportSpec p;
+                p.boundary_id = unsigned(id);
+                p.x = p.y = p.z = false;
+                const std::string c = trim(item.substr(colon + 1));
+                if (c.empty())
+                  return which + " names no component";
+                for (const char ch : c)
+                  {
+                    bool &flag = ch == 'x' ? p.x : ch == 'y' ? p.y : p.z;
+                    if (ch != 'x' && ch != 'y' && ch != 'z')
+                      return which + ": '" + std::string(1, ch) + "' is not x, y or z";
+                    if (flag)
+                      return which + " names '" + std::string(1, ch) + "' twice";
+                    flag = true;
+                  }
+                for (const SupportSpec &q : t.supports)
+                  if (q.boundary_id == p.boundary_id)
+                    return which + ": boundary id " + std::to_string(id) + " is listed twice";
+                t.supports.push_back(p);
+              }
+            return {};
+          }));
+      f.push_back(custom<T>(
+          "", "Coupled boundaries", "boundary ids 0 ... 254 separated by commas, at least one",
+          "Boundary ids whose faces form the surface the particles touch",
+          [](const T &t) { return format_ids(t.coupled_boundaries); },
+          [](T &t, const std::string &text) { return parse_ids(text, t.coupled_boundaries); }));
+      f.push_back(vector<T>(
+          "", "Surface velocity", [](T & t) -> auto & { return t.surface_velocity; }, "m/s",
+          "Conveyor surface velocity of the coupled surface: the contacts see the surface move "
+          "at it while the mesh stays in place (its tangential part acts)"));
+      f.push_back(text<T>(
+          "", "Surface material", [](T & t) -> auto & { return t.material; },
+          "The Material (by name) of the coupled surface's contacts under Hertz-Mindlin (E*, "
+          "nu); empty: rigid"));
+      add_interaction<T>(
+          f, "Coupling", [](T & t) -> auto & { return t.coupling; },
+          "particle-surface contacts (*DEFINE_DE_TO_SURFACE_COUPLING)");
+      f.push_back(real<T>(
+          "", "Time step fraction", [](T & t) -> auto & { return t.time_step_fraction; },
+          Bounds{0.0, 1.0, true, false}, "",
+          "Structure step as a fraction of its stable step (Lanczos estimate)"));
+      f.push_back(real<T>(
+          "", "Time step", [](T & t) -> auto & { return t.time_step; }, non_negative, "s",
+          "Structure step; 0: Time step fraction x its stable step"));
       return f;
     }
 
@@ -907,12 +1180,17 @@ namespace app
       static Indexed<MeshWallSpec> meshes{"Mesh wall", mesh_fields(), &Scene::meshes};
       static Indexed<InsertionSpec> insertions{"Insertion", insertion_fields(), &Scene::insertions};
       static Indexed<ProbeSpec> probes{"Probe", probe_fields(), &Scene::probes};
+      static Indexed<OutletSpec> outlets{"Outlet", outlet_fields(), &Scene::outlets};
+      static Indexed<StructureSpec> structures{"Structure", structure_fields(),
+                                               &Scene::structures};
       f(materials);
       f(planes);
       f(cylinders);
       f(meshes);
       f(insertions);
       f(probes);
+      f(outlets);
+      f(structures);
     }
 
     const std::vector<Field<Scene>> &top_fields()
@@ -1237,6 +1515,8 @@ namespace app
         std::size_t line = 0;
         if (const auto it = scan_.entries.find(path); it != scan_.entries.end())
           line = it->second.line;
+        else if (const auto sec = scan_.sections.find(path); sec != scan_.sections.end())
+          line = sec->second; // a whole section is at fault
         else
           {
             // not set in the file: blame the section it belongs to
@@ -1335,11 +1615,96 @@ namespace app
         for (std::size_t i = 0; i < s.probes.size(); ++i)
           {
             const std::string sec = section("Probe", i);
-            if (s.probes[i].ids.empty())
-              fail(sec + "/Ids", "", "a probe needs particle ids", "at least one id");
-            if (!probes.insert(s.probes[i].name).second)
-              fail(sec + "/Name", s.probes[i].name, "a second probe of this name", "unique names");
+            const ProbeSpec &q = s.probes[i];
+            using K = ProbeSpec::Kind;
+            if (q.kind == K::particles && q.ids.empty())
+              fail(sec + "/Ids", "", "a probe of particles needs particle ids", "at least one id");
+            if (q.kind != K::particles && !q.ids.empty())
+              fail(sec + "/Ids", "", "only a probe of Kind = particles records particle ids",
+                   "no Ids, or Kind = particles");
+            if (!probes.insert(q.name).second)
+              fail(sec + "/Name", q.name, "a second probe of this name", "unique names");
+            if (q.kind == K::displacement || q.kind == K::sag)
+              {
+                bool known = false;
+                std::string names;
+                for (const StructureSpec &t : s.structures)
+                  {
+                    known = known || t.name == q.structure;
+                    names += (names.empty() ? "" : ", ") + t.name;
+                  }
+                if (!known)
+                  fail(sec + "/Structure", q.structure, "no structure of this name",
+                       names.empty() ? "this scene has no Structure section" : names);
+              }
+            else if (!q.structure.empty())
+              fail(sec + "/Structure", q.structure,
+                   "only displacement and sag probes read a structure",
+                   "empty, or Kind = displacement or sag");
+            if (q.kind == K::mass_flow && !(q.thickness > 0))
+              fail(sec + "/Thickness", format(q.thickness),
+                   "a mass flow probe needs a slab to count particles in", "Thickness > 0 [m]");
+            if (q.kind == K::sag && q.point == q.end_point)
+              fail(sec + "/End point", format(q.end_point), "the line has no length",
+                   "an End point other than Point");
+            if (q.kind == K::region &&
+                !(q.point.x < q.end_point.x && q.point.y < q.end_point.y &&
+                  q.point.z < q.end_point.z))
+              fail(sec + "/End point", format(q.end_point),
+                   "the region is not a box above Point = " + format(q.point),
+                   "End point > Point in x, y and z");
           }
+
+        std::set<std::string> structures;
+        if (s.structures.size() > 1)
+          fail(section("Structure", 1), "",
+               "a scene with " + std::to_string(s.structures.size()) +
+                   " structures: one staggered scheme per structure on the same DEM is not "
+                   "built yet",
+               "one Structure section");
+        for (std::size_t i = 0; i < s.structures.size(); ++i)
+          {
+            const StructureSpec &t = s.structures[i];
+            const std::string sec = section("Structure", i);
+            if (!structures.insert(t.name).second || walls.count(t.name))
+              fail(sec + "/Name", t.name, "a second wall or structure of this name",
+                   "unique names");
+            check_material(sec + "/Surface material", t.material, false);
+            if (s.contact.normal == NormalLaw::hertz && t.material.empty())
+              fail(sec + "/Surface material", "",
+                   "a Hertz-Mindlin surface needs a material (for E* and nu)", "a material name");
+            if (t.mesh_kind == StructureSpec::MeshKind::file && t.mesh_file.empty())
+              fail(sec + "/Mesh/File", "", "Kind = file needs a mesh file",
+                   "a .msh, .inp or .ucd file");
+            if (t.mesh_kind == StructureSpec::MeshKind::box &&
+                !(t.lower.x < t.upper.x && t.lower.y < t.upper.y && t.lower.z < t.upper.z))
+              fail(sec + "/Mesh/Upper", format(t.upper),
+                   "not above Lower = " + format(t.lower) + ": the box is empty",
+                   "Upper > Lower in x, y and z");
+            if (!(t.young_modulus > 0))
+              fail(sec + "/Material/Young modulus", format(t.young_modulus),
+                   "a structure needs a stiffness", "Young modulus > 0 [Pa]");
+            if (!(t.density > 0))
+              fail(sec + "/Material/Density", format(t.density), "a structure needs a mass",
+                   "Density > 0 [kg/m^3]");
+            if (t.pretension > 0 && t.law != StructureLaw::st_venant_kirchhoff)
+              fail(sec + "/Material/Pretension", format(t.pretension),
+                   "under the linear law a constant stress has no geometric stiffness and only "
+                   "loads the supports",
+                   "Pretension = 0, or Law = st_venant_kirchhoff");
+            if (t.pretension > 0 && t.mesh_kind != StructureSpec::MeshKind::box)
+              fail(sec + "/Material/Pretension", format(t.pretension),
+                   "the tension is turned into a stress over the box's cross-section, and a "
+                   "mesh file has no box",
+                   "Pretension = 0 with Mesh/Kind = file");
+            if (t.coupled_boundaries.empty())
+              fail(sec + "/Coupled boundaries", "", "a structure needs a surface to touch",
+                   "at least one boundary id");
+          }
+
+        for (std::size_t i = 0; i < s.outlets.size(); ++i)
+          if (s.outlets[i].name.empty())
+            fail(section("Outlet", i) + "/Name", "", "an outlet needs a name", "a non-empty name");
       }
 
     private:
@@ -1717,7 +2082,7 @@ namespace app
     });
     out << "# Every entry of a demfem scene file, with its default, unit and valid range.\n"
            "# Numbered sections (Material, Plane wall, Cylinder wall, Mesh wall, Insertion, "
-           "Probe)\n"
+           "Probe,\n# Outlet, Structure)\n"
            "# may appear any number of times as 'Material 1', 'Material 2', ...; one of each is\n"
            "# shown. Entries left out keep their default.\n";
     prm.print_parameters(out, ParameterHandler::OutputStyle(

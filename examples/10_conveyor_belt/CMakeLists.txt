@@ -1,41 +1,34 @@
-# The belt conveyor: gravel poured onto a deformable, pretensioned FE belt running over idlers.
-# conveyor_parameters.cc is the only translation unit here that includes deal.II (ParameterHandler).
-add_executable(conveyor_belt conveyor_belt.cpp conveyor_parameters.cc)
-target_link_libraries(conveyor_belt PRIVATE demfem::fem_plugin demfem::app demfem_dealii
-                                            demfem_warnings)
+# The belt conveyor is a scene file (conveyor.prm) run by `demfem run`; conveyor_report.py turns
+# its generic outputs into the steady-state figures and the PNG plots.
 if(DEMFEM_BUILD_TESTS)
-  set(conveyor_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  # a shortened run of the default scene: the belt settles, the first gravel lands
-  add_test(NAME example_conveyor_belt_smoke
-    COMMAND conveyor_belt ${CMAKE_CURRENT_SOURCE_DIR}/conveyor.prm --quiet --end-time 0.4
-            --output-dir ${CMAKE_CURRENT_BINARY_DIR}/test-output)
-  set_tests_properties(example_conveyor_belt_smoke PROPERTIES TIMEOUT 300 LABELS example
-    ENVIRONMENT "${conveyor_env}")
-  # the same on 2 MPI ranks (belt distributed, DEM on every rank, rank 0 writing)
-  find_package(MPI REQUIRED COMPONENTS CXX)
-  add_test(NAME example_conveyor_belt_smoke_2_ranks
-    COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --allow-run-as-root --oversubscribe
-            $<TARGET_FILE:conveyor_belt> ${CMAKE_CURRENT_SOURCE_DIR}/conveyor.prm --quiet
-            --end-time 0.35 --output-dir ${CMAKE_CURRENT_BINARY_DIR}/test-output-2-ranks)
-  set_tests_properties(example_conveyor_belt_smoke_2_ranks PROPERTIES TIMEOUT 300 LABELS example
-    PROCESSORS 2 ENVIRONMENT "${conveyor_env}"
-    PASS_REGULAR_EXPRESSION "written: .*conveyor.csv")
+  find_package(Python3 COMPONENTS Interpreter)
+  set(here ${CMAKE_CURRENT_SOURCE_DIR})
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/test-output)
+  # a shortened run of the default scene: the belt settles, the first gravel lands; then the
+  # report reads its outputs and draws the plots
+  add_test(NAME example_conveyor_smoke
+    COMMAND $<TARGET_FILE:demfem> run ${here}/conveyor.prm --quiet --end-time 0.4 --output-dir ${out})
+  set_tests_properties(example_conveyor_smoke PROPERTIES TIMEOUT 300 LABELS example
+    FIXTURES_SETUP conveyor_output)
+  if(Python3_FOUND)
+    add_test(NAME example_conveyor_report
+      COMMAND ${Python3_EXECUTABLE} ${here}/conveyor_report.py ${here}/conveyor.prm ${out})
+    set_tests_properties(example_conveyor_report PROPERTIES TIMEOUT 120 LABELS example
+      FIXTURES_REQUIRED conveyor_output
+      PASS_REGULAR_EXPRESSION "span 2 \\(x = 1.00 .. 2.00 m, free length 0.90 m\\): sag [0-9.]+ mm")
+  endif()
+  # `demfem check` of the coupled scene: dofs, the steps, the sub-steps
+  add_test(NAME example_conveyor_check
+    COMMAND $<TARGET_FILE:demfem> check ${here}/conveyor.prm)
+  set_tests_properties(example_conveyor_check PROPERTIES TIMEOUT 120 LABELS example
+    PASS_REGULAR_EXPRESSION "structure        'belt' \\(deformable\\): 180 cells of Q2, 7623 dofs")
   # a bad scene file is refused with its file, line, entry and range, and exit status 1
-  add_test(NAME example_conveyor_belt_bad_input
-    COMMAND sh -c "$<TARGET_FILE:conveyor_belt> ${CMAKE_CURRENT_SOURCE_DIR}/tests/bad_pretension.prm --quiet; test $? -eq 1")
-  set_tests_properties(example_conveyor_belt_bad_input PROPERTIES LABELS example
-    ENVIRONMENT "${conveyor_env}"
-    PASS_REGULAR_EXPRESSION "bad_pretension.prm:5: Belt/Pretension = -5: out of range; valid: 0 <= Pretension \\[N\\]")
-endif()
-# GCC 12 reports -Wrestrict on inlined std::string concatenation (a false positive, GCC bug 105329).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  target_compile_options(conveyor_belt PRIVATE -Wno-restrict)
-endif()
-if(DEMFEM_BUILD_TESTS)
-  # a misspelt entry is refused (not skipped), with its line
-  add_test(NAME example_conveyor_belt_misspelt_entry
-    COMMAND sh -c "$<TARGET_FILE:conveyor_belt> ${CMAKE_CURRENT_SOURCE_DIR}/tests/misspelt_entry.prm --quiet; test $? -eq 1")
-  set_tests_properties(example_conveyor_belt_misspelt_entry PROPERTIES LABELS example
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
-    PASS_REGULAR_EXPRESSION "misspelt_entry.prm: Line <3> of file <[^>]*>: No entry with name <Lenght>")
+  add_test(NAME example_conveyor_bad_input
+    COMMAND sh -c "$<TARGET_FILE:demfem> check ${here}/tests/bad_pretension.prm; test $? -eq 1")
+  set_tests_properties(example_conveyor_bad_input PROPERTIES LABELS example
+    PASS_REGULAR_EXPRESSION "bad_pretension.prm:5: Structure 1/Material/Pretension = -5: out of range; valid: 0 <= Pretension")
+  add_test(NAME example_conveyor_misspelt_entry
+    COMMAND sh -c "$<TARGET_FILE:demfem> check ${here}/tests/misspelt_entry.prm; test $? -eq 1")
+  set_tests_properties(example_conveyor_misspelt_entry PROPERTIES LABELS example
+    PASS_REGULAR_EXPRESSION "misspelt_entry.prm:3: Structure 1/Nmae = belt: unknown entry in this section; valid: .*Name")
 endif()

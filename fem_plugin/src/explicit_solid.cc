@@ -9,6 +9,8 @@
 
 #include <fem_plugin/explicit_solid.h>
 
+#include <dem/system/checkpoint.h>
+
 #include <dem/core/error.h>
 
 #include <deal.II/base/conditional_ostream.h>
@@ -183,6 +185,9 @@ namespace fem_plugin
     virtual OperatorComparison compare_operators(const unsigned int repetitions) = 0;
     virtual std::size_t n_dofs() const = 0;
     virtual std::size_t n_cells() const = 0;
+    virtual std::vector<unsigned int> boundary_ids() const = 0;
+    virtual std::string save_state() const = 0;
+    virtual void load_state(const std::string &blob) = 0;
     virtual unsigned int n_mpi_ranks() const = 0;
     virtual unsigned int polynomial_degree() const = 0;
     virtual StiffnessOperator stiffness_operator() const = 0;
@@ -222,10 +227,28 @@ namespace fem_plugin
     OperatorComparison compare_operators(const unsigned int repetitions) override;
     std::size_t n_dofs() const override { return dof_handler.n_dofs(); }
     std::size_t n_cells() const override { return triangulation.n_global_active_cells(); }
+    std::vector<unsigned int> boundary_ids() const override
+    {
+      // the ids of the locally owned cells' boundary faces, gathered from every rank
+      std::vector<unsigned int> present(256, 0);
+      for (const auto &cell : triangulation.active_cell_iterators())
+        if (cell->is_locally_owned())
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              present[cell->face(f)->boundary_id() % 256] = 1;
+      Utilities::MPI::max(present, mpi_communicator, present);
+      std::vector<unsigned int> ids;
+      for (unsigned int id = 0; id < present.size(); ++id)
+        if (present[id])
+          ids.push_back(id);
+      return ids;
+    }
     unsigned int n_mpi_ranks() const override
     {
       return Utilities::MPI::n_mpi_processes(mpi_communicator);
     }
+    std::string save_state() const override;
+    void load_state(const std::string &blob) override;
     unsigned int polynomial_degree() const override { return degree; }
     StiffnessOperator stiffness_operator() const override
     {
@@ -1074,6 +1097,113 @@ namespace fem_plugin
   }
 
   // ---------------------------------------------------------------------------------------------
+  // 5b. The state, for checkpoints
+  // ---------------------------------------------------------------------------------------------
+  namespace
+  {
+    constexpr char solid_state_magic[] = "demfem-solid-state";
+    constexpr std::uint32_t solid_state_version = 1;
+  } // namespace
+
+  template <int degree>
+  std::string Solid<degree>::save_state() const
+  {
+    namespace io = dem::checkpoint_io;
+    // Every vector the next step reads, by global dof: each rank fills the dofs it owns and the
+    // sum over ranks (x + 0 + ... = x exactly) gives every rank the whole state, in an order that
+    // does not depend on the partition.
+    const std::vector<const VectorType *> vectors{&displacement, &velocity, &internal, &damping,
+                                                  &external};
+    const std::size_t N = dof_handler.n_dofs();
+    std::vector<double> all(vectors.size() * N, 0.0);
+    for (std::size_t k = 0; k < vectors.size(); ++k)
+      for (unsigned int i = 0; i < vectors[k]->locally_owned_size(); ++i)
+        all[k * N + locally_owned_dofs.nth_index_in_set(i)] = vectors[k]->local_element(i);
+    Utilities::MPI::sum(all, mpi_communicator, all);
+    std::vector<double> reactions(3 * reaction_by_condition.size());
+    for (std::size_t c = 0; c < reaction_by_condition.size(); ++c)
+      for (unsigned int d = 0; d < dim; ++d)
+        reactions[3 * c + d] = reaction_by_condition[c][d];
+    Utilities::MPI::sum(reactions, mpi_communicator, reactions);
+
+    std::ostringstream out;
+    io::write_string(out, solid_state_magic);
+    io::write(out, solid_state_version);
+    io::write<std::uint64_t>(out, N);
+    io::write<std::uint32_t>(out, degree);
+    io::write_array(out, all);
+    io::write_array(out, reactions);
+    io::write_vec3(out, surface_load_total);
+    io::write(out, current_time);
+    for (const double w : {work.initial_stress_work, work.body_force_work, work.external_work,
+                           work.damping_dissipation, work.prescribed_work})
+      io::write(out, w);
+    io::write<std::uint64_t>(out, pvd_records.size());
+    for (const auto &[t, file] : pvd_records)
+      {
+        io::write(out, t);
+        io::write_string(out, file);
+      }
+    return out.str();
+  }
+
+  template <int degree>
+  void Solid<degree>::load_state(const std::string &blob)
+  {
+    namespace io = dem::checkpoint_io;
+    std::istringstream in(blob);
+    const auto refuse = [](const std::string &why) {
+      return dem::InvalidParameter("structure state", "unusable: " + why);
+    };
+    try
+      {
+        if (io::read_string(in, "magic") != solid_state_magic)
+          throw refuse("it was not written by ExplicitSolid::save_state()");
+        if (const auto v = io::read<std::uint32_t>(in, "version"); v != solid_state_version)
+          throw refuse("version " + std::to_string(v) + ", this build reads " +
+                       std::to_string(solid_state_version));
+        const auto N = io::read<std::uint64_t>(in, "dof count");
+        const auto p = io::read<std::uint32_t>(in, "degree");
+        if (N != dof_handler.n_dofs() || p != degree)
+          throw refuse("it holds " + std::to_string(N) + " dofs of degree " + std::to_string(p) +
+                       ", this solid has " + std::to_string(dof_handler.n_dofs()) +
+                       " of degree " + std::to_string(degree));
+        std::vector<double> all, reactions;
+        const std::vector<VectorType *> vectors{&displacement, &velocity, &internal, &damping,
+                                                &external};
+        io::read_array(in, all, "vectors", static_cast<std::int64_t>(vectors.size() * N));
+        io::read_array(in, reactions, "reactions",
+                       static_cast<std::int64_t>(3 * reaction_by_condition.size()));
+        for (std::size_t k = 0; k < vectors.size(); ++k)
+          for (unsigned int i = 0; i < vectors[k]->locally_owned_size(); ++i)
+            vectors[k]->local_element(i) = all[k * N + locally_owned_dofs.nth_index_in_set(i)];
+        // the reactions are summed over ranks when read: rank 0 holds them all
+        const bool first = Utilities::MPI::this_mpi_process(mpi_communicator) == 0;
+        for (std::size_t c = 0; c < reaction_by_condition.size(); ++c)
+          for (unsigned int d = 0; d < dim; ++d)
+            reaction_by_condition[c][d] = first ? reactions[3 * c + d] : 0.0;
+        surface_load_total = io::read_vec3(in, "surface load");
+        current_time = io::read<double>(in, "time");
+        for (double *w : {&work.initial_stress_work, &work.body_force_work, &work.external_work,
+                          &work.damping_dissipation, &work.prescribed_work})
+          *w = io::read<double>(in, "works");
+        const auto n_records = io::read<std::uint64_t>(in, "output records");
+        if (n_records > (1u << 30))
+          throw refuse("implausible output record count");
+        pvd_records.clear();
+        for (std::uint64_t k = 0; k < n_records; ++k)
+          {
+            const double t = io::read<double>(in, "output record time");
+            pvd_records.emplace_back(t, io::read_string(in, "output record file"));
+          }
+      }
+    catch (const io::FormatError &e)
+      {
+        throw refuse(e.what());
+      }
+  }
+
+  // ---------------------------------------------------------------------------------------------
   // 6. What a user reads: energies, reactions, displacements
   // ---------------------------------------------------------------------------------------------
   template <int degree>
@@ -1491,6 +1621,9 @@ namespace fem_plugin
   }
   std::size_t ExplicitSolid::n_dofs() const { return impl_->n_dofs(); }
   std::size_t ExplicitSolid::n_cells() const { return impl_->n_cells(); }
+  std::vector<unsigned int> ExplicitSolid::boundary_ids() const { return impl_->boundary_ids(); }
+  std::string ExplicitSolid::save_state() const { return impl_->save_state(); }
+  void ExplicitSolid::load_state(const std::string &blob) { impl_->load_state(blob); }
   unsigned int ExplicitSolid::n_mpi_ranks() const { return impl_->n_mpi_ranks(); }
   unsigned int ExplicitSolid::degree() const { return impl_->polynomial_degree(); }
   StiffnessOperator ExplicitSolid::stiffness_operator() const { return impl_->stiffness_operator(); }

@@ -12,7 +12,13 @@
 ///   rolling friction, the work of walls, the energy brought in by inserted particles, and the
 ///   balance that stays constant up to the integration error), contact counts, the largest
 ///   overlap / radius, and force and torque on each wall;
-/// - `<probe>.csv` per probe: the full state of its particles every N steps;
+/// - `<probe>.csv` per probe, a row every N steps and at the end: the full state of its
+///   particles, or a structure's displacement or sag, a mass flow, a region's particles
+///   (app::ProbeSpec);
+/// - with a deformable structure: `<name>.pvd` + `<name>_NNNN.pvtu` (displacement, velocity,
+///   von Mises stress, interface traction) with every particle snapshot, and in
+///   `diagnostics.csv` its energies, the interface energy error, the coupled energy balance,
+///   the load impulse and the reaction of every support;
 /// - `checkpoint.bin` every Checkpoint interval, at the end, and on SIGINT/SIGTERM.
 /// Every file is written to a temporary name and renamed, so a killed run never leaves a torn
 /// file. The CSVs are kept in memory and rewritten at every output and checkpoint (their rows up

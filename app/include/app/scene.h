@@ -327,13 +327,121 @@ namespace app
     bool operator==(const OutputSpec &) const = default;
   };
 
-  /// The full state of chosen particles every `every_n_steps` steps, to `<name>.csv`.
+  /**
+   * A probe: one row of `<name>.csv` every `every_n_steps` steps.
+   * - `particles`: the full state of chosen particles (`ids`);
+   * - `displacement`: the displacement of a structure at `point` (its support point nearest to
+   *   it) [m];
+   * - `sag`: the deflection along gravity, −u·ĝ, of a structure at `n_points` points evenly spaced
+   *   from `point` to `end_point`: its mean (trapezoidal), largest and smallest [m];
+   * - `mass_flow`: the mass flux through the plane through `point` with normal `normal`,
+   *   estimated from the particles whose centres lie in a slab of `thickness` around it,
+   *   (1/h) Σ m v·n [kg/s] (unbiased; average rows over time for a steady rate);
+   * - `region`: the count, mass and momentum of the particles whose centres lie in the box
+   *   [`point`, `end_point`].
+   */
   struct ProbeSpec
   {
+    enum class Kind
+    {
+      particles,
+      displacement,
+      sag,
+      mass_flow,
+      region
+    };
     std::string name;                ///< file stem; unique
-    std::vector<std::uint64_t> ids;  ///< stable particle ids (insertion order, from 0)
+    Kind kind = Kind::particles;
+    std::vector<std::uint64_t> ids;  ///< particles: stable particle ids (insertion order, from 0)
     unsigned long every_n_steps = 1; ///< ≥ 1
+    std::string structure;           ///< displacement, sag: the structure's name
+    Vector3 point;                   ///< see the kinds [m]
+    Vector3 end_point;               ///< sag: the line's end; region: the box's other corner [m]
+    Vector3 normal{1, 0, 0};         ///< mass_flow: the plane's normal (the positive direction)
+    double thickness = 0.0;          ///< mass_flow: slab thickness h [m], > 0
+    unsigned int n_points = 11;      ///< sag: points along the line, ≥ 2
     bool operator==(const ProbeSpec &) const = default;
+  };
+
+  /// An outlet: particles whose centre lies on the negative side of a plane are removed, checked
+  /// every `every_n_steps` steps (their energy leaves the balance as `removed` energy).
+  struct OutletSpec
+  {
+    std::string name;        ///< for messages
+    Vector3 point;           ///< a point of the plane [m]
+    Vector3 normal{0, 0, 1}; ///< towards the side that is kept
+    unsigned long every_n_steps = 100; ///< ≥ 1
+    bool operator==(const OutletSpec &) const = default;
+  };
+
+  /// The constitutive law of a structure (fem_plugin::ElasticLaw).
+  enum class StructureLaw
+  {
+    linear,             ///< small strain
+    st_venant_kirchhoff ///< total Lagrangian, exact under rigid rotations (belts)
+  };
+
+  /// A Dirichlet condition: the components of the boundary faces of one boundary id that are
+  /// held fixed.
+  struct SupportSpec
+  {
+    unsigned int boundary_id = 0;
+    bool x = true, y = true, z = true;
+    bool operator==(const SupportSpec &) const = default;
+  };
+
+  /// A boundary id given to the boundary faces whose centre lies in the box [lower, upper].
+  struct PatchSpec
+  {
+    unsigned int boundary_id = 0;
+    Vector3 lower, upper;
+    bool operator==(const PatchSpec &) const = default;
+  };
+
+  /**
+   * A finite-element structure (the deal.II solid of fem_plugin) whose coupled boundary faces
+   * the particles touch, coupled by the staggered scheme; or, with `Model = rigid`, the same
+   * surface as a rigid mesh wall at rest (with its conveyor surface velocity): the rigid-wall
+   * comparison and the stiff limit of the same scene.
+   */
+  struct StructureSpec
+  {
+    enum class Model
+    {
+      deformable,
+      rigid
+    };
+    enum class MeshKind
+    {
+      box, ///< lower, upper, cells: boundary ids 0/1 at x = lower/upper, 2/3 in y, 4/5 in z
+      file ///< Gmsh .msh, Abaqus .inp, UCD .ucd through deal.II's GridIn
+    };
+    std::string name = "structure"; ///< unique; the wall's and the output files' name
+    Model model = Model::deformable;
+    MeshKind mesh_kind = MeshKind::box;
+    Vector3 lower, upper{1, 1, 1};     ///< box corners [m]
+    unsigned int n_x = 1, n_y = 1, n_z = 1; ///< box cells, ≥ 1
+    std::string mesh_file;             ///< file; relative to the scene file
+    unsigned int global_refinements = 0;
+    unsigned int degree = 1;           ///< FE_Q degree, 1 or 2
+    double young_modulus = 0.0;        ///< E [Pa], > 0
+    double poisson_ratio = 0.3;        ///< ν [-], −1 < ν < 0.5
+    double density = 0.0;              ///< ρ [kg/m³], > 0
+    StructureLaw law = StructureLaw::linear;
+    /// Belt tension T [N] along the box's x axis: the initial stress S₀ₓₓ = T / (its y-z
+    /// cross-section); St. Venant–Kirchhoff and box meshes only.
+    double pretension = 0.0;
+    double rayleigh_mass = 0.0;      ///< α [1/s] of C = αM + βK₀
+    double rayleigh_stiffness = 0.0; ///< β [s]
+    std::vector<PatchSpec> patches;  ///< applied in order after the mesh is made
+    std::vector<SupportSpec> supports;
+    std::vector<unsigned int> coupled_boundaries; ///< the faces particles touch
+    Vector3 surface_velocity;        ///< conveyor surface velocity of the coupled surface [m/s]
+    InteractionSpec coupling;        ///< `*DEFINE_DE_TO_SURFACE_COUPLING` of the surface
+    std::string material;            ///< Hertz: the DEM material of the surface; empty: rigid
+    double time_step_fraction = 0.9; ///< of the structure's stable step, 0 < f ≤ 1
+    double time_step = 0.0;          ///< [s]; > 0 overrides the fraction
+    bool operator==(const StructureSpec &) const = default;
   };
 
   /// Everything a scene sets.
@@ -352,6 +460,8 @@ namespace app
     std::vector<InsertionSpec> insertions;
     CoarseGraining coarse_graining;
     std::vector<ProbeSpec> probes;
+    std::vector<OutletSpec> outlets;
+    std::vector<StructureSpec> structures; ///< at most one for now
 
     bool operator==(const Scene &) const = default;
   };

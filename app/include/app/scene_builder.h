@@ -44,6 +44,15 @@ namespace app
     std::vector<dem::MassConvention> conventions; ///< per material
     double scale_number = 0.0; ///< S_n = D / r_max, eq. (4); 0 when no length is named
     std::vector<std::string> warnings;
+    /// The smallest and largest radius of every pour, with its material and convention: the
+    /// sizes a run's estimates (the coupled stable step) must cover before they arrive.
+    struct PourRadius
+    {
+      double radius = 0.0;
+      unsigned int material = 0;
+      dem::MassConvention convention = dem::MassConvention::density;
+    };
+    std::vector<PourRadius> pour_radii;
   };
 
   /**
@@ -51,13 +60,17 @@ namespace app
    * `scene_file`'s folder), the initial insertions, the pours; fixes Δt (refusing one above the
    * critical step) and the Verlet skin.
    *
+   * `structure_surfaces` (the coupled surfaces of the scene's structures, see app/src/structure.h)
+   * join the walls before the time step is fixed, after the scene's own mesh walls.
+   *
    * Throws InputError naming the scene file, the line (from `source` when given), the entry, the
    * value and the valid range: CAP ≠ 0 (no capillary model yet), overlapping or non-positive
    * inserted particles, an inlet outside the walls, Δt above the critical step, an unreadable
    * STL or CSV file, a scene without particles, and anything dem::System::validate() refuses.
    */
   BuiltScene build_scene(const Scene &scene, const std::filesystem::path &scene_file,
-                         const SourceMap *source = nullptr);
+                         const SourceMap *source = nullptr,
+                         std::vector<dem::MeshWall> structure_surfaces = {});
 
   /// The particle–particle contact model of a scene, as the core takes it.
   dem::ContactModel contact_model(const Scene &scene);

@@ -13,6 +13,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,14 @@ namespace coupling
     double hertz_reference_overlap = 0.01;
     /// Receives the warning of OverLimit::warn; empty: written to std::cerr.
     std::function<void(const std::string &)> warning;
+    /// The index in `system.walls.meshes` of a mesh wall that already stands for the surface
+    /// (made with surface_wall() before the scheme, so that the scene's time step, validation
+    /// and outputs saw it); −1: the scheme appends its own.
+    long existing_wall = -1;
+    /// A System whose particles stand for every size the run will hold (e.g. the extreme radii
+    /// of a pour, placed far away): the coupled stable step is estimated for them too. Null: the
+    /// particles present when the scheme is made.
+    const dem::System *size_probe = nullptr;
   };
 
   /**
@@ -122,6 +131,10 @@ namespace coupling
    * stepper().remove_if() (an inlet, an outlet), between structure steps, and walls not at all.
    * The coupled stable step is estimated for the particle sizes present when the scheme is made.
    *
+   * A scheme may start without particles (a pour that has not begun): it then needs an absolute
+   * DEM step (`dem_options.time_step` > 0) and, for the coupled estimate, a `size_probe`; until
+   * the first insert() it advances the structure alone, with no load, and the other walls.
+   *
    * Throws dem::InvalidParameter when Δt_s exceeds the plugin's own stable step, or (with
    * OverLimit::refuse) the coupled stable step; messages carry both numbers. A refused scheme
    * leaves the System as it was; a scheme that was made leaves its mesh wall in the System when
@@ -162,25 +175,43 @@ namespace coupling
     const std::vector<dem::Vec3> &average_loads() const { return average_load_; }
     /// Σ_i L̄_i of the last structure step [N].
     dem::Vec3 total_average_load() const;
+    /// Σ over the structure steps taken of Σ_i L̄_i Δt_s [N s]: the impulse the particles
+    /// handed to the structure, equal and opposite to the momentum they lost to it.
+    const dem::Vec3 &load_impulse() const { return load_impulse_; }
 
+    /// Whether there are particles, hence a stepper (see the class comment).
+    bool has_stepper() const { return stepper_ != nullptr; }
     dem::Stepper &stepper() { return *stepper_; }
     const dem::Stepper &stepper() const { return *stepper_; }
+    /// Adds particles between structure steps (Stepper::insert; the first batch of a scheme
+    /// made without particles makes the stepper). Returns their stable ids.
+    std::vector<dem::ParticleId> insert(std::span<const dem::NewParticle> particles);
     /// The mesh wall standing for the surface (in system.walls.meshes).
     dem::MeshWall &surface();
     const dem::MeshWall &surface() const;
     std::size_t surface_index() const { return mesh_index_; }
     const std::vector<SurfaceFace> &faces() const { return faces_; }
 
+    /// The scheme's own state (step count, time, interface works, load impulse, the last
+    /// averaged loads) as bytes, for checkpoints; the stepper, the System and the plugin save
+    /// theirs separately.
+    std::string save_state() const;
+    /// Restores save_state() of a scheme of the same surface; throws dem::InvalidParameter for
+    /// a state of another.
+    void load_state(const std::string &blob);
     /// The diagnostics CSV: header line and one row for the current state (after advance()).
     static void write_csv_header(std::ostream &out);
     void write_csv_row(std::ostream &out) const;
 
   private:
+    void make_stepper();
+
     dem::System &system_;
     StructurePlugin &plugin_;
     std::size_t mesh_index_ = 0;
     std::vector<SurfaceFace> faces_;
     std::unique_ptr<dem::Stepper> stepper_;
+    dem::StepperOptions stepper_options_; ///< with the sub-step as its absolute time step
     double structure_step_ = 0.0;
     unsigned long n_substeps_ = 1;
     unsigned long n_steps_ = 0;
@@ -188,6 +219,7 @@ namespace coupling
     CoupledStableStep coupled_;
     InterfaceEnergy energy_;
     std::vector<dem::Vec3> x_, v_, x_next_, sum_load_, average_load_;
+    dem::Vec3 load_impulse_ = dem::Vec3::Zero();
   };
 
   /**
@@ -199,4 +231,8 @@ namespace coupling
                                         const dem::InteractionParameters &surface,
                                         const int surface_material,
                                         const double hertz_reference_overlap = 0.01);
+
+  /// The plugin's surface as a dem::MeshWall at its current positions and velocities, moved by
+  /// the scheme (`prescribed_motion` off), with `options`' name, coupling card and material.
+  dem::MeshWall surface_wall(const StructurePlugin &plugin, const StaggeredOptions &options);
 } // namespace coupling

@@ -287,6 +287,16 @@ namespace fem_plugin
 
     std::size_t n_dofs() const;
     std::size_t n_cells() const;
+    /// The state the next step depends on — displacement, velocity, internal, damping and
+    /// external force by global dof, the support reactions, time, the cumulative works and the
+    /// output records — as bytes that any number of ranks writes identically, for checkpoints.
+    std::string save_state() const;
+    /// Restores a state of save_state() on a solid built from the same parameters (on any
+    /// number of ranks); the steps that follow are bitwise those of the solid that saved it.
+    /// Throws dem::InvalidParameter for a state of another solid.
+    void load_state(const std::string &blob);
+    /// The boundary ids the mesh's boundary faces carry (after the patches), ascending.
+    std::vector<unsigned int> boundary_ids() const;
     unsigned int n_mpi_ranks() const;
     unsigned int degree() const;
     /// The operator in use (never `automatic`).

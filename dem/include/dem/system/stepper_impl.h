@@ -519,6 +519,11 @@ namespace dem
       for (MeshWall &m : system_.walls.meshes)
         m.update_broad_phase(max_radius_); // as after the step that was checkpointed
       unevaluated_from_ = initialized_ ? p_.n_particles() : 0;
+      // the nodal loads were restored with the System: which nodes this stepper loaded before
+      // says nothing about them, so the next evaluation clears them in full (a stepper that had
+      // stepped before the restore kept stale loads on the other nodes)
+      mesh_loads_cleared_ = false;
+      mesh_loaded_nodes_.clear();
     }
 
   private:

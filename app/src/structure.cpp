@@ -1,0 +1,180 @@
+#include "structure.h"
+
+#include <app/input_error.h>
+#include <dem/core/error.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+namespace app
+{
+  namespace
+  {
+    std::string text(const double v)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      return b;
+    }
+
+    std::string ids_text(const std::vector<unsigned int> &ids)
+    {
+      std::string s;
+      for (const unsigned int id : ids)
+        s += (s.empty() ? "" : ", ") + std::to_string(id);
+      return s.empty() ? "none" : s;
+    }
+
+    dem::InteractionParameters card(const InteractionSpec &c)
+    {
+      dem::InteractionParameters p;
+      p.ndamp = c.ndamp;
+      p.tdamp = c.tdamp;
+      p.fric = c.fric;
+      p.fricr = c.fricr;
+      p.normk = c.normk;
+      p.sheark = c.sheark;
+      p.restitution = c.restitution;
+      return p;
+    }
+  } // namespace
+
+  bool has_structures(const Scene &scene)
+  {
+    return !scene.structures.empty();
+  }
+
+  BuiltStructure build_structure(const StructureSpec &spec, const std::string &section,
+                                 const Scene &scene, const std::filesystem::path &scene_file,
+                                 const SourceMap *source)
+  {
+    const std::string file = scene_file.string();
+    auto blame = [&](const std::string &entry, const std::string &value,
+                     const std::string &problem, const std::string &range) {
+      const std::string path = section + "/" + entry;
+      return InputError(file, source ? source->line_of(path) : 0, path, value, problem, range);
+    };
+
+    fem_plugin::SolidParameters p;
+    if (spec.mesh_kind == StructureSpec::MeshKind::box)
+      {
+        p.mesh.kind = fem_plugin::MeshSource::Kind::box;
+        p.mesh.lower = dem::Vec3(spec.lower.x, spec.lower.y, spec.lower.z);
+        p.mesh.upper = dem::Vec3(spec.upper.x, spec.upper.y, spec.upper.z);
+        p.mesh.subdivisions = {spec.n_x, spec.n_y, spec.n_z};
+      }
+    else
+      {
+        p.mesh.kind = fem_plugin::MeshSource::Kind::file;
+        std::filesystem::path mesh = spec.mesh_file;
+        if (mesh.is_relative())
+          mesh = scene_file.parent_path() / mesh;
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(mesh, ec))
+          throw blame("Mesh/File", spec.mesh_file, "no such file (looked for " + mesh.string() + ")",
+                      "a Gmsh .msh, Abaqus .inp or UCD .ucd file, relative to the scene file");
+        const std::string ext = mesh.extension().string();
+        if (ext != ".msh" && ext != ".inp" && ext != ".ucd")
+          throw blame("Mesh/File", spec.mesh_file, "not a mesh file extension deal.II reads",
+                      ".msh (Gmsh), .inp (Abaqus), .ucd (UCD)");
+        p.mesh.file = mesh;
+      }
+    p.mesh.global_refinements = spec.global_refinements;
+    for (const PatchSpec &q : spec.patches)
+      p.boundary_patches.push_back({q.boundary_id, dem::Vec3(q.lower.x, q.lower.y, q.lower.z),
+                                    dem::Vec3(q.upper.x, q.upper.y, q.upper.z)});
+    p.degree = spec.degree;
+    fem_plugin::SolidMaterial m;
+    m.youngs_modulus = spec.young_modulus;
+    m.poisson_ratio = spec.poisson_ratio;
+    m.density = spec.density;
+    m.law = spec.law == StructureLaw::st_venant_kirchhoff
+                ? fem_plugin::ElasticLaw::st_venant_kirchhoff
+                : fem_plugin::ElasticLaw::linear;
+    if (spec.pretension > 0)
+      {
+        // S₀ₓₓ = T / A over the box's y-z cross-section
+        const double area = (spec.upper.y - spec.lower.y) * (spec.upper.z - spec.lower.z);
+        m.initial_stress[0] = spec.pretension / area;
+      }
+    p.materials = {m};
+    p.rayleigh_mass = spec.rayleigh_mass;
+    p.rayleigh_stiffness = spec.rayleigh_stiffness;
+    p.body_acceleration = dem::Vec3(scene.gravity.x, scene.gravity.y, scene.gravity.z);
+    for (const SupportSpec &s : spec.supports)
+      p.dirichlet.push_back(
+          {s.boundary_id, fem_plugin::DirichletKind::fixed, {s.x, s.y, s.z}, {}});
+    p.coupled_boundaries = spec.coupled_boundaries;
+    p.time_step_fraction = spec.time_step_fraction;
+
+    BuiltStructure b;
+    b.spec = &spec;
+    b.section = section;
+    try
+      {
+        b.solid = std::make_unique<fem_plugin::ExplicitSolid>(p);
+      }
+    catch (const dem::InvalidParameter &e)
+      {
+        const std::string what = e.parameter();
+        if (what == "boundary_patches")
+          throw blame("Patches", "", e.what(), "boxes that hold boundary face centres");
+        if (what.rfind("mesh.file", 0) == 0 || what == "mesh.format")
+          throw blame("Mesh/File", spec.mesh_file, e.what(), "a mesh file deal.II's GridIn reads");
+        if (what == "materials")
+          throw blame("Mesh/File", spec.mesh_file, e.what(),
+                      "a mesh whose cells are all of material id 0 (one material per structure)");
+        throw blame("", "", e.what(), "");
+      }
+
+    // what only the mesh can tell
+    const std::vector<unsigned int> ids = b.solid->boundary_ids();
+    const auto has = [&](const unsigned int id) {
+      return std::find(ids.begin(), ids.end(), id) != ids.end();
+    };
+    for (const SupportSpec &s : spec.supports)
+      if (!has(s.boundary_id))
+        throw blame("Supports", std::to_string(s.boundary_id),
+                    "the mesh has no boundary face of this id",
+                    "boundary ids of this mesh: " + ids_text(ids));
+    for (const unsigned int id : spec.coupled_boundaries)
+      if (!has(id))
+        throw blame("Coupled boundaries", std::to_string(id),
+                    "the mesh has no boundary face of this id",
+                    "boundary ids of this mesh: " + ids_text(ids));
+    for (const SupportSpec &s : spec.supports)
+      b.support_ids.push_back(s.boundary_id);
+
+    // the scheme's options: card, name, material, step
+    b.options.surface = card(spec.coupling);
+    b.options.surface_name = spec.name;
+    b.options.surface_material = -1;
+    for (std::size_t k = 0; k < scene.materials.size(); ++k)
+      if (scene.materials[k].name == spec.material)
+        b.options.surface_material = static_cast<int>(k);
+    const double stable = b.solid->stable_time_step();
+    if (spec.time_step > 0)
+      {
+        if (spec.time_step > stable)
+          throw blame("Time step", text(spec.time_step),
+                      "above the structure's stable step " + text(stable) +
+                          " s (Lanczos estimate of its highest mode): central differences "
+                          "would blow up",
+                      "0 < Time step <= " + text(stable) + " s, or 0 for Time step fraction");
+        b.options.structure_step = spec.time_step;
+      }
+    else
+      b.options.structure_step = spec.time_step_fraction * stable;
+
+    b.surface = coupling::surface_wall(*b.solid, b.options);
+    b.surface.surface_velocity =
+        dem::Vec3(spec.surface_velocity.x, spec.surface_velocity.y, spec.surface_velocity.z);
+    if (spec.model == StructureSpec::Model::rigid)
+      {
+        b.surface.prescribed_motion = true; // at rest: a rigid mesh wall like an STL wall
+        b.surface.validate();
+      }
+    return b;
+  }
+} // namespace app

@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""The conveyor's steady-state figures and plots, from the generic outputs of `demfem run`.
+
+    python3 examples/10_conveyor_belt/conveyor_report.py SCENE.prm OUTPUT_DIR
+
+Reads the scene (belt geometry, modulus, idler patches, feed) and, in OUTPUT_DIR,
+diagnostics.csv (support reactions), mass_flow.csv, gravel_span_K.csv, sag_span_K.csv and
+centre_span_K.csv (the scene's probes). Prints the means over the last quarter of the feeding
+time against statics and the tensioned clamped beam, and draws sag.png, idler_forces.png and
+mass_flow.png with gnuplot. Standard library only.
+"""
+import csv
+import math
+import os
+import re
+import subprocess
+import sys
+
+G = 9.81
+
+
+def read_scene(path):
+    """{'Section/Sub/Entry': value} of a ParameterHandler text file (comments removed)."""
+    entries, stack = {}, []
+    with open(path) as f:
+        for raw in f:
+            line = raw.split('#', 1)[0].strip()
+            if not line:
+                continue
+            if line.startswith('subsection '):
+                stack.append(line[len('subsection '):].strip())
+            elif line == 'end':
+                stack.pop()
+            elif line.startswith('set '):
+                key, value = line[4:].split('=', 1)
+                entries['/'.join(stack + [key.strip()])] = value.strip()
+    return entries
+
+
+def vector(text):
+    return [float(x) for x in text.split(',')]
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return [{k: float(v) for k, v in r.items()} for r in rows]
+
+
+def mean_after(rows, column, t0):
+    values = [r[column] for r in rows if r['time'] >= t0]
+    return sum(values) / len(values) if values else float('nan')
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    scene, out = read_scene(sys.argv[1]), sys.argv[2]
+    belt = 'Structure 1/'
+    lower = vector(scene[belt + 'Mesh/Lower'])
+    upper = vector(scene[belt + 'Mesh/Upper'])
+    length, width, thickness = (upper[i] - lower[i] for i in range(3))
+    cells_along = int(scene[belt + 'Mesh/Cells'].split(',')[0])
+    young = float(scene[belt + 'Material/Young modulus'])
+    density = float(scene[belt + 'Material/Density'])
+    pretension = float(scene[belt + 'Material/Pretension'])
+    name = scene.get(belt + 'Name', 'belt')
+    # the idlers: the patches' centres in x, and the cell rows each holds flat
+    patches = [p.split(':') for p in scene[belt + 'Patches'].split(';')]
+    idlers = []
+    for pid, box in patches:
+        b = [float(x) for x in box.split()]
+        idlers.append((int(pid), 0.5 * (b[0] + b[3]), b[3] - b[0]))
+    idlers.sort(key=lambda i: i[1])
+    supports = [0.0] + [x for _, x, _ in idlers] + [length]
+    n_spans = len(supports) - 1
+    dx = length / cells_along
+    strip = []  # length of belt each idler holds flat: the face rows whose centre is inside
+    for _, x, w in idlers:
+        rows = math.floor((x + 0.5 * w) / dx - 0.5) - math.ceil((x - 0.5 * w) / dx - 0.5) + 1
+        strip.append(rows * dx)
+    feed = 'Insertion 1/'
+    rate = float(scene[feed + 'Rate'])
+    start = float(scene[feed + 'Start time'])
+    inlet = vector(scene[feed + 'Inlet centre'])
+    v_feed = vector(scene[feed + 'Velocity'])
+    end = float(scene['Time/End time'])
+    steady = end - 0.25 * (end - start)
+
+    diag = read_csv(os.path.join(out, 'diagnostics.csv'))
+    flow = read_csv(os.path.join(out, 'mass_flow.csv'))
+    spans = [read_csv(os.path.join(out, f'gravel_span_{s + 1}.csv')) for s in range(n_spans)]
+    sags = [read_csv(os.path.join(out, f'sag_span_{s + 1}.csv')) for s in range(n_spans)]
+    centre = [read_csv(os.path.join(out, f'centre_span_{s + 1}.csv')) for s in range(n_spans)]
+
+    def reaction(bid, axis='z'):
+        return mean_after(diag, f'{name}_reaction_{bid}_{axis}', steady)
+
+    tension = reaction(1, 'x')  # the head pulley pulls the belt along +x
+    area = width * thickness
+    q_belt = density * area * G
+    EI = young * width * thickness ** 3 / 12.0
+    k = math.sqrt(tension / EI)
+    print(f'steady state: means over t >= {steady:.3f} s')
+    m_flow = mean_after(flow, 'mass_flow_kg_per_s', steady)
+    print(f'  mass flow at the section: {m_flow:.3f} kg/s against the feed {rate:.3f} kg/s '
+          f'({100 * (m_flow / rate - 1):+.1f} %)')
+    print(f'  belt tension {tension:.1f} N (pretension {pretension:.1f} N)')
+    span_mass = [mean_after(spans[s], 'mass_kg', steady) for s in range(n_spans)]
+    for s in range(n_spans):
+        l = supports[s + 1] - supports[s]
+        l_free = l - (0.5 * strip[s - 1] if s > 0 else 0) - (0.5 * strip[s] if s + 1 < n_spans else 0)
+        q = q_belt + span_mass[s] / l * G
+        string = q * l_free ** 2 / (8 * tension)
+        beam = string * (1 - 4 / (k * l_free) * math.tanh(0.25 * k * l_free))
+        mean_sag = mean_after(sags[s], 'mean_sag', steady)
+        centre_sag = -mean_after(centre[s], 'uz', steady)
+        print(f'  span {s + 1} (x = {supports[s]:.2f} .. {supports[s + 1]:.2f} m, free length '
+              f'{l_free:.2f} m): sag {1e3 * centre_sag:.2f} mm on the centre line, '
+              f'{1e3 * mean_sag:.2f} mm mean across the width; tensioned clamped beam '
+              f'{1e3 * beam:.2f} mm (mean {100 * (mean_sag / beam - 1):+.1f} %), string '
+              f'{1e3 * string:.2f} mm; {span_mass[s]:.2f} kg of gravel')
+    total = reaction(0) + reaction(1)
+    for j, (bid, x, _) in enumerate(idlers):
+        force = reaction(bid)
+        total += force
+        left, right = supports[j + 1] - supports[j], supports[j + 2] - supports[j + 1]
+        statics = 0.5 * (q_belt * (left + right) + span_mass[j] * G + span_mass[j + 1] * G)
+        print(f'  idler {j + 1} (x = {x:.2f} m): {force:.1f} N; half the adjacent spans\' '
+              f'weight {statics:.1f} N')
+    belt_weight = q_belt * length
+    v_land = math.sqrt(v_feed[2] ** 2 + 2 * G * max(0.0, inlet[2]))
+    impact = rate * v_land
+    carried = belt_weight + sum(span_mass) * G + impact
+    print(f'  supports together {total:.1f} N; belt {belt_weight:.1f} N + gravel on the belt '
+          f'{sum(span_mass) * G:.1f} N + the stream\'s momentum flux {impact:.1f} N = '
+          f'{carried:.1f} N ({100 * (total / carried - 1):+.1f} %)')
+
+    # plots
+    with open(os.path.join(out, 'sag.gp'), 'w') as f:
+        f.write("set terminal pngcairo size 1000,600\nset output 'sag.png'\n"
+                "set datafile separator ','\nset key bottom right\nset grid\n"
+                "set xlabel 'time [s]'\nset ylabel 'sag between supports [mm]'\nplot ")
+        f.write(', '.join(
+            f"'centre_span_{s + 1}.csv' using 1:(-$5*1e3) with lines lw 2 lc {s + 1} "
+            f"title 'span {s + 1}, centre line', 'sag_span_{s + 1}.csv' using 1:($3*1e3) "
+            f"with lines dt 2 lc {s + 1} title 'span {s + 1}, mean across the width'"
+            for s in range(n_spans)) + '\n')
+    header = list(diag[0].keys())
+    col = {c: i + 1 for i, c in enumerate(header)}
+    with open(os.path.join(out, 'idler_forces.gp'), 'w') as f:
+        f.write("set terminal pngcairo size 1000,600\nset output 'idler_forces.png'\n"
+                "set datafile separator ','\nset grid\nset key top left\nset xlabel 'time [s]'\n"
+                "set ylabel 'support force on the belt, z [N]'\nplot ")
+        curves = [(0, 'tail pulley')] + [(b, f'idler {j + 1}') for j, (b, _, _) in
+                                         enumerate(idlers)] + [(1, 'head pulley')]
+        f.write(', '.join(f"'diagnostics.csv' using 1:{col[f'{name}_reaction_{b}_z']} "
+                          f"with lines title '{t}'" for b, t in curves) + '\n')
+    with open(os.path.join(out, 'mass_flow.gp'), 'w') as f:
+        f.write("set terminal pngcairo size 1000,600\nset output 'mass_flow.png'\n"
+                "set datafile separator ','\nset grid\nset key bottom right\n"
+                "set xlabel 'time [s]'\nset ylabel 'kg/s'\n"
+                f"plot 'mass_flow.csv' using 1:3 with lines lc rgb '#bbbbbb' title "
+                f"'mass flux at the section (slab estimate)', 'mass_flow.csv' using 1:3 smooth "
+                f"bezier lw 2 title 'smoothed', {rate} with lines dt 2 title 'feed rate'\n")
+    for gp in ('sag.gp', 'idler_forces.gp', 'mass_flow.gp'):
+        try:
+            subprocess.run(['gnuplot', gp], cwd=out, check=True)
+        except (OSError, subprocess.CalledProcessError) as e:
+            print(f'conveyor_report: gnuplot failed on {gp}: {e}', file=sys.stderr)
+            return 1
+    print(f'written: {out} (sag.png, idler_forces.png, mass_flow.png)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

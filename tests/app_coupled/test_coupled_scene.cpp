@@ -1,0 +1,553 @@
+// Coupled scenes as scene files: a Structure section is read, checked and run through the app
+// as `demfem run` runs it. A steel sphere hits a clamped aluminium plate; the momentum it loses
+// is the impulse handed to the plate (exactly, by construction of the staggered scheme), the
+// coupled energy balance stays closed, and `Model = rigid` gives the rigid-wall rebound of the
+// linear law. Bad structure entries are refused with the file, line, entry and range.
+
+#include <app/input_error.h>
+#include <app/run.h>
+#include <app/scene_file.h>
+#include <dem/contact/restitution.h>
+
+#include <gtest/gtest.h>
+
+#include "common/unique_dir.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+  /// An entry of the Structure section: its subsection ("" for none), name and value.
+  struct Entry
+  {
+    std::string sub, key, value;
+  };
+
+  /// A 0.1 x 0.1 x 4 mm aluminium plate, clamped on its edges (ids 0-3), 4 x 4 x 1 Q1 cells,
+  /// top face (id 5) coupled, and one steel sphere, r = 5 mm, 0.2 mm above the plate centre at
+  /// 2 m/s downwards; no gravity. `changes` replace entries of the Structure section or add
+  /// them (an empty value drops the entry); `extra` goes at the end of the file.
+  std::string plate_scene(const std::vector<Entry> &changes = {}, const std::string &extra = "",
+                          const std::string &output = "")
+  {
+    std::vector<Entry> entries = {{"", "Name", "plate"},
+                                  {"", "Model", "deformable"},
+                                  {"Mesh", "Kind", "box"},
+                                  {"Mesh", "Lower", "0, 0, 0"},
+                                  {"Mesh", "Upper", "0.1, 0.1, 0.004"},
+                                  {"Mesh", "Cells", "4, 4, 1"},
+                                  {"Material", "Young modulus", "7e10"},
+                                  {"Material", "Poisson ratio", "0.33"},
+                                  {"Material", "Density", "2700"},
+                                  {"", "Supports", "0: xyz; 1: xyz; 2: xyz; 3: xyz"},
+                                  {"", "Coupled boundaries", "5"},
+                                  {"Coupling", "NDAMP", "0.3"}};
+    for (const Entry &c : changes)
+      {
+        bool found = false;
+        for (Entry &e : entries)
+          if (e.sub == c.sub && e.key == c.key)
+            {
+              e.value = c.value;
+              found = true;
+            }
+        if (!found)
+          entries.push_back(c);
+      }
+    std::string structure = "subsection Structure 1\n";
+    std::vector<std::string> subs{""};
+    for (const Entry &e : entries)
+      if (std::find(subs.begin(), subs.end(), e.sub) == subs.end())
+        subs.push_back(e.sub);
+    for (const std::string &sub : subs)
+      {
+        if (!sub.empty())
+          structure += "  subsection " + sub + "\n";
+        for (const Entry &e : entries)
+          if (e.sub == sub && e.value != "<none>")
+            structure += std::string(sub.empty() ? "  " : "    ") + "set " + e.key + " = " +
+                         e.value + "\n";
+        if (!sub.empty())
+          structure += "  end\n";
+      }
+    structure += "end\n";
+    return "set Gravity = 0, 0, 0\n"
+           "subsection Time\n"
+           "  set End time = 3e-4\n"
+           "  set Critical fraction = 0.1\n"
+           "end\n"
+           "subsection Output\n"
+           "  set Diagnostics interval = 1e-5\n" +
+           output +
+           "end\n"
+           "subsection Material 1\n"
+           "  set Name = steel\n"
+           "  set Young modulus = 2e11\n"
+           "  set Density = 7850\n"
+           "end\n" +
+           structure +
+           "subsection Insertion 1\n"
+           "  set Kind = list\n"
+           "  set Material = steel\n"
+           "  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2\n"
+           "end\n"
+           "subsection Probe 1\n"
+           "  set Name = sphere\n"
+           "  set Kind = region\n"
+           "  set Point = -1, -1, -1\n"
+           "  set End point = 1, 1, 1\n"
+           "  set Every n steps = 10\n"
+           "end\n" +
+           extra;
+  }
+
+  /// The 1-based number of the first line of `text` that contains `piece` (0: none).
+  std::size_t line_of(const std::string &text, const std::string &piece)
+  {
+    std::istringstream in(text);
+    std::size_t n = 0;
+    for (std::string line; std::getline(in, line);)
+      {
+        ++n;
+        if (line.find(piece) != std::string::npos)
+          return n;
+      }
+    return 0;
+  }
+
+  /// The columns of a CSV file by name.
+  std::map<std::string, std::vector<double>> read_csv(const std::filesystem::path &file)
+  {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> names;
+    std::stringstream header(line);
+    for (std::string n; std::getline(header, n, ',');)
+      names.push_back(n);
+    std::map<std::string, std::vector<double>> columns;
+    while (std::getline(in, line))
+      {
+        std::stringstream row(line);
+        std::string v;
+        for (std::size_t k = 0; std::getline(row, v, ','); ++k)
+          columns[names.at(k)].push_back(std::stod(v));
+      }
+    return columns;
+  }
+
+  struct CoupledRun
+  {
+    app::RunResult result;
+    std::map<std::string, std::vector<double>> diagnostics, sphere;
+  };
+
+  CoupledRun run(const demfem_test::UniqueDir &dir, const std::string &text)
+  {
+    const auto file = dir / "scene.prm";
+    std::ofstream(file) << text;
+    app::SourceMap source;
+    const app::Scene scene = app::read_scene_file(file, &source);
+    app::RunOptions options;
+    options.output_directory = dir / "out";
+    options.progress = app::ProgressMode::never;
+    std::ostringstream log;
+    CoupledRun r;
+    r.result = app::run_scene(scene, file, &source, options, log);
+    r.diagnostics = read_csv(dir / "out" / "diagnostics.csv");
+    r.sphere = read_csv(dir / "out" / "sphere.csv");
+    return r;
+  }
+
+  constexpr double radius = 0.005, speed = 2.0;
+  const double sphere_mass = 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3) * 7850.0;
+} // namespace
+
+TEST(CoupledScene, MomentumTheSphereLostIsTheImpulseOnThePlate)
+{
+  const demfem_test::UniqueDir dir;
+  const CoupledRun r = run(dir, plate_scene());
+  ASSERT_EQ(r.result.status, app::RunResult::Status::finished);
+  const double p0 = r.sphere.at("momentum_z").front(), p1 = r.sphere.at("momentum_z").back();
+  EXPECT_NEAR(p0, -sphere_mass * speed, 1e-15);
+  ASSERT_GT(p1, 0.0) << "the sphere rebounds within the run";
+  // Σ L̄ Δt_s against the momentum change: the scheme hands the plate the time average of the
+  // loads it booked on the sphere, so the two agree to round-off (the probe's last row and the
+  // diagnostics' are both at the end)
+  EXPECT_DOUBLE_EQ(r.sphere.at("time").back(), r.diagnostics.at("time").back());
+  const double impulse = r.diagnostics.at("plate_load_impulse_z").back();
+  EXPECT_NEAR(-impulse, p1 - p0, 1e-12 * std::abs(p1 - p0));
+  // the plate ends up moving, and its supports carry what it took
+  EXPECT_GT(r.diagnostics.at("plate_kinetic").back() + r.diagnostics.at("plate_strain").back(),
+            0.0);
+}
+
+TEST(CoupledScene, CoupledEnergyBalanceStaysClosed)
+{
+  // The coupled balance (particles + plate, the interface works taken out) is constant up to
+  // the staggering and integration error, which is first order in the structure step
+  // (coupling::InterfaceEnergy). Measured: its largest drift is 5.3e-3 of the impact energy at
+  // 0.9 of the plate's stable step and 2.6e-3 at 0.45; the bound is 1e-2 and the ratio of the
+  // two must show the first order (0.4 ... 0.6).
+  const double impact = 0.5 * sphere_mass * speed * speed;
+  std::vector<double> drift;
+  for (const double fraction : {0.9, 0.45})
+    {
+      const demfem_test::UniqueDir dir;
+      const CoupledRun r =
+          run(dir, plate_scene({{"", "Time step fraction", std::to_string(fraction)}}));
+      const auto &b = r.diagnostics.at("coupled_energy_balance");
+      double worst = 0.0;
+      for (const double v : b)
+        worst = std::max(worst, std::abs(v - b.front()));
+      drift.push_back(worst / impact);
+      EXPECT_LT(worst / impact, 1e-2) << "structure step fraction " << fraction;
+    }
+  std::printf("coupled energy drift / impact energy: %.3g (0.9 of the stable step), %.3g (0.45)\n",
+              drift[0], drift[1]);
+  EXPECT_GT(drift[1] / drift[0], 0.4) << "first order in the structure step";
+  EXPECT_LT(drift[1] / drift[0], 0.6) << "first order in the structure step";
+}
+
+TEST(CoupledScene, RigidModelGivesTheRigidWallRebound)
+{
+  // Model = rigid: the plate's top face as a rigid mesh wall. A linear contact with NDAMP 0.3
+  // whose total force may not pull (the default) rebounds with the closed form of
+  // dem::restitution_linear (0.451); at the DEM's 0.1 of its critical step the measured error
+  // map (README "Time step") gives 0.5 %; the bound is 1 %.
+  const demfem_test::UniqueDir dir;
+  const CoupledRun r = run(dir, plate_scene({{"", "Model", "rigid"}}));
+  const double e = dem::restitution_linear(0.3, dem::NormalForceSign::repulsive_only);
+  const double v_out = r.sphere.at("momentum_z").back() / sphere_mass;
+  EXPECT_NEAR(v_out / speed, e, 0.01 * e);
+  EXPECT_EQ(r.diagnostics.count("plate_kinetic"), 0u) << "a rigid structure has no FE columns";
+  EXPECT_EQ(r.diagnostics.count("plate_fz"), 1u) << "its wall force is reported like any wall's";
+}
+
+namespace
+{
+  /// Every file of a directory (name → bytes).
+  std::map<std::string, std::string> files_of(const std::filesystem::path &dir)
+  {
+    std::map<std::string, std::string> files;
+    for (const auto &entry : std::filesystem::directory_iterator(dir))
+      {
+        std::ifstream in(entry.path(), std::ios::binary);
+        std::ostringstream bytes;
+        bytes << in.rdbuf();
+        files[entry.path().filename().string()] = bytes.str();
+      }
+    return files;
+  }
+} // namespace
+
+TEST(CoupledScene, RestartWritesTheFilesOfAnUninterruptedRun)
+{
+  // The plate scene with snapshots, a checkpoint interval, and a pour of small spheres that
+  // starts after the first contact. Run once to the end; run again, interrupted after 200
+  // structure steps (as SIGINT would: checkpoint, outputs, exit), then restarted from its
+  // checkpoint: every file of the two output folders must be byte-identical.
+  const std::string scene = plate_scene(
+      {},
+      "subsection Insertion 2\n  set Kind = pour\n  set Material = steel\n"
+      "  set Velocity = 0, 0, -1\n  set Inlet centre = 0.03, 0.05, 0.02\n"
+      "  set Inlet half u = 0.01\n  set Inlet half v = 0.01\n"
+      "  set Rate = 20000\n  set Start time = 1e-4\n  set Stop time = 2e-4\n"
+      "  set Insertion interval = 5e-5\n"
+      "  subsection Size distribution\n    set Radius = 0.002\n  end\nend\n",
+      "  set VTU interval = 5e-5\n  set Checkpoint interval = 1e-4\n");
+  const demfem_test::UniqueDir dir;
+  const auto file = dir / "scene.prm";
+  std::ofstream(file) << scene;
+  app::SourceMap source;
+  const app::Scene parsed = app::read_scene_file(file, &source);
+  std::ostringstream log;
+  app::RunOptions whole;
+  whole.output_directory = dir / "whole";
+  whole.progress = app::ProgressMode::never;
+  ASSERT_EQ(app::run_scene(parsed, file, &source, whole, log).status,
+            app::RunResult::Status::finished)
+      << log.str();
+
+  app::RunOptions first = whole;
+  first.output_directory = dir / "interrupted";
+  first.interrupt_after_steps = 200; // while the sphere presses the plate
+  const app::RunResult stopped = app::run_scene(parsed, file, &source, first, log);
+  ASSERT_EQ(stopped.status, app::RunResult::Status::interrupted) << stopped.message;
+  EXPECT_EQ(stopped.steps, first.interrupt_after_steps);
+  app::RunOptions second_part = whole;
+  second_part.output_directory = dir / "interrupted";
+  second_part.restart = dir / "interrupted" / "checkpoint.bin";
+  ASSERT_EQ(app::run_scene(parsed, file, &source, second_part, log).status,
+            app::RunResult::Status::finished)
+      << log.str();
+
+  const auto a = files_of(dir / "whole"), b = files_of(dir / "interrupted");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_GT(a.count("plate.pvd"), 0u);
+  for (const auto &[name, bytes] : a)
+    {
+      ASSERT_EQ(b.count(name), 1u) << name;
+      if (b.at(name) != bytes && name.ends_with(".csv"))
+        {
+          // the first row that differs, for the message
+          std::istringstream x(bytes), y(b.at(name));
+          std::string lx, ly;
+          while (std::getline(x, lx) && std::getline(y, ly) && lx == ly)
+            ;
+          ADD_FAILURE() << name << " differs after the restart, first at\n  " << lx << "\n  "
+                        << ly;
+        }
+      else
+        EXPECT_TRUE(b.at(name) == bytes) << name << " differs after the restart";
+    }
+  const auto d = read_csv(dir / "whole" / "diagnostics.csv");
+  EXPECT_GT(d.at("n_particles").back(), 1.0) << "the pour added spheres";
+}
+
+// ------------------------------------------------------------------ bad structure input
+
+namespace
+{
+  struct Case
+  {
+    std::string name;
+    std::string scene;
+    std::string locate;   ///< the message's line is the first line holding this text
+    std::string expected; ///< the message after "<file>:<line>: "; "@" stands for the folder
+    std::vector<std::pair<std::string, std::string>> other_files = {};
+  };
+
+  std::vector<Case> table()
+  {
+    const std::string ids = "valid: boundary ids of this mesh: 0, 1, 2, 3, 4, 5";
+    const std::vector<Entry> file_mesh = {{"Mesh", "Kind", "file"},
+                                          {"Mesh", "Lower", "<none>"},
+                                          {"Mesh", "Upper", "<none>"},
+                                          {"Mesh", "Cells", "<none>"}};
+    auto with = [](std::vector<Entry> a, const std::vector<Entry> &b) {
+      a.insert(a.end(), b.begin(), b.end());
+      return a;
+    };
+    return {
+        {"missing mesh file", plate_scene(with(file_mesh, {{"Mesh", "File", "nothing.msh"}})),
+         "set File",
+         "Structure 1/Mesh/File = nothing.msh: no such file (looked for @/nothing.msh); valid: a "
+         "Gmsh .msh, Abaqus .inp or UCD .ucd file, relative to the scene file"},
+        {"mesh file that is not a mesh",
+         plate_scene(with(file_mesh, {{"Mesh", "File", "notes.msh"}})), "set File",
+         "Structure 1/Mesh/File = notes.msh: mesh.file: '@/notes.msh' could not be read",
+         {{"notes.msh", "these are not the nodes you are looking for\n"}}},
+        {"mesh file of another kind", plate_scene(with(file_mesh, {{"Mesh", "File", "wall.stl"}})),
+         "set File",
+         "Structure 1/Mesh/File = wall.stl: not a mesh file extension deal.II reads; valid: .msh "
+         "(Gmsh), .inp (Abaqus), .ucd (UCD)",
+         {{"wall.stl", "solid x\nendsolid x\n"}}},
+        {"file kind without a file", plate_scene(file_mesh), "subsection Mesh",
+         "Structure 1/Mesh/File: Kind = file needs a mesh file; valid: a .msh, .inp or .ucd file"},
+        {"support on a boundary id the mesh lacks",
+         plate_scene({{"", "Supports", "0: xyz; 9: z"}}), "set Supports",
+         "Structure 1/Supports = 9: the mesh has no boundary face of this id; " + ids},
+        {"coupled boundary id the mesh lacks", plate_scene({{"", "Coupled boundaries", "5, 12"}}),
+         "set Coupled boundaries",
+         "Structure 1/Coupled boundaries = 12: the mesh has no boundary face of this id; " + ids},
+        {"coupled surface with no faces", plate_scene({{"", "Coupled boundaries", "<none>"}}),
+         "subsection Structure 1",
+         "Structure 1/Coupled boundaries: a structure needs a surface to touch; valid: at least "
+         "one boundary id"},
+        {"patch that catches nothing", plate_scene({{"", "Patches", "6: 5 5 5 6 6 6"}}),
+         "set Patches",
+         "Structure 1/Patches: boundary_patches: the patch for boundary id 6 contains no boundary "
+         "face centre; valid: boxes that hold boundary face centres"},
+        {"Poisson ratio of 0.5", plate_scene({{"Material", "Poisson ratio", "0.5"}}),
+         "set Poisson ratio = 0.5",
+         "Structure 1/Material/Poisson ratio = 0.5: out of range; valid: -1 < Poisson ratio < 0.5"},
+        {"pretension under the linear law", plate_scene({{"Material", "Pretension", "100"}}),
+         "set Pretension",
+         "Structure 1/Material/Pretension = 100: under the linear law a constant stress has no "
+         "geometric stiffness and only loads the supports; valid: Pretension = 0, or Law = "
+         "st_venant_kirchhoff"},
+        {"pretension on a mesh file",
+         plate_scene(with(file_mesh, {{"Mesh", "File", "plate.msh"},
+                                      {"Material", "Law", "st_venant_kirchhoff"},
+                                      {"Material", "Pretension", "100"}})),
+         "set Pretension",
+         "Structure 1/Material/Pretension = 100: the tension is turned into a stress over the "
+         "box's cross-section, and a mesh file has no box; valid: Pretension = 0 with Mesh/Kind "
+         "= file"},
+        {"negative pretension", plate_scene({{"Material", "Pretension", "-5"}}), "set Pretension",
+         "Structure 1/Material/Pretension = -5: out of range; valid: 0 <= Pretension"},
+        {"structure step above its stable step", plate_scene({{"", "Time step", "1e-3"}}),
+         "set Time step", "Structure 1/Time step = 0.001: above the structure's stable step "},
+        {"structure step fraction above 1", plate_scene({{"", "Time step fraction", "1.5"}}),
+         "set Time step fraction",
+         "Structure 1/Time step fraction = 1.5: out of range; valid: 0 < Time step fraction <= 1"},
+        {"structure step above the coupled stable step",
+         plate_scene({{"Coupling", "NORMK", "-1e12"}}), "subsection Structure 1",
+         "Structure 1/Time step fraction = 0.9: the structure step "},
+        {"degree 3", plate_scene({{"", "Degree", "3"}}), "set Degree",
+         "Structure 1/Degree = 3: out of range; valid: 1 <= Degree <= 2, an integer"},
+        {"zero Young modulus", plate_scene({{"Material", "Young modulus", "0"}}),
+         "set Young modulus = 0",
+         "Structure 1/Material/Young modulus = 0: a structure needs a stiffness; valid: Young "
+         "modulus > 0 [Pa]"},
+        {"box upside down", plate_scene({{"Mesh", "Upper", "0.1, 0.1, -0.004"}}), "set Upper",
+         "Structure 1/Mesh/Upper = 0.1, 0.1, -0.004: not above Lower = 0, 0, 0: the box is "
+         "empty; valid: Upper > Lower in x, y and z"},
+        {"two cell counts", plate_scene({{"Mesh", "Cells", "4, 4"}}), "set Cells",
+         "Structure 1/Mesh/Cells = 4, 4: not three integers; valid: three integers >= 1 "
+         "separated by commas"},
+        {"zero cells", plate_scene({{"Mesh", "Cells", "4, 0, 1"}}), "set Cells",
+         "Structure 1/Mesh/Cells = 4, 0, 1: '0' is not an integer 1 ... 100000; valid: three "
+         "integers >= 1 separated by commas"},
+        {"support component w", plate_scene({{"", "Supports", "0: xw"}}), "set Supports",
+         "Structure 1/Supports = 0: xw: support 1: 'w' is not x, y or z; valid: 'id: "
+         "components' items separated by ';', components from x, y, z"},
+        {"support component twice", plate_scene({{"", "Supports", "0: xx"}}), "set Supports",
+         "Structure 1/Supports = 0: xx: support 1 names 'x' twice"},
+        {"support without a colon", plate_scene({{"", "Supports", "0 xyz"}}), "set Supports",
+         "Structure 1/Supports = 0 xyz: support 1 is not 'id: components'"},
+        {"support listed twice", plate_scene({{"", "Supports", "0: xyz; 0: z"}}), "set Supports",
+         "Structure 1/Supports = 0: xyz; 0: z: support 2: boundary id 0 is listed twice"},
+        {"patch with three coordinates", plate_scene({{"", "Patches", "6: 1 2 3"}}), "set Patches",
+         "Structure 1/Patches = 6: 1 2 3: patch 1 has 3 coordinates, not 6"},
+        {"patch that is not a box", plate_scene({{"", "Patches", "6: 0 0 0 1 1 -1"}}),
+         "set Patches",
+         "Structure 1/Patches = 6: 0 0 0 1 1 -1: patch 1 is not a box: needs x0 < x1, y0 < y1, "
+         "z0 < z1"},
+        {"patch id out of range", plate_scene({{"", "Patches", "300: 0 0 0 1 1 1"}}),
+         "set Patches",
+         "Structure 1/Patches = 300: 0 0 0 1 1 1: patch 1: '300' is not a boundary id 0 ... 254"},
+        {"unknown model", plate_scene({{"", "Model", "elastic"}}), "set Model",
+         "Structure 1/Model = elastic: not one of the choices; valid: one of deformable|rigid"},
+        {"structure without a Young modulus",
+         plate_scene({{"Material", "Young modulus", "<none>"}}), "  subsection Material",
+         "Structure 1/Material/Young modulus = 0: a structure needs a stiffness; valid: Young "
+         "modulus > 0 [Pa]"},
+        {"two structures",
+         plate_scene({}, "subsection Structure 2\n  set Name = second\n"
+                         "  set Coupled boundaries = 5\nend\n"),
+         "subsection Structure 2",
+         "Structure 2: a scene with 2 structures: one staggered scheme per structure on the same "
+         "DEM is not built yet; valid: one Structure section"},
+        {"structure named like a wall",
+         plate_scene({}, "subsection Plane wall 1\n  set Name = plate\nend\n"),
+         "set Name = plate",
+         "Structure 1/Name = plate: a second wall or structure of this name; valid: unique names"},
+        {"unknown surface material", plate_scene({{"", "Surface material", "rubber"}}),
+         "set Surface material = rubber",
+         "Structure 1/Surface material = rubber: no material of this name; valid: steel"},
+        {"Hertz surface without a material",
+         plate_scene({}, "subsection Contact\n  set Normal law = hertz\nend\n"),
+         "subsection Structure 1",
+         "Structure 1/Surface material: a Hertz-Mindlin surface needs a material (for E* and nu); valid: "
+         "a material name"},
+        {"displacement probe of an unknown structure",
+         plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
+                         "  set Structure = beam\nend\n"),
+         "set Structure = beam",
+         "Probe 2/Structure = beam: no structure of this name; valid: plate"},
+        {"mass flow probe without a slab",
+         plate_scene({}, "subsection Probe 2\n  set Name = flow\n  set Kind = mass_flow\nend\n"),
+         "subsection Probe 2",
+         "Probe 2/Thickness = 0: a mass flow probe needs a slab to count particles in; valid: "
+         "Thickness > 0 [m]"},
+        {"sag probe of no length",
+         plate_scene({}, "subsection Probe 2\n  set Name = sag\n  set Kind = sag\n"
+                         "  set Structure = plate\nend\n"),
+         "subsection Probe 2",
+         "Probe 2/End point = 0, 0, 0: the line has no length; valid: an End point other than "
+         "Point"},
+        {"region probe that is not a box",
+         plate_scene({}, "subsection Probe 2\n  set Name = r\n  set Kind = region\n"
+                         "  set End point = -1, 1, 1\nend\n"),
+         "set End point = -1, 1, 1",
+         "Probe 2/End point = -1, 1, 1: the region is not a box above Point = 0, 0, 0; valid: End "
+         "point > Point in x, y and z"},
+        {"structure probe with particle ids",
+         plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
+                         "  set Structure = plate\n  set Ids = 0\nend\n"),
+         "set Ids",
+         "Probe 2/Ids: only a probe of Kind = particles records particle ids; valid: no Ids, or "
+         "Kind = particles"},
+    };
+  }
+
+  [[maybe_unused]] void PrintTo(const Case &c, std::ostream *os)
+  {
+    *os << c.name;
+  }
+} // namespace
+
+class BadStructure : public testing::TestWithParam<Case>
+{
+};
+
+TEST_P(BadStructure, IsRefusedWithItsWholeMessage)
+{
+  const Case &c = GetParam();
+  const demfem_test::UniqueDir dir;
+  const auto file = dir / "scene.prm";
+  std::ofstream(file) << c.scene;
+  for (const auto &[name, content] : c.other_files)
+    std::ofstream(dir / name) << content;
+  std::string expected = c.expected;
+  for (std::size_t p; (p = expected.find('@')) != std::string::npos;)
+    expected.replace(p, 1, dir.path().string());
+  const std::size_t line = line_of(c.scene, c.locate);
+  ASSERT_GT(line, 0u) << "the case's text has no line with '" << c.locate << "'";
+  expected = file.string() + ":" + std::to_string(line) + ": " + expected;
+  try
+    {
+      app::SourceMap source;
+      const app::Scene scene = app::read_scene_file(file, &source);
+      std::ostringstream out;
+      app::check_scene(scene, file, &source, out);
+      ADD_FAILURE() << "accepted: " << c.name << "\n" << out.str();
+    }
+  catch (const app::InputError &e)
+    {
+      EXPECT_EQ(std::string(e.what()).substr(0, expected.size()), expected)
+          << "case '" << c.name << "'";
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadStructure, testing::ValuesIn(table()),
+                         [](const testing::TestParamInfo<Case> &info) {
+                           std::string n = info.param.name;
+                           for (char &ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch)))
+                               ch = '_';
+                           return n;
+                         });
+
+TEST(BadStructureTable, HasAtLeastTwentyFiveCases)
+{
+  EXPECT_GE(table().size(), 25u);
+}
+
+TEST(CoupledScene, CheckReportsTheStructure)
+{
+  const demfem_test::UniqueDir dir;
+  const auto file = dir / "scene.prm";
+  std::ofstream(file) << plate_scene();
+  app::SourceMap source;
+  const app::Scene scene = app::read_scene_file(file, &source);
+  std::ostringstream out;
+  app::check_scene(scene, file, &source, out);
+  const std::string s = out.str();
+  EXPECT_NE(s.find("structure        'plate' (deformable): 16 cells of Q1, 150 dofs, 16 coupled "
+                   "faces on 25 nodes, linear"),
+            std::string::npos)
+      << s;
+  EXPECT_NE(s.find("structure step   "), std::string::npos) << s;
+  EXPECT_NE(s.find("coupled step     limit "), std::string::npos) << s;
+  EXPECT_NE(s.find("DEM sub-steps    1 of "), std::string::npos) << s;
+}
