@@ -7,7 +7,8 @@
 //    sub-models must time the same (absent physics costs nothing).
 // 2. BM_Stepper<law, physics>: the whole velocity-Verlet step of a ~4000-sphere bed in a box,
 //    frictionless (3 DOF) against friction + rolling friction (6 DOF), and wet (CAP = 1: liquid
-//    bridges, whose reach enlarges the neighbour list). Items = particle-steps.
+//    bridges, whose reach enlarges the neighbour list), and with the EPSD rolling spring in place of
+//    the constant torque (BM_Stepper<…, Epsd = true>). Items = particle-steps.
 #include <dem/contact/contact_law.h>
 #include <dem/contact/interaction_coefficients.h>
 #include <dem/contact/restitution.h>
@@ -82,6 +83,11 @@ namespace
         // the half-step slip velocity (tangential spring increment): none for sticking contacts
         x.v_rel_mid = slides ? x.v_rel : Vec3(x.v_rel.dot(x.normal) * x.normal);
         x.omega_rel = 10.0 * Vec3(u(rng), u(rng), u(rng));
+        // EPSD: the same share rolls (spring fully mobilised), the rest holds (spring elastic,
+        // dashpot on the predicted spin); I_r = (2 / (1.4 m r²))⁻¹ for equal spheres
+        x.omega_roll = x.omega_rel;
+        x.omega_roll_mid = slides ? x.omega_rel : Vec3::Zero();
+        x.rolling_inertia = 0.7 * m * radius * radius;
         x.m_eff = 0.5 * m;
         x.rolling_radius = radius;
         x.parameter = Normal::pair_parameter(c, radius, radius);
@@ -114,21 +120,28 @@ namespace
     const InteractionCoefficients c = coefficients<Normal>();
     const std::vector<ContactInput> in = make_inputs<Normal>();
     std::vector<Vec3> xi = make_history<Normal>(in);
+    std::vector<Vec3> roll(Law::has_rolling_history ? n_contacts : 0, Vec3::Zero());
     std::vector<Vec3> force(n_contacts), torque(Law::rotational ? n_contacts : 0);
     Vec3 scratch = Vec3::Zero();
+    auto evaluate = [&](const std::size_t k, ContactOutput &out) {
+      if constexpr (Law::has_rolling_history)
+        Law::evaluate(c, in[k], Law::has_tangential ? xi[k] : scratch, roll[k], out);
+      else
+        Law::evaluate(c, in[k], Law::has_tangential ? xi[k] : scratch, out);
+    };
     // warm-up: the sliding contacts reach the Coulomb limit, after which every pass is alike
     for (int pass = 0; pass < 200; ++pass)
       for (std::size_t k = 0; k < n_contacts; ++k)
         {
           ContactOutput out;
-          Law::evaluate(c, in[k], Law::has_tangential ? xi[k] : scratch, out);
+          evaluate(k, out);
         }
     for (auto _ : state)
       {
         for (std::size_t k = 0; k < n_contacts; ++k)
           {
             ContactOutput out;
-            Law::evaluate(c, in[k], Law::has_tangential ? xi[k] : scratch, out);
+            evaluate(k, out);
             force[k] = out.force;
             if constexpr (Law::rotational)
               {
@@ -213,17 +226,20 @@ namespace
   using TC = tangential::Coulomb;
   using RN = rolling::None;
   using RC = rolling::ConstantTorque;
+  using RE = rolling::Epsd;
 
   BENCHMARK(BM_HandWrittenLinearNormal);
   BENCHMARK(BM_Law<Lin, CF, TN, RN>);
   BENCHMARK(BM_Law<Lin, CF, TN, RC>);
   BENCHMARK(BM_Law<Lin, CF, TC, RN>);
   BENCHMARK(BM_Law<Lin, CF, TC, RC>);
+  BENCHMARK(BM_Law<Lin, CF, TC, RE>);
   BENCHMARK(BM_HandWrittenHertzNormal);
   BENCHMARK(BM_Law<Hz, Ts, TN, RN>);
   BENCHMARK(BM_Law<Hz, Ts, TN, RC>);
   BENCHMARK(BM_Law<Hz, Ts, TC, RN>);
   BENCHMARK(BM_Law<Hz, Ts, TC, RC>);
+  BENCHMARK(BM_Law<Hz, Ts, TC, RE>);
 
   // ---------------------------------------------------------------- whole stepper
   constexpr int bed_n = 16;          // 16 x 16 x 16 = 4096 spheres
@@ -283,10 +299,12 @@ namespace
     return bed;
   }
 
-  template <bool Hertz, bool Friction, bool Wet = false>
+  template <bool Hertz, bool Friction, bool Wet = false, bool Epsd = false>
   void BM_Stepper(benchmark::State &state)
   {
     System s = bed_scene(Hertz, Friction);
+    if constexpr (Epsd) // the rolling spring in place of the constant torque
+      s.contact.rolling_model = RollingModel::epsd;
     if constexpr (Wet) // water bridges of 1 % of a sphere's volume (cohesion::Capillary)
       {
         s.contact.capillary.wet = true;
@@ -320,6 +338,8 @@ namespace
   BENCHMARK(BM_Stepper<true, true>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
   BENCHMARK(BM_Stepper<false, true, true>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
   BENCHMARK(BM_Stepper<true, true, true>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+  BENCHMARK(BM_Stepper<false, true, false, true>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+  BENCHMARK(BM_Stepper<true, true, false, true>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 } // namespace
 
 BENCHMARK_MAIN();

@@ -120,6 +120,10 @@ namespace app
         << (s.contact.rolling_radius == dem::RollingRadius::particle
               ? "each sphere's own radius"
               : "R* = r1 r2/(r1 + r2) for both")
+        << (s.contact.rolling_model == dem::RollingModel::epsd
+              ? " as the cap of an EPSD rolling spring k_r = k_t r^2 (Ai et al. 2011), damping "
+                "ratio " + std::to_string(s.contact.rolling_damping)
+              : std::string())
         << (s.contact.normal == dem::NormalModel::hertz
               ? (s.contact.particle.tdamp > 0.0
                    ? "; tangential dashpot 2 TDAMP sqrt(m* k_t) (TDAMP of the Mindlin spring)"

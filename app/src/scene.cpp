@@ -94,6 +94,8 @@ namespace app
     d.field("contact.sign", a.contact.sign, b.contact.sign);
     d.field("contact.lever_arm", a.contact.lever_arm, b.contact.lever_arm);
     d.field("contact.rolling_radius", a.contact.rolling_radius, b.contact.rolling_radius);
+    d.field("contact.rolling_model", a.contact.rolling_model, b.contact.rolling_model);
+    d.field("contact.rolling_damping", a.contact.rolling_damping, b.contact.rolling_damping);
     d.interaction("contact.control.particle", a.contact.control.particle,
                   b.contact.control.particle);
     d.field("contact.control.cap", a.contact.control.cap, b.contact.control.cap);

@@ -268,6 +268,10 @@ namespace app
     c.rolling_radius = scene.contact.rolling_radius == RollingRadiusSpec::effective
                          ? dem::RollingRadius::effective
                          : dem::RollingRadius::particle;
+    c.rolling_model = scene.contact.rolling_model == RollingModelSpec::epsd
+                        ? dem::RollingModel::epsd
+                        : dem::RollingModel::constant_torque;
+    c.rolling_damping = scene.contact.rolling_damping;
     c.particle = interaction(scene.contact.control.particle);
     c.capillary.wet = scene.contact.control.cap == 1;
     c.capillary.surface_tension = scene.contact.control.gamma;

@@ -479,6 +479,18 @@ namespace app
           {{"particle", RollingRadiusSpec::particle}, {"effective", RollingRadiusSpec::effective}},
           "r of eq. (9), M_r = r FRICR F_n: each sphere's own radius (the paper's, LS-DYNA) or "
           "R* = r1 r2/(r1+r2) for both (LIGGGHTS CDT; FRICR_particle = FRICR_effective R*/r)"));
+      f.push_back(choice<S, RollingModelSpec>(
+          "Contact", "Rolling model", [](S & s) -> auto & { return s.contact.rolling_model; },
+          {{"constant_torque", RollingModelSpec::constant_torque},
+           {"epsd", RollingModelSpec::epsd}},
+          "Rolling resistance where FRICR > 0: the constant torque of eq. (9) (chatters with "
+          "amplitude M_r dt/I at rest), or Ai et al.'s (2011) elastic-plastic spring-dashpot, a "
+          "spring k_r = k_t r^2 capped at the same M_r = FRICR r F_n (holds a sphere at rest)"));
+      f.push_back(real<S>(
+          "Contact", "Rolling damping ratio",
+          [](S & s) -> auto & { return s.contact.rolling_damping; }, unit_interval, "",
+          "EPSD rolling dashpot as a fraction of critical, C_r = ratio 2 sqrt(I_r k_r), acting "
+          "below the cap only (Rolling model = epsd; ignored otherwise)"));
       add_interaction<S>(
           f, "Contact", [](S & s) -> auto & { return s.contact.control.particle; },
           "particle pairs (*CONTROL_DISCRETE_ELEMENT)");

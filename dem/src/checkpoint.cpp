@@ -299,6 +299,10 @@ namespace dem
       }
     h.add(static_cast<int>(s.contact.normal));
     h.add(static_cast<int>(s.contact.sign));
+    h.add(static_cast<int>(s.contact.lever_arm));      // (from version 4 on)
+    h.add(static_cast<int>(s.contact.rolling_radius)); // (from version 4 on)
+    h.add(static_cast<int>(s.contact.rolling_model));  // (from version 4 on)
+    h.add(s.contact.rolling_damping);
     h.add(s.contact.particle);
     h.add<std::uint64_t>(s.walls.planes.size());
     for (const PlaneWall &w : s.walls.planes)

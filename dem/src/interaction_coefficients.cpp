@@ -60,6 +60,7 @@ namespace dem
       }
     c.fric = p.fric;
     c.fricr = p.fricr;
+    c.rolling_damping = 2.0 * model.rolling_damping;
     c.normal_force_floor = model.sign == NormalForceSign::tensile_allowed
                              ? -std::numeric_limits<double>::infinity()
                              : 0.0;

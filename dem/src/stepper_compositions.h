@@ -27,22 +27,42 @@ namespace dem::detail
                                               a.overlap, a.energy);
   }
 
-  /// The four friction/rolling combinations of one normal law, damping and cohesion.
-  template <class Normal, class Damping, class Cohesion>
-  std::unique_ptr<Stepper> with_friction(const bool friction, const bool rolling,
-                                         const StepperArguments &a)
+  /// Which rolling sub-model a scene gets: none (FRICR = 0 everywhere), or its RollingModel.
+  enum class Rolling
+  {
+    none,
+    constant_torque,
+    epsd
+  };
+
+  /// The three rolling choices with one tangential model.
+  template <class Normal, class Damping, class Tangential, class Cohesion>
+  std::unique_ptr<Stepper> with_rolling(const Rolling rolling, const StepperArguments &a)
   {
     using namespace contact;
-    if (friction && rolling)
-      return make<Normal, Damping, tangential::Coulomb, rolling::ConstantTorque, Cohesion>(a);
+    switch (rolling)
+      {
+        case Rolling::constant_torque:
+          return make<Normal, Damping, Tangential, rolling::ConstantTorque, Cohesion>(a);
+        case Rolling::epsd:
+          return make<Normal, Damping, Tangential, rolling::Epsd, Cohesion>(a);
+        case Rolling::none:
+          break;
+      }
+    return make<Normal, Damping, Tangential, rolling::None, Cohesion>(a);
+  }
+
+  /// The six friction/rolling combinations of one normal law, damping and cohesion.
+  template <class Normal, class Damping, class Cohesion>
+  std::unique_ptr<Stepper> with_friction(const bool friction, const Rolling rolling,
+                                         const StepperArguments &a)
+  {
     if (friction)
-      return make<Normal, Damping, tangential::Coulomb, rolling::None, Cohesion>(a);
-    if (rolling)
-      return make<Normal, Damping, tangential::None, rolling::ConstantTorque, Cohesion>(a);
-    return make<Normal, Damping, tangential::None, rolling::None, Cohesion>(a);
+      return with_rolling<Normal, Damping, contact::tangential::Coulomb, Cohesion>(rolling, a);
+    return with_rolling<Normal, Damping, contact::tangential::None, Cohesion>(rolling, a);
   }
 
   /// The wet compositions (cohesion::Capillary), in stepper_factory_wet.cpp.
-  std::unique_ptr<Stepper> make_wet(bool hertz, bool friction, bool rolling,
+  std::unique_ptr<Stepper> make_wet(bool hertz, bool friction, Rolling rolling,
                                     const StepperArguments &a);
 } // namespace dem::detail

@@ -53,13 +53,20 @@ namespace dem
         ? static_cast<unsigned int>(omp_get_max_threads())
         : 1u;
 
+    require_in_range("rolling damping ratio", system.contact.rolling_damping, 0.0, 1.0,
+                     "0 <= rolling damping ratio <= 1 (fraction of critical, EPSD rolling model)");
     bool friction = system.contact.particle.fric > 0.0;
-    bool rolling = system.contact.particle.fricr > 0.0;
+    bool any_rolling = system.contact.particle.fricr > 0.0;
     for (unsigned int w = 0; w < system.walls.n_walls(); ++w)
       {
         friction = friction || system.walls.common(w).coupling.fric > 0.0;
-        rolling = rolling || system.walls.common(w).coupling.fricr > 0.0;
+        any_rolling = any_rolling || system.walls.common(w).coupling.fricr > 0.0;
       }
+    using detail::Rolling;
+    const Rolling rolling = !any_rolling ? Rolling::none
+                            : system.contact.rolling_model == RollingModel::epsd
+                              ? Rolling::epsd
+                              : Rolling::constant_torque;
     using namespace contact;
     const detail::StepperArguments a{system, critical, dt, skin, threads, o.max_overlap_fraction,
                                      o.energy};

@@ -2,7 +2,7 @@
 
 namespace dem::detail
 {
-  std::unique_ptr<Stepper> make_wet(const bool hertz, const bool friction, const bool rolling,
+  std::unique_ptr<Stepper> make_wet(const bool hertz, const bool friction, const Rolling rolling,
                                     const StepperArguments &a)
   {
     using namespace contact;

@@ -109,6 +109,18 @@ namespace
          "subsection Contact\n  set Normal law = hertzian\nend\n",
          {"@:2: Contact/Normal law = hertzian: not one of the choices; valid: one of "
           "linear_lsdyna|hertz"}},
+        {"unknown rolling model",
+         "subsection Contact\n  set Rolling model = spring\nend\n",
+         {"@:2: Contact/Rolling model = spring: not one of the choices; valid: one of "
+          "constant_torque|epsd"}},
+        {"rolling damping ratio above 1",
+         "subsection Contact\n  set Rolling damping ratio = 1.5\nend\n",
+         {"@:2: Contact/Rolling damping ratio = 1.5: out of range; valid: 0 <= Rolling damping "
+          "ratio <= 1"}},
+        {"rolling damping ratio not a number",
+         "subsection Contact\n  set Rolling damping ratio = high\nend\n",
+         {"@:2: Contact/Rolling damping ratio = high: not a finite number; valid: 0 <= Rolling "
+          "damping ratio <= 1"}},
         {"vector of two",
          "set Gravity = 0, -9.81\n",
          {"@:1: Gravity = 0, -9.81: not a vector of three finite numbers"}},

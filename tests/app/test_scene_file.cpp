@@ -21,6 +21,8 @@ namespace
     s.materials.push_back({"steel", 2.1e11, 0.3, 7850.0, app::MassConvention::volume});
     s.contact.normal = app::NormalLaw::hertz;
     s.contact.sign = app::ForceSign::tensile_allowed;
+    s.contact.rolling_model = app::RollingModelSpec::epsd;
+    s.contact.rolling_damping = 0.45;
     s.contact.control.particle = {0.7, 0.4, 0.41, 0.001, 0.01, 0.0029, 0.6};
     s.contact.control.mxnsc = 12;
     s.contact.control.gamma = 26.4;

@@ -70,6 +70,13 @@ namespace app
     effective ///< R* = r₁r₂/(r₁+r₂) for both (LIGGGHTS CDT)
   };
 
+  /// Which rolling resistance FRICR > 0 gives (dem::RollingModel).
+  enum class RollingModelSpec
+  {
+    constant_torque, ///< eq. (9), M_r opposing the rolling rate
+    epsd             ///< Ai et al. (2011) elastic–plastic spring–dashpot, capped at eq. (9)
+  };
+
   /// Contact parameters shared by the particle card and the wall coupling
   /// (dem::InteractionParameters; `*DEFINE_DE_TO_SURFACE_COUPLING` for walls).
   struct InteractionSpec
@@ -111,6 +118,8 @@ namespace app
     ForceSign sign = ForceSign::repulsive_only;
     LeverArmSpec lever_arm = LeverArmSpec::radius;
     RollingRadiusSpec rolling_radius = RollingRadiusSpec::particle;
+    RollingModelSpec rolling_model = RollingModelSpec::constant_torque;
+    double rolling_damping = 0.3; ///< η_r [-], 0 ≤ η_r ≤ 1: the EPSD rolling dashpot
     DiscreteElementControl control;
     bool operator==(const ContactSpec &) const = default;
   };

@@ -8,6 +8,7 @@
 #include <dem/contact/normal/hertz.h>
 #include <dem/contact/normal/linear_lsdyna.h>
 #include <dem/contact/rolling/constant_torque.h>
+#include <dem/contact/rolling/epsd.h>
 #include <dem/contact/tangential/coulomb.h>
 
 #include <algorithm>
@@ -28,7 +29,7 @@ namespace dem::contact
     Vec3 v_rel;
     /// The same at t^{n+1/2}, the velocity that moved the positions: increments the tangential
     /// spring, which is a displacement and so lives at the positions' time level. Only read with a
-    /// tangential model.
+    /// tangential model or a rolling history (Hertz: the overlap of the last evaluation).
     Vec3 v_rel_mid;
     Vec3 omega_rel;     ///< predicted ω_i − ω_partner [rad/s]; only read with a rolling model
     double m_eff;       ///< m* = m₁m₂/(m₁+m₂), a wall: m* = m [kg]
@@ -36,6 +37,14 @@ namespace dem::contact
     /// (RollingRadius::particle, the paper's) or R* = r₁r₂/(r₁+r₂) (RollingRadius::effective);
     /// against a wall the particle's r either way. Only read with a rolling model.
     double rolling_radius;
+    /// Relative rolling rate conjugate to the rolling torques [rad/s], ω_i − (r_j/r_i) ω_j with
+    /// RollingRadius::particle, ω_i − ω_j with effective, ω_i − Ω_wall against a wall (rolling/
+    /// epsd.h): predicted at t^{n+1} (the dashpot) and at t^{n+1/2} (moves the spring). Only read
+    /// with a rolling model that has a history.
+    Vec3 omega_roll, omega_roll_mid;
+    /// I_r = (1/(I_i + m_i r_i²) + 1/(I_j + m_j r_j²))⁻¹, a wall I + m r² [kg m²]: the inertia of
+    /// relative rolling, for the rolling dashpot. Only read with a rolling model with a history.
+    double rolling_inertia;
     double parameter;   ///< the normal model's per-contact parameter (pair_/wall_parameter)
     double dt;          ///< time step [s], for the incremental tangential spring
   };
@@ -67,9 +76,15 @@ namespace dem::contact
     double sliding_spring_change = 0.0;
     /// ½ |ξ|² (k_t^{n+1} − k_t^n) [J]: what the change of a Hertz–Mindlin spring's stiffness with
     /// the overlap put into its energy ½ k_t |ξ|² in this step, without any work of the motion
-    /// (0 for the linear law, whose k_t is constant).
+    /// (0 for the linear law, whose k_t is constant). With an EPSD rolling spring, also its
+    /// ½ |q|² (k_t^{n+1} − k_t^n).
     double stiffness_change = 0.0;
-    double rolling = 0.0; ///< −M_r·ω_roll [W]
+    /// Dissipated rolling power [W]: −M_r·ω_roll (constant torque; EPSD while fully mobilised),
+    /// C_r |ω_r|² (the EPSD dashpot below the cap); 0 for an elastic EPSD spring.
+    double rolling = 0.0;
+    /// Change of the EPSD rolling spring's energy in a fully mobilised step [J] (like
+    /// sliding_spring_change).
+    double rolling_spring_change = 0.0;
   };
 
   /**
@@ -89,6 +104,9 @@ namespace dem::contact
 
     static constexpr bool has_tangential = !std::is_same_v<Tangential, tangential::None>;
     static constexpr bool has_rolling = !std::is_same_v<Rolling, rolling::None>;
+    /// A rolling model with per-contact history (rolling::Epsd): the stepper then stores, carries
+    /// over and checkpoints a rolling spring q per contact; without one it holds none.
+    static constexpr bool has_rolling_history = Rolling::has_history;
     /// 6 DOF when a contact can exert a torque, 3 otherwise.
     static constexpr bool rotational = has_tangential || has_rolling;
 
@@ -106,17 +124,28 @@ namespace dem::contact
     }
 
     /// Evaluates the law; `xi` is the tangential history (untouched without a tangential model).
+    /// For laws without a rolling history.
     static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
                          ContactOutput &out)
     {
-      evaluate<false>(c, in, xi, out, nullptr);
+      static_assert(!has_rolling_history, "pass the rolling history too");
+      Vec3 none = Vec3::Zero();
+      evaluate<false>(c, in, xi, none, out, nullptr);
+    }
+
+    /// The same with `roll` the rolling history q (untouched without a rolling model that has
+    /// one, rolling/epsd.h).
+    static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
+                         Vec3 &roll, ContactOutput &out)
+    {
+      evaluate<false>(c, in, xi, roll, out, nullptr);
     }
 
     /// The same, and with `tally` true also the dissipated powers in `power` (overwritten). The
     /// untallied instantiation compiles to the plain law.
     template <bool tally>
     static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
-                         ContactOutput &out, ContactPower *power)
+                         Vec3 &roll, ContactOutput &out, ContactPower *power)
     {
       const normal::NormalResponse r = Normal::response(c, in.parameter, in.overlap);
       const double v_n = in.v_rel.dot(in.normal); // = −ḋ_int
@@ -149,6 +178,7 @@ namespace dem::contact
           if constexpr (tally)
             {
               tangential::CoulombSlip slip;
+              // ξ as rotated is the spring at the last evaluation
               out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal,
                                                  v_t_mid, v_t, f_n, f * in.dt, xi, &slip);
               if (slip.sliding)
@@ -159,30 +189,62 @@ namespace dem::contact
               else
                 power->tangential_damping = d_t * v_t.squaredNorm();
               if constexpr (!Normal::constant_stiffness)
-                {
-                  // the overlap at the last evaluation: the positions moved by Δt v^{n+1/2}, and
-                  // d(overlap)/dt = −v_n (second order in Δt for a turning normal)
-                  const double overlap_before = in.overlap + in.dt * in.v_rel_mid.dot(in.normal);
-                  const double k_before =
-                    overlap_before > 0.0
-                      ? Normal::response(c, in.parameter, overlap_before).tangential_stiffness
-                      : 0.0;
-                  power->stiffness_change =
-                    0.5 * slip.rotated_norm2 * (r.tangential_stiffness - k_before);
-                }
+                power->stiffness_change = 0.5 * slip.rotated_norm2 *
+                                          (r.tangential_stiffness - stiffness_before(c, in));
             }
           else
             out.tangential = Tangential::force(c, r.tangential_stiffness, d_t, in.normal,
                                                v_t_mid, v_t, f_n, f * in.dt, xi);
           out.force += out.tangential;
         }
-      if constexpr (has_rolling)
+      if constexpr (has_rolling_history)
+        {
+          // EPSD: a spring capped at eq. (9)'s torque, moved over the part f of the first step
+          // that is in contact, like the tangential spring
+          if constexpr (tally)
+            {
+              rolling::EpsdSlip slip;
+              out.rolling_torque = Rolling::torque(
+                c, r.tangential_stiffness, in.rolling_radius, f_n, in.rolling_inertia, in.normal,
+                in.omega_roll_mid, in.omega_roll, f * in.dt, roll, &slip);
+              const Vec3 w_t = in.omega_roll - in.omega_roll.dot(in.normal) * in.normal;
+              if (slip.plastic)
+                {
+                  power->rolling = -out.rolling_torque.dot(w_t);
+                  power->rolling_spring_change = slip.spring_energy_change;
+                }
+              else
+                power->rolling = slip.damping_power;
+              if constexpr (!Normal::constant_stiffness)
+                power->stiffness_change += 0.5 * slip.rotated_norm2 *
+                                           (r.tangential_stiffness - stiffness_before(c, in));
+            }
+          else
+            out.rolling_torque =
+              Rolling::torque(c, r.tangential_stiffness, in.rolling_radius, f_n,
+                              in.rolling_inertia, in.normal, in.omega_roll_mid, in.omega_roll,
+                              f * in.dt, roll);
+        }
+      else if constexpr (has_rolling)
         {
           const Vec3 w_roll = in.omega_rel - in.omega_rel.dot(in.normal) * in.normal;
           out.rolling_torque = Rolling::torque(c, in.rolling_radius, f_n, w_roll); // eq. (9)
           if constexpr (tally)
             power->rolling = -out.rolling_torque.dot(w_roll);
         }
+    }
+
+    /**
+     * The tangential stiffness at the overlap of the last evaluation (Hertz–Mindlin, for the
+     * energy its springs gain when it changes): the positions moved by Δt v^{n+1/2}, and
+     * d(overlap)/dt = −v_n (second order in Δt for a turning normal).
+     */
+    static double stiffness_before(const InteractionCoefficients &c, const ContactInput &in)
+    {
+      const double overlap_before = in.overlap + in.dt * in.v_rel_mid.dot(in.normal);
+      return overlap_before > 0.0
+               ? Normal::response(c, in.parameter, overlap_before).tangential_stiffness
+               : 0.0;
     }
 
     /**
@@ -240,14 +302,20 @@ namespace dem::contact
       return 2.0 * (1.0 + s) / ((2.0 + q) + std::sqrt(4.0 - 4.0 * q * s + q * q));
     }
 
-    /// Elastic energy held by the contact (normal spring and, if any, tangential spring) [J].
+    /// Elastic energy held by the contact (normal spring and, if any, the tangential spring ξ
+    /// and the EPSD rolling spring q, ½ k_t |q|² = ½ |M_k|²/k_r) [J].
     static double elastic_energy(const InteractionCoefficients &c, const ContactInput &in,
-                                 const Vec3 &xi)
+                                 const Vec3 &xi, const Vec3 &roll = Vec3::Zero())
     {
       double e = Normal::energy(c, in.parameter, in.overlap);
-      if constexpr (has_tangential)
-        e += 0.5 * Normal::response(c, in.parameter, in.overlap).tangential_stiffness *
-             xi.squaredNorm();
+      if constexpr (has_tangential || has_rolling_history)
+        {
+          const double k_t = Normal::response(c, in.parameter, in.overlap).tangential_stiffness;
+          if constexpr (has_tangential)
+            e += 0.5 * k_t * xi.squaredNorm();
+          if constexpr (has_rolling_history)
+            e += 0.5 * k_t * roll.squaredNorm();
+        }
       return e;
     }
   };

@@ -29,6 +29,7 @@ namespace dem
     // friction
     double fric = 0.0;       ///< μ, eq. (8)
     double fricr = 0.0;      ///< μ_r, eq. (9)
+    double rolling_damping = 0.0; ///< 2·η_r: C_r = rolling_damping·√(I_r k_r) (rolling/epsd.h)
     // capillary bridge (CAP = 1, contact/cohesion/capillary.h); all 0 for dry contacts
     double capillary_force = 0.0;   ///< 4π γ cos θ [N/m]: times R* the force at touch
     double capillary_volume = 0.0;  ///< 4/3 π CAPVOL [-]: times r_min³ the bridge volume V

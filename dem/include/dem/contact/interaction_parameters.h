@@ -92,6 +92,21 @@ namespace dem
   };
 
   /**
+   * Which rolling resistance a scene with FRICR > 0 uses (a scene with FRICR = 0 everywhere has
+   * none, and 3 or 6 DOF as its friction needs).
+   *
+   * Default: constant_torque, eq. (9) as the paper states it. It chatters with amplitude
+   * M_r Δt / I once rolling has stopped; epsd holds a sphere at rest with a spring instead
+   * (contact/rolling/epsd.h). Both cap the torque at M_r = FRICR·r·|F_n| with the scene's
+   * RollingRadius, so a rolling sphere feels the same resistance under either.
+   */
+  enum class RollingModel
+  {
+    constant_torque, ///< eq. (9): M_r opposing the rolling rate (rolling::ConstantTorque)
+    epsd ///< Ai et al. (2011) type C: a spring k_r = k_t r² capped at M_r, plus a dashpot
+  };
+
+  /**
    * The liquid of wet particles: card 2 of `*CONTROL_DISCRETE_ELEMENT` with CAP = 1 (GAMMA,
    * CAPVOL, CAPANG). Every particle–particle and particle–wall contact (planes and cylinders) then
    * carries a pendular liquid bridge, contact/cohesion/capillary.h. The paper names the card but
@@ -117,6 +132,13 @@ namespace dem
     NormalForceSign sign = NormalForceSign::repulsive_only;
     LeverArm lever_arm = LeverArm::radius;             ///< of the tangential force
     RollingRadius rolling_radius = RollingRadius::particle; ///< r of eq. (9)
+    RollingModel rolling_model = RollingModel::constant_torque; ///< when FRICR > 0
+    /// η_r [-]: the EPSD rolling dashpot as a fraction of critical, C_r = η_r·2√(I_r k_r);
+    /// 0 ≤ η_r ≤ 1 (only read with RollingModel::epsd). Default 0.3, demfem's choice (the same
+    /// fraction as the common NDAMP/TDAMP = 0.3): the amplitude of a rocking sphere falls to
+    /// e^{−2πη/√(1−η²)} = 14 % per period of the stiff rolling spring, so a sphere that stopped
+    /// rolling is still within a few periods, while the motion stays well underdamped.
+    double rolling_damping = 0.3;
     InteractionParameters particle;  ///< particle–particle parameters
     CapillaryParameters capillary;   ///< liquid bridges (dry by default)
   };

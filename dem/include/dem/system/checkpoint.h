@@ -13,7 +13,7 @@
 /// tally. Restoring into a fresh System + Stepper built from the same scene and stepping on gives
 /// the same bits as never having stopped, for any thread count.
 ///
-/// <h3>Format (version 2)</h3>
+/// <h3>Format (version 4; the header has not changed since version 2)</h3>
 /// Little-endian, fixed-width fields:
 ///
 ///     offset  size  field
@@ -62,7 +62,11 @@ namespace dem
   class Stepper;
 
   /// The checkpoint format version this build writes and reads.
-  inline constexpr std::uint32_t checkpoint_format_version = 3; // 2: EnergyTally::capillary; 3: and tangential_stiffness_work
+  /// 2: EnergyTally::capillary; 3: and tangential_stiffness_work; 4: the EPSD rolling springs
+  /// (written only by EPSD laws) and their instantaneous energy terms in the stepper's power
+  /// sums, and lever arm, rolling radius, rolling model and rolling damping in the fingerprint.
+  /// Older versions are refused (unsupported_version), as before.
+  inline constexpr std::uint32_t checkpoint_format_version = 4;
 
   /**
    * 64-bit fingerprint of the scene's static data: particle count and, independent of the slot

@@ -39,6 +39,15 @@
 /// elastic and its dashpot is tangential damping. When a contact opens with a loaded spring, its
 /// energy ½ k_t |ξ|² is booked as friction.
 ///
+/// EPSD rolling resistance (contact/rolling/epsd.h) is booked like the Coulomb slider: its rolling
+/// spring q holds ½ k_t |q|² = ½ |M_k|²/k_r, part of E_c; while it is below the cap it is elastic
+/// (its torque's work is not booked, the spring energy carries it) and its dashpot dissipates
+/// C_r |ω_r|² (rolling_friction, trapezoidal); while fully mobilised its whole torque is the cap,
+/// booked as −M·ω_r less the change of the spring's energy in that step; a spring released when its
+/// contact opens is booked as rolling friction, and the change of its energy with the Hertz–Mindlin
+/// stiffness, ½ |q|² Δk_t, as tangential_stiffness_work. ω_r is the rate conjugate to the torques
+/// applied, so the balance closes for either RollingRadius.
+///
 /// Liquid bridges (CAP = 1): the capillary force is conservative while a bridge exists; its
 /// potential U(s) = ∫₀ˢ F ds' (zero at the touch where it formed) is part of E_c, and at rupture
 /// U(s_rupt) is booked as dissipated (EnergyTally::capillary). The step in which the rupture
@@ -57,7 +66,7 @@
 ///
 /// <h3>Limits</h3>
 /// The constant-torque rolling model
-/// chatters with amplitude M_r Δt/I once rolling has stopped; the energy of that chatter is
+/// chatters with amplitude M_r Δt/I once rolling has stopped (the EPSD model does not); the energy of that chatter is
 /// booked with the predicted angular velocity, an O(Δt) error per unit time while it lasts; the
 /// transitions between sticking and sliding are first order too. Measured
 /// (tests/dem/test_energy_balance.cpp): a damped impact closes to 1.9e-3 of the impact energy at
@@ -91,7 +100,9 @@ namespace dem
     double normal_damping = 0.0;     ///< dissipated by the normal dashpots, pairs and walls
     double tangential_damping = 0.0; ///< dissipated by the tangential dashpots of sticking contacts
     double friction = 0.0;           ///< dissipated by Coulomb sliding (slip and sliding dashpots)
-    double rolling_friction = 0.0;   ///< dissipated by the rolling-resistance torques
+    /// dissipated by the rolling-resistance torques (EPSD: its dashpot, its capped spring and the
+    /// springs released at separation)
+    double rolling_friction = 0.0;
     /// Lost by ruptured liquid bridges (CAP = 1): at each rupture the bridge's potential
     /// U(s_rupt) = ∫₀^{s_rupt} F ds, the work of the bridge since it formed at touch
     /// (contact/cohesion/capillary.h). Booked in the evaluation that finds the bridge broken.
@@ -103,7 +114,7 @@ namespace dem
     double mesh_wall_work = 0.0;
     /// Energy put into the Hertz–Mindlin tangential springs by the change of their stiffness with
     /// the overlap, Σ ½ |ξ|² Δk_t (k_t = 8G*√(R*d)), including the spring that unloads as k_t → 0
-    /// at separation; 0 for the linear law. The spring's energy ½ k_t |ξ|² is part of E_c, and this
+    /// at separation, and the same for EPSD rolling springs, Σ ½ |q|² Δk_t; 0 for the linear law. The spring's energy ½ k_t |ξ|² is part of E_c, and this
     /// is what changes it without any work of the motion.
     double tangential_stiffness_work = 0.0;
 

@@ -59,6 +59,8 @@ namespace dem
     double overlap;
     Vec3 force_on_i;
     Vec3 tangential_history;
+    /// EPSD rolling spring q of the pair [m], M_k = −k_t r q on i (zero for other rolling models)
+    Vec3 rolling_history = Vec3::Zero();
   };
 
   /// A particle to add to a running scene (Stepper::insert).
@@ -152,7 +154,7 @@ namespace dem
 
   /// Validates the system, computes the critical step, refuses a Δt above it (the message states
   /// both), and returns the stepper instantiated for the scene's physics: normal model from
-  /// ContactModel, tangential = Coulomb when any friction is > 0, rolling = constant torque when any
-  /// rolling friction is > 0; with neither, 3 DOF.
+  /// ContactModel, tangential = Coulomb when any friction is > 0, rolling = ContactModel::
+  /// rolling_model (constant torque or EPSD) when any rolling friction is > 0; with neither, 3 DOF.
   std::unique_ptr<Stepper> make_stepper(System &system, const StepperOptions &options = {});
 } // namespace dem

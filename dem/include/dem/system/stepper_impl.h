@@ -50,10 +50,13 @@ namespace dem
         }
       if constexpr (Law::has_tangential)
         wall_history_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        wall_roll_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
       const std::size_t n_mesh_slots =
         std::size_t(p_.n_particles()) * system.walls.meshes.size() * mesh_history_slots;
       mesh_history_point_.assign(n_mesh_slots, Vec3::Zero());
       mesh_history_xi_.assign(Law::has_tangential ? n_mesh_slots : 0, Vec3::Zero());
+      mesh_history_roll_.assign(Law::has_rolling_history ? n_mesh_slots : 0, Vec3::Zero());
       mesh_history_weight_.assign(n_mesh_slots, 0);
       mesh_history_count_.assign(std::size_t(p_.n_particles()) * system.walls.meshes.size(), 0);
       max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
@@ -213,6 +216,8 @@ namespace dem
       // per-particle state, laid out by slot: the new slots come last, with empty histories
       if constexpr (Law::has_tangential)
         wall_history_.resize(std::size_t(n) * system_.walls.n_walls(), Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        wall_roll_.resize(std::size_t(n) * system_.walls.n_walls(), Vec3::Zero());
       if constexpr (Law::has_cohesion)
         {
           wall_bridge_.resize(std::size_t(n) * system_.walls.n_walls(), 0);
@@ -222,6 +227,8 @@ namespace dem
       mesh_history_point_.resize(std::size_t(n) * n_meshes * mesh_history_slots, Vec3::Zero());
       if constexpr (Law::has_tangential)
         mesh_history_xi_.resize(mesh_history_point_.size(), Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        mesh_history_roll_.resize(mesh_history_point_.size(), Vec3::Zero());
       mesh_history_weight_.resize(mesh_history_point_.size(), 0);
       mesh_history_count_.resize(std::size_t(n) * n_meshes, 0);
       if (initialized_)
@@ -268,12 +275,16 @@ namespace dem
       };
       if constexpr (Law::has_tangential)
         select_blocks(wall_history_, system_.walls.n_walls());
+      if constexpr (Law::has_rolling_history)
+        select_blocks(wall_roll_, system_.walls.n_walls());
       if constexpr (Law::has_cohesion)
         select_blocks(wall_bridge_, system_.walls.n_walls());
       const std::size_t n_meshes = system_.walls.meshes.size();
       select_blocks(mesh_history_point_, n_meshes * mesh_history_slots);
       if constexpr (Law::has_tangential)
         select_blocks(mesh_history_xi_, n_meshes * mesh_history_slots);
+      if constexpr (Law::has_rolling_history)
+        select_blocks(mesh_history_roll_, n_meshes * mesh_history_slots);
       select_blocks(mesh_history_weight_, n_meshes * mesh_history_slots);
       select_blocks(mesh_history_count_, n_meshes);
       if (initialized_)
@@ -319,7 +330,7 @@ namespace dem
       for_each_pair_contact([&](const std::size_t k, const Index i, const Index j,
                                 const contact::ContactInput &in) {
         const auto &c = pair_table_[p_.material[i] * n_mat + p_.material[j]];
-        e += Law::elastic_energy(c, in, history_entry(k));
+        e += Law::elastic_energy(c, in, history_entry(k), roll_entry(k));
       });
       const unsigned int n_analytic =
         static_cast<unsigned int>(system_.walls.planes.size() + system_.walls.cylinders.size());
@@ -331,21 +342,29 @@ namespace dem
           contact::ContactInput in;
           in.overlap = wc.overlap;
           in.parameter = Law::Normal::wall_parameter(c, p_.radius[i], wc.effective_radius);
-          Vec3 xi = Vec3::Zero();
-          if constexpr (Law::has_tangential)
+          Vec3 xi = Vec3::Zero(), roll = Vec3::Zero();
+          if (w < n_analytic)
             {
-              if (w < n_analytic)
+              if constexpr (Law::has_tangential)
                 xi = wall_history_[wall_slot(w, i)];
-              else
+              if constexpr (Law::has_rolling_history)
+                roll = wall_roll_[wall_slot(w, i)];
+            }
+          else
+            {
+              // the contacts come in the order of the last force evaluation, which stored the
+              // history of the q-th one in slot q
+              const std::size_t pm = std::size_t(i) * n_meshes + (w - n_analytic);
+              if (q < mesh_history_count_[pm])
                 {
-                  // the contacts come in the order of the last force evaluation, which stored
-                  // the history of the q-th one in slot q
-                  const std::size_t pm = std::size_t(i) * n_meshes + (w - n_analytic);
-                  if (q < mesh_history_count_[pm])
+                  if constexpr (Law::has_tangential)
                     xi = mesh_history_xi_[pm * mesh_history_slots + q];
+                  if constexpr (Law::has_rolling_history)
+                    roll = mesh_history_roll_[pm * mesh_history_slots + q];
                 }
             }
-          e += weight * Law::elastic_energy(c, in, xi); // a mesh term carries its Euler weight
+          // a mesh term carries its Euler weight
+          e += weight * Law::elastic_energy(c, in, xi, roll);
         });
       if constexpr (Law::has_cohesion)
         e += bridge_energy();
@@ -357,7 +376,8 @@ namespace dem
       std::vector<PairContactRecord> out;
       for_each_pair_contact([&](const std::size_t k, const Index i, const Index j,
                                 const contact::ContactInput &in) {
-        out.push_back({p_.id[i], p_.id[j], in.overlap, pair_force_[column_pos_[k]], history_entry(k)});
+        out.push_back({p_.id[i], p_.id[j], in.overlap, pair_force_[column_pos_[k]],
+                       history_entry(k), roll_entry(k)});
       });
       return out;
     }
@@ -391,6 +411,12 @@ namespace dem
       write_array(out, mesh_history_xi_);
       write_array(out, mesh_history_weight_);
       write_array(out, mesh_history_count_);
+      if constexpr (Law::has_rolling_history) // EPSD rolling springs (format version 4)
+        {
+          write_array(out, roll_);
+          write_array(out, wall_roll_);
+          write_array(out, mesh_history_roll_);
+        }
       write_array(out, v_pred_);
       write_array(out, w_pred_);
       write_array(out, pair_force_);
@@ -446,6 +472,9 @@ namespace dem
           std::fill(mesh_history_xi_.begin(), mesh_history_xi_.end(), Vec3::Zero());
           std::fill(mesh_history_weight_.begin(), mesh_history_weight_.end(), 0);
           std::fill(mesh_history_count_.begin(), mesh_history_count_.end(), 0);
+          roll_.clear();
+          std::fill(wall_roll_.begin(), wall_roll_.end(), Vec3::Zero());
+          std::fill(mesh_history_roll_.begin(), mesh_history_roll_.end(), Vec3::Zero());
           bridge_.clear();
           std::fill(wall_bridge_.begin(), wall_bridge_.end(), 0);
           return;
@@ -467,6 +496,12 @@ namespace dem
       read_array(in, mesh_history_weight_, "mesh contact weights", n_mesh_slots);
       read_array(in, mesh_history_count_, "mesh contact counts",
                  n * std::int64_t(system_.walls.meshes.size()));
+      if constexpr (Law::has_rolling_history)
+        {
+          read_array(in, roll_, "pair rolling springs", std::int64_t(n_entries));
+          read_array(in, wall_roll_, "wall rolling springs", n * n_walls);
+          read_array(in, mesh_history_roll_, "mesh rolling springs", n_mesh_slots);
+        }
       read_array(in, v_pred_, "predicted velocities", n);
       read_array(in, w_pred_, "predicted angular velocities", n);
       read_array(in, pair_force_, "pair forces", std::int64_t(n_entries));
@@ -551,6 +586,15 @@ namespace dem
         return Vec3::Zero();
     }
 
+    /// The EPSD rolling spring q of entry k (zero without a rolling history).
+    Vec3 roll_entry(const std::size_t k) const
+    {
+      if constexpr (Law::has_rolling_history)
+        return roll_[k];
+      else
+        return Vec3::Zero();
+    }
+
     /// Calls f(k, i, j, geometry-only input) for every overlapping entry (diagnostics, not hot).
     template <class F>
     void for_each_pair_contact(F &&f) const
@@ -621,6 +665,7 @@ namespace dem
           list_.row_start = {0};
           list_.column_start = {0};
           history_.clear();
+          roll_.clear();
           bridge_.clear();
           column_pos_.clear();
           pair_force_.clear();
@@ -647,15 +692,18 @@ namespace dem
               h[std::size_t(k) * n_walls + w] = wall_bridge_[std::size_t(order[k]) * n_walls + w];
           wall_bridge_.swap(h);
         }
+      auto permute_walls = [&](std::vector<Vec3> &a) {
+        const unsigned int n_walls = system_.walls.n_walls();
+        std::vector<Vec3> h(a.size());
+        for (Index k = 0; k < n; ++k)
+          for (unsigned int w = 0; w < n_walls; ++w)
+            h[std::size_t(k) * n_walls + w] = a[std::size_t(order[k]) * n_walls + w];
+        a.swap(h);
+      };
       if constexpr (Law::has_tangential)
-        {
-          const unsigned int n_walls = system_.walls.n_walls();
-          std::vector<Vec3> h(wall_history_.size());
-          for (Index k = 0; k < n; ++k)
-            for (unsigned int w = 0; w < n_walls; ++w)
-              h[std::size_t(k) * n_walls + w] = wall_history_[std::size_t(order[k]) * n_walls + w];
-          wall_history_.swap(h);
-        }
+        permute_walls(wall_history_);
+      if constexpr (Law::has_rolling_history)
+        permute_walls(wall_roll_);
       if (const std::size_t n_meshes = system_.walls.meshes.size(); n_meshes > 0)
         {
           const std::size_t k_slots = n_meshes * mesh_history_slots;
@@ -670,11 +718,13 @@ namespace dem
           permute_blocks(mesh_history_weight_, k_slots);
           if constexpr (Law::has_tangential)
             permute_blocks(mesh_history_xi_, k_slots);
+          if constexpr (Law::has_rolling_history)
+            permute_blocks(mesh_history_roll_, k_slots);
           permute_blocks(mesh_history_count_, n_meshes);
         }
       NeighborList fresh;
       fresh.build(p_, list_skin(), n_threads_);
-      if constexpr (Law::has_tangential || Law::has_cohesion)
+      if constexpr (Law::has_tangential || Law::has_rolling_history || Law::has_cohesion)
         {
           std::vector<Index> to_list = order;
           if (list_slot)
@@ -690,16 +740,20 @@ namespace dem
                   h[k] = bridge_[match[k] >= 0 ? match[k] : -match[k] - 1];
               bridge_.swap(h);
             }
+          // a spring goes with its pair; both ξ and q are antisymmetric in (i, j)
+          auto carry = [&](std::vector<Vec3> &a) {
+            std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
+            for (std::size_t k = 0; k < h.size(); ++k)
+              if (match[k] >= 0)
+                h[k] = a[match[k]];
+              else if (match[k] != NeighborList::no_match)
+                h[k] = -a[-match[k] - 1]; // the pair's orientation flipped
+            a.swap(h);
+          };
           if constexpr (Law::has_tangential)
-            {
-              std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
-              for (std::size_t k = 0; k < h.size(); ++k)
-                if (match[k] >= 0)
-                  h[k] = history_[match[k]];
-                else if (match[k] != NeighborList::no_match)
-                  h[k] = -history_[-match[k] - 1]; // the pair's orientation flipped
-              history_.swap(h);
-            }
+            carry(history_);
+          if constexpr (Law::has_rolling_history)
+            carry(roll_);
         }
       list_ = std::move(fresh);
       // entry k's results are stored at its position in the transpose, column_pos_[k], so that
@@ -732,9 +786,13 @@ namespace dem
       /// energy the Hertz–Mindlin springs gained from the change of their stiffness, this step [J]
       double stiffness = 0.0;
       double capillary = 0.0; ///< potentials of the liquid bridges that ruptured this step [J]
+      /// EPSD rolling springs released by opening contacts, less the spring energy gained while
+      /// fully mobilised, this step [J]
+      double rolling_friction = 0.0;
 
       void add(const PowerSums &o)
       {
+        rolling_friction += o.rolling_friction;
         stiffness += o.stiffness;
         capillary += o.capillary;
         normal_damping += o.normal_damping;
@@ -753,6 +811,7 @@ namespace dem
         sliding += weight * c.sliding;
         rolling += weight * c.rolling;
         friction -= weight * c.sliding_spring_change;
+        rolling_friction -= weight * c.rolling_spring_change;
         stiffness += weight * c.stiffness_change;
       }
     };
@@ -772,6 +831,7 @@ namespace dem
     void update_tally(const PowerSums &now)
     {
       tally_.friction += now.friction;
+      tally_.rolling_friction += now.rolling_friction;
       tally_.tangential_stiffness_work += now.stiffness;
       tally_.capillary += now.capillary;
       if (power_valid_)
@@ -952,6 +1012,19 @@ namespace dem
                           }
                       history_[k].setZero();
                     }
+                  if constexpr (Law::has_rolling_history) // EPSD: the rolling spring is released
+                    {
+                      if constexpr (tally)
+                        if (!is_zero_bits(roll_[k]))
+                          {
+                            const InteractionCoefficients &c = row[p_.material[j]];
+                            const Vec3 d_before = d - dt_ * (p_.velocity[i] - p_.velocity[j]);
+                            p_row.rolling_friction += released_spring_energy(
+                              c, Law::Normal::pair_parameter(c, ri, rj), roll_[k],
+                              rsum - d_before.norm());
+                          }
+                      clear(roll_[k]);
+                    }
                   if constexpr (Law::rotational)
                     pair_torque_j_[column_pos_[k]].setZero();
                   continue;
@@ -977,7 +1050,7 @@ namespace dem
                   in.v_rel -= (a_i * wi + a_j * wj).cross(in.normal);
                   in.omega_rel = wi - wj;
                 }
-              if constexpr (Law::has_tangential)
+              if constexpr (Law::has_tangential || Law::has_rolling_history)
                 in.v_rel_mid = p_.velocity[i] - p_.velocity[j] -
                                (a_i * p_.angular_velocity[i] + a_j * p_.angular_velocity[j])
                                  .cross(in.normal);
@@ -993,19 +1066,29 @@ namespace dem
                       roll_j = rj / ri;
                     }
                 }
+              if constexpr (Law::has_rolling_history)
+                {
+                  // EPSD: the rate conjugate to the torques M on i and −roll_j M on j, and the
+                  // inertia of relative rolling about the contact point (rolling/epsd.h)
+                  in.omega_roll = w_pred_[i] - roll_j * w_pred_[j];
+                  in.omega_roll_mid = p_.angular_velocity[i] - roll_j * p_.angular_velocity[j];
+                  const double j_sum = rolling_mobility(i) + rolling_mobility(j);
+                  in.rolling_inertia = j_sum > 0.0 ? 1.0 / j_sum : 0.0;
+                }
               contact::ContactOutput out;
               if constexpr (tally)
                 {
                   contact::ContactPower power;
-                  Law::template evaluate<true>(c, in, history_slot(k), out, &power);
-                  if constexpr (Law::has_rolling)
+                  Law::template evaluate<true>(c, in, history_slot(k), roll_slot(k), out, &power);
+                  if constexpr (Law::has_rolling && !Law::has_rolling_history)
                     // the torques −(M_i·ω_i + M_j·ω_j) with M_j = −roll_j M_i, whatever the radii
+                    // (EPSD books them itself, with the conjugate rate)
                     power.rolling =
                       -out.rolling_torque.dot(w_pred_[i] - roll_j * w_pred_[j]);
                   p_row.add(power, 1.0);
                 }
               else
-                Law::evaluate(c, in, history_slot(k), out);
+                Law::evaluate(c, in, history_slot(k), roll_slot(k), out);
               if constexpr (Law::has_cohesion) // the bridge forms at touch and pulls with F₀
                 {
                   bridge_[k] = 1;
@@ -1159,6 +1242,8 @@ namespace dem
               {
                 if constexpr (Law::has_tangential)
                   clear(wall_history_[wall_slot(static_cast<unsigned int>(w), i)]);
+                if constexpr (Law::has_rolling_history)
+                  clear(wall_roll_[wall_slot(static_cast<unsigned int>(w), i)]);
                 if constexpr (Law::has_cohesion) // beyond reach: ruptured already
                   wall_bridge_[wall_slot(static_cast<unsigned int>(w), i)] = 0;
               }
@@ -1194,6 +1279,22 @@ namespace dem
         return scratch_;
     }
 
+    Vec3 &roll_slot(const std::size_t k)
+    {
+      if constexpr (Law::has_rolling_history)
+        return roll_[k];
+      else
+        return scratch_roll_;
+    }
+
+    /// 1/(I + m r²) of particle i, 0 when it is fixed: its share of the EPSD rolling inertia.
+    double rolling_mobility(const Index i) const
+    {
+      const double inv_m = p_.inverse_mass[i], inv_i = p_.inverse_inertia[i];
+      const double r = p_.radius[i];
+      return inv_m > 0.0 ? inv_m * inv_i / (inv_m + r * r * inv_i) : 0.0;
+    }
+
     /// Forces of every wall on movable particle i; block partial sums of the wall loads; with
     /// `tally`, the contacts' powers added to the block's block_power_[b].
     template <bool tally>
@@ -1207,7 +1308,7 @@ namespace dem
       // contact's Euler weight (1 for analytic walls). Returns the force on the particle.
       // (always inlined: as a call it costs ~3 % of a frictionless step)
       auto one = [&](const unsigned int w, const WallCommon &wall, const WallContact &wc,
-                     const Vec3 &v_wall, Vec3 &xi, const double weight)
+                     const Vec3 &v_wall, Vec3 &xi, Vec3 &roll, const double weight)
                    __attribute__((always_inline)) -> Vec3 {
         const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
         contact::ContactInput in;
@@ -1225,20 +1326,26 @@ namespace dem
             in.v_rel -= a * w_pred_[i].cross(wc.normal);
             in.omega_rel = w_pred_[i] - wall.angular_velocity;
           }
-        if constexpr (Law::has_tangential)
+        if constexpr (Law::has_tangential || Law::has_rolling_history)
           in.v_rel_mid =
             p_.velocity[i] - v_wall - a * p_.angular_velocity[i].cross(wc.normal);
         if constexpr (Law::has_rolling)
           in.rolling_radius = r; // eq. (9) against a wall: the particle's radius
+        if constexpr (Law::has_rolling_history)
+          {
+            in.omega_roll = in.omega_rel; // the wall takes −M
+            in.omega_roll_mid = p_.angular_velocity[i] - wall.angular_velocity;
+            in.rolling_inertia = 1.0 / rolling_mobility(i); // I + m r², a movable particle
+          }
         contact::ContactOutput out;
         if constexpr (tally)
           {
             contact::ContactPower cp;
-            Law::template evaluate<true>(c, in, xi, out, &cp);
+            Law::template evaluate<true>(c, in, xi, roll, out, &cp);
             block_power_[b].add(cp, weight);
           }
         else
-          Law::evaluate(c, in, xi, out);
+          Law::evaluate(c, in, xi, roll, out);
         if (weight != 1.0)
           {
             out.force *= weight;
@@ -1282,20 +1389,43 @@ namespace dem
         else
           return scratch_wall_;
       };
+      auto roll_history = [&](const unsigned int w) -> Vec3 & {
+        if constexpr (Law::has_rolling_history)
+          return wall_roll_[wall_slot(w, i)];
+        else
+          return scratch_wall_roll_;
+      };
       // an analytic wall contact that is not (or no longer) touching drops its spring; with the
       // tally, what the spring held when the contact just opened is booked
-      auto release = [&](const unsigned int w) {
-        Vec3 &xi = wall_history_[wall_slot(w, i)];
-        if (!is_zero_bits(xi))
+      auto release = [&](const unsigned int w, Vec3 &spring, double &booked) {
+        if (!is_zero_bits(spring))
           {
             const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
             // the overlap at the last evaluation, where the sphere was Δt v^{n+1/2} ago (the
             // wall's own motion over the step is neglected: a second-order term)
             const WallContact before = analytic_contact(w, Vec3(x - dt_ * p_.velocity[i]), r);
-            block_power_[b].friction += released_spring_energy(
-              c, Law::Normal::wall_parameter(c, r, before.effective_radius), xi, before.overlap);
+            booked += released_spring_energy(
+              c, Law::Normal::wall_parameter(c, r, before.effective_radius), spring,
+              before.overlap);
           }
-        clear(xi);
+        clear(spring);
+      };
+      // both springs (tangential ξ, EPSD rolling q) of an analytic wall contact not touching
+      auto drop = [&](const unsigned int w) {
+        if constexpr (Law::has_tangential)
+          {
+            if constexpr (tally)
+              release(w, wall_history_[wall_slot(w, i)], block_power_[b].friction);
+            else
+              clear(wall_history_[wall_slot(w, i)]);
+          }
+        if constexpr (Law::has_rolling_history)
+          {
+            if constexpr (tally)
+              release(w, wall_roll_[wall_slot(w, i)], block_power_[b].rolling_friction);
+            else
+              clear(wall_roll_[wall_slot(w, i)]);
+          }
       };
       // liquid bridge with analytic wall w (cohesion only): pulls the particle towards the wall
       // with `pull` at `point`; the wall gets the reaction and, with the tally, does work
@@ -1363,7 +1493,7 @@ namespace dem
             const bool out_of_reach = !wall.bounded && (x - wall.origin).dot(wall.normal) >= r;
             if (!out_of_reach && wall.contact(x, r, wc))
               {
-                one(w, wall, wc, surface(wall, wc), history(w), 1.0);
+                one(w, wall, wc, surface(wall, wc), history(w), roll_history(w), 1.0);
                 if constexpr (Law::has_cohesion)
                   touch_bridge(w, wall, wc);
               }
@@ -1371,13 +1501,7 @@ namespace dem
               {
                 if constexpr (Law::has_cohesion)
                   stretched_wall_bridge(w, wall);
-                if constexpr (Law::has_tangential)
-                  {
-                    if constexpr (tally)
-                      release(w);
-                    else
-                      clear(wall_history_[wall_slot(w, i)]);
-                  }
+                drop(w);
               }
             ++w;
           }
@@ -1385,7 +1509,7 @@ namespace dem
         {
           if (wall.contact(x, r, wc))
             {
-              one(w, wall, wc, wall.velocity_at(wc.point), history(w), 1.0);
+              one(w, wall, wc, wall.velocity_at(wc.point), history(w), roll_history(w), 1.0);
               if constexpr (Law::has_cohesion)
                 touch_bridge(w, wall, wc);
             }
@@ -1393,13 +1517,7 @@ namespace dem
             {
               if constexpr (Law::has_cohesion)
                 stretched_wall_bridge(w, wall);
-              if constexpr (Law::has_tangential)
-                {
-                  if constexpr (tally)
-                    release(w);
-                  else
-                    clear(wall_history_[wall_slot(w, i)]);
-                }
+              drop(w);
             }
           ++w;
         }
@@ -1417,14 +1535,14 @@ namespace dem
           mesh.contacts(x, r, found);
           const std::size_t base = (std::size_t(i) * n_meshes + m) * mesh_history_slots;
           unsigned char &count = mesh_history_count_[std::size_t(i) * n_meshes + m];
-          std::array<Vec3, mesh_history_slots> new_point, new_xi;
+          std::array<Vec3, mesh_history_slots> new_point, new_xi, new_roll;
           std::array<signed char, mesh_history_slots> new_weight;
           unsigned int taken = 0; // bit q: old slot q already inherited
           std::size_t n_new = 0;
           for (const MeshContact &mc : found)
             {
-              Vec3 xi = Vec3::Zero();
-              if constexpr (Law::has_tangential)
+              Vec3 xi = Vec3::Zero(), roll = Vec3::Zero();
+              if constexpr (Law::has_tangential || Law::has_rolling_history)
                 {
                   double best = 0.25 * r * r;
                   int from = -1;
@@ -1440,42 +1558,53 @@ namespace dem
                     }
                   if (from >= 0)
                     {
-                      xi = mesh_history_xi_[base + from];
+                      if constexpr (Law::has_tangential)
+                        xi = mesh_history_xi_[base + from];
+                      if constexpr (Law::has_rolling_history)
+                        roll = mesh_history_roll_[base + from];
                       taken |= 1u << from;
                     }
                 }
               const WallContact wc{mc.normal, mc.point, mc.overlap, mc.effective_radius};
               const Vec3 f_on_particle =
-                one(w, mesh, wc, mesh.velocity_at(mc), xi, static_cast<double>(mc.weight));
+                one(w, mesh, wc, mesh.velocity_at(mc), xi, roll, static_cast<double>(mc.weight));
               block_mesh_loads_[b].push_back({static_cast<unsigned int>(m), mc.face, mc.shape,
                                               Vec3(-f_on_particle)});
               if (n_new < mesh_history_slots)
                 {
                   new_point[n_new] = mc.point;
                   new_xi[n_new] = xi;
+                  new_roll[n_new] = roll;
                   new_weight[n_new] = static_cast<signed char>(mc.weight);
                   ++n_new;
                 }
             }
-          if constexpr (tally && Law::has_tangential)
-            for (unsigned int q = 0; q < count; ++q) // springs of contacts that ended
-              if (!((taken >> q) & 1) && !is_zero_bits(mesh_history_xi_[base + q]))
+          // springs of contacts that ended, with the overlap at the last evaluation (from the
+          // closest point found then)
+          auto release_mesh = [&](const std::vector<Vec3> &springs, double &booked) {
+            for (unsigned int q = 0; q < count; ++q)
+              if (!((taken >> q) & 1) && !is_zero_bits(springs[base + q]))
                 {
                   const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
-                  // the overlap at the last evaluation, from the closest point found then
                   const double before =
                     r - (x - dt_ * p_.velocity[i] - mesh_history_point_[base + q]).norm();
-                  block_power_[b].friction +=
-                    mesh_history_weight_[base + q] *
-                    released_spring_energy(c, Law::Normal::wall_parameter(c, r, r),
-                                           mesh_history_xi_[base + q], before);
+                  booked += mesh_history_weight_[base + q] *
+                            released_spring_energy(c, Law::Normal::wall_parameter(c, r, r),
+                                                   springs[base + q], before);
                 }
+          };
+          if constexpr (tally && Law::has_tangential)
+            release_mesh(mesh_history_xi_, block_power_[b].friction);
+          if constexpr (tally && Law::has_rolling_history)
+            release_mesh(mesh_history_roll_, block_power_[b].rolling_friction);
           for (std::size_t q = 0; q < n_new; ++q)
             {
               mesh_history_point_[base + q] = new_point[q];
               mesh_history_weight_[base + q] = new_weight[q];
               if constexpr (Law::has_tangential)
                 mesh_history_xi_[base + q] = new_xi[q];
+              if constexpr (Law::has_rolling_history)
+                mesh_history_roll_[base + q] = new_roll[q];
             }
           count = static_cast<unsigned char>(n_new);
         }
@@ -1846,6 +1975,9 @@ namespace dem
     NeighborList list_;
     std::vector<Vec3> history_;      ///< tangential spring ξ per entry
     std::vector<Vec3> wall_history_; ///< tangential spring ξ per [slot · n_walls + wall]
+    /// EPSD rolling spring q (rolling/epsd.h) per entry and per [slot · n_walls + wall]; empty
+    /// for every other rolling model
+    std::vector<Vec3> roll_, wall_roll_;
     std::vector<unsigned char> bridge_;      ///< liquid bridge exists, per entry (cohesion)
     std::vector<unsigned char> wall_bridge_; ///< the same per [slot · n_walls + wall]
     double bridge_reach_ = 0.0;              ///< largest rupture distance [m] (cohesion)
@@ -1870,6 +2002,7 @@ namespace dem
     /// Tangential history of mesh contacts: per (particle, mesh) up to this many contacts.
     static constexpr std::size_t mesh_history_slots = 6;
     std::vector<Vec3> mesh_history_point_, mesh_history_xi_; ///< [(slot·n_meshes + m)·K + q]
+    std::vector<Vec3> mesh_history_roll_;                    ///< EPSD q, the same layout
     std::vector<signed char> mesh_history_weight_;           ///< Euler weight of each slot
     std::vector<unsigned char> mesh_history_count_;          ///< [slot·n_meshes + m]
     double max_radius_ = 0.0;
@@ -1881,6 +2014,7 @@ namespace dem
     std::vector<std::vector<std::uint32_t>> mesh_loaded_nodes_;
     bool mesh_loads_cleared_ = false; ///< node_load was zeroed in full once by this stepper
     Vec3 scratch_ = Vec3::Zero(), scratch_wall_ = Vec3::Zero();
+    Vec3 scratch_roll_ = Vec3::Zero(), scratch_wall_roll_ = Vec3::Zero();
     PhaseTimes times_;
   };
 } // namespace dem

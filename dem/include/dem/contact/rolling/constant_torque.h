@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Rolling sub-models: none, and the constant resisting torque of eq. (9).
+/// Rolling sub-models: none, and the constant resisting torque of eq. (9) (the elastic–plastic
+/// spring–dashpot is in epsd.h).
 
 #include <dem/contact/interaction_coefficients.h>
 #include <dem/core/types.h>
@@ -11,6 +12,7 @@ namespace dem::contact::rolling
   struct None
   {
     static constexpr const char *name = "none";
+    static constexpr bool has_history = false;
   };
 
   /**
@@ -23,6 +25,7 @@ namespace dem::contact::rolling
   struct ConstantTorque
   {
     static constexpr const char *name = "constant-torque";
+    static constexpr bool has_history = false;
 
     /// Torque on particle i; the partner receives the opposite.
     static Vec3 torque(const InteractionCoefficients &c, const double r_eff, const double f_n,
