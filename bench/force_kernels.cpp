@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 namespace
@@ -66,15 +67,15 @@ namespace
   /// 10^4 contacts of 1 mm spheres: overlaps 1e-6 .. 2e-5 m (none at onset), |v_rel| ≲ 0.1 m/s,
   /// |ω_rel| ≲ 20 rad/s. 30 % slide (tangential slip at t^{n+1/2}), 70 % stick (no slip, so that
   /// their spring stays put and the mix is stationary over the benchmark's repetitions).
-  template <class Normal>
-  std::vector<ContactInput> make_inputs()
+  template <class Normal, class Input = ContactInput>
+  std::vector<Input> make_inputs()
   {
     const InteractionCoefficients c = coefficients<Normal>();
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> overlap(1e-6, 2e-5), u(-1.0, 1.0);
     const double m = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius * rho;
-    std::vector<ContactInput> in(n_contacts);
-    for (ContactInput &x : in)
+    std::vector<Input> in(n_contacts);
+    for (Input &x : in)
       {
         x.normal = random_unit(rng);
         x.overlap = overlap(rng);
@@ -83,11 +84,14 @@ namespace
         // the half-step slip velocity (tangential spring increment): none for sticking contacts
         x.v_rel_mid = slides ? x.v_rel : Vec3(x.v_rel.dot(x.normal) * x.normal);
         x.omega_rel = 10.0 * Vec3(u(rng), u(rng), u(rng));
-        // EPSD: the same share rolls (spring fully mobilised), the rest holds (spring elastic,
-        // dashpot on the predicted spin); I_r = (2 / (1.4 m r²))⁻¹ for equal spheres
-        x.omega_roll = x.omega_rel;
-        x.omega_roll_mid = slides ? x.omega_rel : Vec3::Zero();
-        x.rolling_inertia = 0.7 * m * radius * radius;
+        if constexpr (std::is_same_v<Input, RollingSpringInput>)
+          {
+            // EPSD: the same share rolls (spring fully mobilised), the rest holds (spring
+            // elastic, dashpot on the predicted spin); I_r = (2 / (1.4 m r²))⁻¹, equal spheres
+            x.omega_roll = x.omega_rel;
+            x.omega_roll_mid = slides ? x.omega_rel : Vec3::Zero();
+            x.rolling_inertia = 0.7 * m * radius * radius;
+          }
         x.m_eff = 0.5 * m;
         x.rolling_radius = radius;
         x.parameter = Normal::pair_parameter(c, radius, radius);
@@ -97,8 +101,8 @@ namespace
   }
 
   /// Tangential springs loaded to 30 % of the Coulomb limit, in each contact's tangent plane.
-  template <class Normal>
-  std::vector<Vec3> make_history(const std::vector<ContactInput> &in)
+  template <class Normal, class Input>
+  std::vector<Vec3> make_history(const std::vector<Input> &in)
   {
     const InteractionCoefficients c = coefficients<Normal>();
     std::mt19937_64 rng(7);
@@ -118,7 +122,7 @@ namespace
   {
     using Law = ContactLaw<Normal, Damping, Tangential, Rolling>;
     const InteractionCoefficients c = coefficients<Normal>();
-    const std::vector<ContactInput> in = make_inputs<Normal>();
+    const std::vector<typename Law::Input> in = make_inputs<Normal, typename Law::Input>();
     std::vector<Vec3> xi = make_history<Normal>(in);
     std::vector<Vec3> roll(Law::has_rolling_history ? n_contacts : 0, Vec3::Zero());
     std::vector<Vec3> force(n_contacts), torque(Law::rotational ? n_contacts : 0);

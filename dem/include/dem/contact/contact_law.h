@@ -37,16 +37,21 @@ namespace dem::contact
     /// (RollingRadius::particle, the paper's) or R* = r₁r₂/(r₁+r₂) (RollingRadius::effective);
     /// against a wall the particle's r either way. Only read with a rolling model.
     double rolling_radius;
-    /// Relative rolling rate conjugate to the rolling torques [rad/s], ω_i − (r_j/r_i) ω_j with
-    /// RollingRadius::particle, ω_i − ω_j with effective, ω_i − Ω_wall against a wall (rolling/
-    /// epsd.h): predicted at t^{n+1} (the dashpot) and at t^{n+1/2} (moves the spring). Only read
-    /// with a rolling model that has a history.
-    Vec3 omega_roll, omega_roll_mid;
-    /// I_r = (1/(I_i + m_i r_i²) + 1/(I_j + m_j r_j²))⁻¹, a wall I + m r² [kg m²]: the inertia of
-    /// relative rolling, for the rolling dashpot. Only read with a rolling model with a history.
-    double rolling_inertia;
     double parameter;   ///< the normal model's per-contact parameter (pair_/wall_parameter)
     double dt;          ///< time step [s], for the incremental tangential spring
+  };
+
+  /// What a law with a rolling history (rolling::Epsd) knows besides: its own type, so that every
+  /// other law's input stays as small as it was (ContactLaw::Input).
+  struct RollingSpringInput : ContactInput
+  {
+    /// Relative rolling rate conjugate to the rolling torques [rad/s], ω_i − (r_j/r_i) ω_j with
+    /// RollingRadius::particle, ω_i − ω_j with effective, ω_i − Ω_wall against a wall (rolling/
+    /// epsd.h): predicted at t^{n+1} (the dashpot) and at t^{n+1/2} (moves the spring).
+    Vec3 omega_roll, omega_roll_mid;
+    /// I_r = (1/(I_i + m_i r_i²) + 1/(I_j + m_j r_j²))⁻¹, a wall I + m r² [kg m²]: the inertia of
+    /// relative rolling about the contact point, for the rolling dashpot.
+    double rolling_inertia;
   };
 
   /// What a law returns: the force on particle i and the parts the stepper needs for torques.
@@ -107,6 +112,9 @@ namespace dem::contact
     /// A rolling model with per-contact history (rolling::Epsd): the stepper then stores, carries
     /// over and checkpoints a rolling spring q per contact; without one it holds none.
     static constexpr bool has_rolling_history = Rolling::has_history;
+    /// The input the stepper builds for this law: ContactInput, or RollingSpringInput with a
+    /// rolling history.
+    using Input = std::conditional_t<has_rolling_history, RollingSpringInput, ContactInput>;
     /// 6 DOF when a contact can exert a torque, 3 otherwise.
     static constexpr bool rotational = has_tangential || has_rolling;
 
@@ -135,7 +143,7 @@ namespace dem::contact
 
     /// The same with `roll` the rolling history q (untouched without a rolling model that has
     /// one, rolling/epsd.h).
-    static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
+    static void evaluate(const InteractionCoefficients &c, const Input &in, Vec3 &xi,
                          Vec3 &roll, ContactOutput &out)
     {
       evaluate<false>(c, in, xi, roll, out, nullptr);
@@ -144,7 +152,7 @@ namespace dem::contact
     /// The same, and with `tally` true also the dissipated powers in `power` (overwritten). The
     /// untallied instantiation compiles to the plain law.
     template <bool tally>
-    static void evaluate(const InteractionCoefficients &c, const ContactInput &in, Vec3 &xi,
+    static void evaluate(const InteractionCoefficients &c, const Input &in, Vec3 &xi,
                          Vec3 &roll, ContactOutput &out, ContactPower *power)
     {
       const normal::NormalResponse r = Normal::response(c, in.parameter, in.overlap);

@@ -1031,7 +1031,7 @@ namespace dem
                 }
               const double dist = std::sqrt(dist2);
               const InteractionCoefficients &c = row[p_.material[j]];
-              contact::ContactInput in;
+              typename Law::Input in;
               in.normal = d / dist;
               in.overlap = rsum - dist; // eq. (1)
               if (in.overlap > overlap_guard * std::min(ri, rj)) // divide only near the limit
@@ -1311,7 +1311,7 @@ namespace dem
                      const Vec3 &v_wall, Vec3 &xi, Vec3 &roll, const double weight)
                    __attribute__((always_inline)) -> Vec3 {
         const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
-        contact::ContactInput in;
+        typename Law::Input in;
         in.normal = wc.normal;
         in.overlap = wc.overlap;
         if (wc.overlap > max_overlap_fraction_ * (1.0 - 1e-9) * r) // divide only near the limit
