@@ -132,9 +132,15 @@ TEST(TimeStepPolicy, InaccurateFractionWarnsWithTheMeasuredFigure)
   EXPECT_TRUE(build(bouncing(0.1, 0.3)).warnings.empty());
 }
 
-// The energy watchdog: undamped rebounds at f = 0.9 (allowed) gain energy, and with
-// `Stop on energy drift = true` the run ends like a blow-up, naming the time, the drift and the
-// time step as the likely cause; at f = 0.05 the same run ends normally with no warning.
+// The energy watchdog: lightly damped rebounds (NDAMP 0.1) at f = 0.9 (allowed) gain energy, and
+// with `Stop on energy drift = true` the run ends like a blow-up, naming the time, the drift and
+// the time step as the likely cause; at f = 0.05 the same run, undamped, ends normally with no
+// warning. (The run that fires was undamped at f = 0.9 until the boundary spring weight became
+// exact for an isolated contact: such a rebound now keeps its energy to round-off at any
+// ωΔt < 2 — tests/dem/test_normal_impact_linear.cpp, test_conservation.cpp — and ran on until
+// its 0.56-radius steps were stopped as a tunnelling risk. With NDAMP 0.1 the predicted-velocity
+// dashpot near its stability limit still creates energy: +18.8 % of the energy put in by
+// t = 1.12 s, measured.)
 TEST(TimeStepPolicy, EnergyWatchdogFiresOnAnUnstableRunOnly)
 {
   const fs::path dir = fresh_directory("watchdog");
@@ -143,7 +149,7 @@ TEST(TimeStepPolicy, EnergyWatchdogFiresOnAnUnstableRunOnly)
   double stopped_at = 0.0;
   {
     std::ofstream(dir / "bad.prm") << bouncing(
-        0.9, 0.0, "  set Allow unstable fraction = true\n  set Stop on energy drift = true\n");
+        0.9, 0.1, "  set Allow unstable fraction = true\n  set Stop on energy drift = true\n");
     app::SourceMap source;
     o.output_directory = dir / "bad";
     std::ostringstream log;
@@ -165,7 +171,7 @@ TEST(TimeStepPolicy, EnergyWatchdogFiresOnAnUnstableRunOnly)
     // without Stop on energy drift: one warning in the log, and the run goes on (until the
     // growing rebounds overlap the walls by half a radius: a blow-up of its own)
     std::ofstream(dir / "warn.prm")
-        << bouncing(0.9, 0.0, "  set Allow unstable fraction = true\n");
+        << bouncing(0.9, 0.1, "  set Allow unstable fraction = true\n");
     app::SourceMap source;
     o.output_directory = dir / "warn";
     std::ostringstream log;

@@ -1,18 +1,23 @@
 // Conservation laws of the integrator and the contact laws:
 // (a) an elastic gas (linear law, NDAMP = FRIC = FRICR = 0) in a box of six infinite planes keeps
-//     its total energy, kinetic + contact elastic, and runs with 3 DOF;
+//     its total energy, kinetic + contact elastic, and runs with 3 DOF, without a systematic
+//     drift at the default Critical fraction; an undamped impact, isolated or under gravity,
+//     returns its energy to round-off whatever the phase of touch (the boundary spring weight);
 // (b) a free cluster with friction, rolling resistance and damping (6 DOF) keeps its linear and
 //     angular momentum to round-off.
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
+#include <dem/system/time_step.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -114,6 +119,176 @@ TEST(Conservation, ElasticGasInClosedBoxKeepsTotalEnergy)
   EXPECT_LT(coarse, 1e-3);
   // and the error shrinks with Δt (second order would be a factor 4)
   EXPECT_LT(fine, 0.5 * coarse);
+}
+
+namespace
+{
+  /// One undamped linear impact (NDAMP = 0) at Critical fraction `fraction`, first touch at
+  /// `phase` of a step: a sphere dropped on a plane (with `gravity` along −z) or two spheres
+  /// meeting at `incidence` (the angle between the relative velocity and the line of centres
+  /// at touch). Returns the relative change of KE + potential energy from before the touch to
+  /// after the separation, both taken with no contact.
+  double undamped_impact_energy_change(const bool wall, const double fraction, const double phase,
+                                       const double gravity, const double incidence)
+  {
+    dem::System s;
+    const unsigned m = s.add_material({"glass", 1e7, 0.3, 2500.0});
+    s.contact.particle.normk = 1.0; // K = κ r (eq. 5), pairs K/2
+    s.contact.particle.ndamp = 0.0;
+    s.gravity = dem::Vec3(0, 0, -gravity);
+    const double r = 0.01, v = 2.0;
+    const dem::Vec3 dir(std::sin(incidence), 0.0, -std::cos(incidence));
+    if (wall)
+      {
+        dem::PlaneWall floor = dem::PlaneWall::infinite(dem::Vec3::Zero(), dem::Vec3::UnitZ());
+        floor.name = "floor";
+        floor.coupling = s.contact.particle;
+        s.walls.planes.push_back(floor);
+        s.add_particle(dem::Vec3(0, 0, r), r, m, v * dir);
+      }
+    else
+      {
+        // j below i, i moving at v·dir relative to j: the line of centres is z at touch
+        s.add_particle(dem::Vec3(0, 0, r), r, m, 0.5 * v * dir);
+        s.add_particle(dem::Vec3(0, 0, -r), r, m, -0.5 * v * dir);
+      }
+    dem::StepperOptions o;
+    o.time_step_fraction = fraction;
+    o.n_threads = 1;
+    const double dt = dem::critical_time_step(s).limit * fraction;
+    // back along the path so that touch falls at `phase` of a step, two steps from now
+    const double back = (2.0 - phase) * dt;
+    if (wall)
+      s.particles.position[0] -= back * v * dir;
+    else
+      {
+        s.particles.position[0] -= back * 0.5 * v * dir;
+        s.particles.position[1] += back * 0.5 * v * dir;
+      }
+    auto stepper = dem::make_stepper(s, o);
+    const double e0 = s.mechanical_energy();
+    bool touched = false;
+    for (long n = 0; n < 100000; ++n)
+      {
+        stepper->step(1);
+        const bool touching =
+          wall ? !s.walls.planes[0].force.isZero(0.0) : stepper->n_contacts() > 0;
+        touched = touched || touching;
+        if (touched && !touching)
+          return s.mechanical_energy() / e0 - 1.0;
+      }
+    ADD_FAILURE() << "the impact did not end";
+    return 1.0;
+  }
+
+  /// The 1000-sphere gas of elastic_gas_energy_error() (packing fraction 0.2), run for `steps`
+  /// at `fraction`: the change of the mean of KE + contact elastic energy from the first fifth of
+  /// the run to the last, per 1e5 steps, over the initial energy (the mean smooths the O((ωΔt)²)
+  /// oscillation of the contacts that are open at the sample).
+  double elastic_gas_drift(const double fraction, const long steps)
+  {
+    dem::System s;
+    const unsigned m = s.add_material({"glass", 1e7, 0.3, 2500.0});
+    dem::InteractionParameters law;
+    law.normk = -1.0e5;
+    law.ndamp = law.tdamp = law.fric = law.fricr = 0.0;
+    s.contact.particle = law;
+    const int n_side = 10;
+    const double r = 0.01, phi = 0.2;
+    const double box = std::cbrt(n_side * n_side * n_side * 4.0 / 3.0 * M_PI * r * r * r / phi);
+    const double spacing = box / n_side;
+    std::mt19937_64 rng(20240611);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < n_side; ++i)
+      for (int j = 0; j < n_side; ++j)
+        for (int k = 0; k < n_side; ++k)
+          s.add_particle(dem::Vec3((i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing),
+                         r, m, dem::Vec3(u(rng), u(rng), u(rng)));
+    for (int d = 0; d < 3; ++d)
+      for (const double side : {0.0, 1.0})
+        {
+          dem::Vec3 origin = dem::Vec3::Zero(), normal = dem::Vec3::Zero();
+          origin[d] = side * box;
+          normal[d] = side == 0.0 ? 1.0 : -1.0;
+          dem::PlaneWall w = dem::PlaneWall::infinite(origin, normal);
+          w.name = "box " + std::to_string(2 * d + int(side));
+          w.coupling = law;
+          s.walls.planes.push_back(w);
+        }
+    dem::StepperOptions o;
+    o.time_step_fraction = fraction;
+    o.n_threads = 1;
+    auto stepper = dem::make_stepper(s, o);
+    const double e0 = s.particles.kinetic_energy();
+    const long every = 10, samples = steps / every, window = samples / 5;
+    double first = 0.0, last = 0.0;
+    for (long k = 0; k < samples; ++k)
+      {
+        stepper->step(every);
+        const double e = s.particles.kinetic_energy() + stepper->contact_elastic_energy();
+        if (k < window)
+          first += e / window;
+        if (k >= samples - window)
+          last += e / window;
+      }
+    return (last - first) / e0 * (1e5 / (static_cast<double>(every) * (samples - window)));
+  }
+} // namespace
+
+// Velocity Verlet keeps Σ ½m|v^{n+1/2}|² + Σ ½K xⁿxⁿ⁺¹ (x the overlap) exactly while the force of
+// each contact is −Kx; only a contact's first and last step break it, by up to (ωΔt)²/4 of the
+// impact energy each, and ContactLaw::boundary_spring_weight closes both. Before this test the
+// exit used the entry's root with the predicted |ḋ| of t^{n+1}, which exceeds the rate that
+// carries the contact out by ½(ωΔt)²(1+σ)|ḋ|: every rebound lost (ωΔt)⁴σ²(1−σ²)/2 of its normal
+// energy (σ the part of the last step in contact), worst 1.9e-4 at f = 0.1 and 2.6e-3 at f = 0.2
+// (measured over 16 phases, sphere on a plane), and with gravity the entry was off by
+// O((ωΔt)² g Δt/v) too (9e-4 on average at f = 0.1 in a 1-D model with g = 0.3 v ω). Now: a
+// sphere on a plane, head-on, with and without gravity, and at 60° incidence, returns its
+// energy to 1e-12 at f = 0.1 and f = 0.3 for every phase (measured ≤ 1e-14); a pair head-on to
+// 1e-12 too; a pair at 60°, whose overlap is the distance of the centres and so not linear in
+// their positions (the weight reads the rate v_mid·n, not the chord), to 2e-4 at f = 0.1 and
+// 5e-3 at f = 0.3 (measured 4.6e-5 and 1.8e-3).
+TEST(Conservation, UndampedImpactReturnsItsEnergyAtAnyPhase)
+{
+  const double pi = std::acos(-1.0);
+  for (const double fraction : {0.1, 0.3})
+    for (const bool wall : {true, false})
+      for (const double gravity : {0.0, 9.81})
+        for (const double incidence : {0.0, pi / 3.0})
+          {
+            if (!wall && gravity != 0.0)
+              continue; // a free pair under gravity falls together: the same impact
+            double worst = 0.0;
+            for (int k = 0; k < 16; ++k)
+              worst = std::max(worst, std::abs(undamped_impact_energy_change(
+                                        wall, fraction, (k + 0.5) / 16.0, gravity, incidence)));
+            const double tol = wall || incidence == 0.0 ? 1e-12 : fraction < 0.2 ? 2e-4 : 5e-3;
+            std::printf("undamped %s, f = %.1f, g = %.2f, incidence %2.0f deg: worst |dE/E| over 16 "
+                        "phases %.2e (tolerance %.0e)\n",
+                        wall ? "sphere-plane" : "sphere-sphere", fraction, gravity,
+                        incidence * 180.0 / pi, worst, tol);
+            EXPECT_LT(worst, tol);
+          }
+}
+
+// The gas of ElasticGasInClosedBoxKeepsTotalEnergy at the default Critical fraction 0.1 and at
+// 0.05, 2e4 steps each (most spheres collide about 10 times): the drift of the mean energy per
+// 1e5 steps. What remains with the boundary weight exact for an isolated contact comes from
+// contacts that overlap in time on one sphere (the estimate of the other forces in
+// boundary_spring_weight is one step old): it scales with the square of the density (a gas 8×
+// thinner drifts 60× less) and falls by 22× from f = 0.1 to 0.05. Measured −1.6e-3 and −7.2e-5
+// (before: −2.2e-2 and −7.3e-4, with the exit weight of the predicted |ḋ|; the code before the
+// weight: +8.5e-3 at 0.1). Tolerances: 3e-3 at f = 0.1, 2.5e-4 at 0.05, and a factor 8 between
+// them (an O(Δt²) error per collision at twice the collisions per 1e5 steps).
+TEST(Conservation, UndampedGasHasNoSystematicDrift)
+{
+  const double coarse = elastic_gas_drift(0.1, 20000), fine = elastic_gas_drift(0.05, 20000);
+  std::printf("undamped gas (1000 spheres): energy drift per 1e5 steps %+.2e at f = 0.1, %+.2e at "
+              "f = 0.05 (ratio %.1f, order %.1f in the step per 1e5 steps)\n",
+              coarse, fine, coarse / fine, std::log2(std::abs(coarse / fine)));
+  EXPECT_LT(std::abs(coarse), 3e-3);
+  EXPECT_LT(std::abs(fine), 2.5e-4);
+  EXPECT_LT(std::abs(fine), std::abs(coarse) / 8.0);
 }
 
 // A free cluster (no walls, no gravity) of polydisperse spheres with Coulomb friction, rolling

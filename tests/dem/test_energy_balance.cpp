@@ -69,6 +69,7 @@ namespace
   struct ImpactResult
   {
     double dissipated, expected, balance_error, scale;
+    double final_error; ///< |balance − its start| after the impact, the contact open [J]
   };
 
   ImpactResult impact(const bool against_wall, const double steps_per_contact)
@@ -98,23 +99,30 @@ namespace
       }
     sc.stepper = dem::make_stepper(s, options(dt));
     const auto n = static_cast<unsigned long>(3.0 * steps_per_contact);
+    const double b0 = dem::energy_balance(s, *sc.stepper).total();
     const double err = run_balance(sc, n);
+    const double final_error = std::abs(dem::energy_balance(s, *sc.stepper).total() - b0);
     const double e = dem::restitution_linear(ndamp, dem::NormalForceSign::repulsive_only);
     const dem::EnergyTally &t = sc.stepper->energy_tally();
     EXPECT_EQ(sc.stepper->n_contacts(), 0u);
     EXPECT_EQ(t.tangential_damping + t.friction + t.rolling_friction, 0.0);
     EXPECT_EQ(t.work(), 0.0); // the plane does not move
     const double ke0 = 0.5 * m_eff * v_impact * v_impact;
-    return {t.normal_damping, ke0 * (1.0 - e * e), err, ke0};
+    return {t.normal_damping, ke0 * (1.0 - e * e), err, ke0, final_error};
   }
 } // namespace
 
-// Measured: dissipated / closed form − 1 = 3.3e-3 at t_c/50 and 1.9e-4 at t_c/200, the balance
-// error 1.9e-3 and 1.1e-4 of the impact energy (the same for the plane and the pair). Most of it
-// is the booking with the predicted velocity at the onset, where the dashpot force jumps: an
-// O(Δt²) error of about (2ζωΔt)²/2 of the impact energy. Tolerances: dissipation 0.5 % at
-// t_c/50, balance 0.3 %, and both shrink at second order (t_c/200: below 0.1 × the t_c/50 error;
-// second order gives 1/16).
+// Measured: dissipated / closed form − 1 = 6.4e-4 at t_c/50 and 3.9e-5 at t_c/200 (the restitution
+// error of the scheme), the largest balance error during the impact 1.0e-3 and 6.3e-5 of the
+// impact energy (the trapezoidal booking runs half a step behind the kinetic energy while the
+// dashpot acts), and after the impact, the contact open, 2.0e-5 at t_c/50 (3.5e-7 at t_c/200) —
+// the same for the plane and the pair. Before the dissipation was booked again with the velocity of t^{n+1}
+// (StepperImpl::rebook_dissipation, energy.h) the balance drifted by the O(Δt²) error of booking
+// it with the predicted velocity the dashpot reads, all of one sign: 1.9e-3 and 1.1e-4 at the
+// largest, ≈ 2.8e-3 after the impact at t_c/50 in a 1-D model of the scheme, and the restitution
+// error was 3.3e-3. Tolerances: dissipation 0.5 % at t_c/50, largest balance error 0.3 % and
+// both shrinking at second order (t_c/200: below 0.1 × the t_c/50 error; second order gives
+// 1/16), the balance after the impact 1e-4 of the impact energy at t_c/50.
 TEST(EnergyBalance, DampedNormalImpact)
 {
   for (const bool wall : {true, false})
@@ -130,6 +138,10 @@ TEST(EnergyBalance, DampedNormalImpact)
       EXPECT_LT(err_fine, 0.1 * err_coarse);
       EXPECT_LT(coarse.balance_error / coarse.scale, 3e-3);
       EXPECT_LT(fine.balance_error, 0.1 * coarse.balance_error);
+      std::printf("  %s: balance error after the impact / KE0 = %.2e (t_c/50), %.2e (t_c/200)\n",
+                  wall ? "sphere-plane " : "sphere-sphere", coarse.final_error / coarse.scale,
+                  fine.final_error / fine.scale);
+      EXPECT_LT(coarse.final_error / coarse.scale, 1e-4);
     }
 }
 

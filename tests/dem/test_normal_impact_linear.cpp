@@ -32,8 +32,10 @@
 //   repulsive_only  NDAMP 0.1: 5.0e-4 → 3.1e-5   0.3: 1.2e-3 → 7.2e-5   0.5: 1.6e-3 → 9.6e-5
 //   tensile_allowed NDAMP 0.1: 6.0e-4 → 3.8e-5   0.3: 2.2e-3 → 1.4e-4   0.5: 4.7e-3 → 2.8e-4
 //   (without the separation weight: 2.4e-3 → 4.6e-4, 7.3e-3 → 1.4e-3, 1.1e-2 → 2.5e-3)
-//   NDAMP 0 (either): 4.4e-7 → 1.8e-9 (4.4e-6 → 6.7e-8 before the spring of the first and last
-//   step in contact was weighted, ContactLaw::boundary_spring_weight)
+//   NDAMP 0 (either): round-off, ≤ 1e-13 at both steps: the weights of the first and the last
+//   spring in contact (ContactLaw::boundary_spring_weight) close velocity Verlet's modified
+//   energy exactly for an isolated contact (4.4e-7 → 1.8e-9 with the first form of the weight,
+//   whose exit read the predicted |ḋ|; 4.4e-6 → 6.7e-8 before any weight)
 // Tolerances: repulsive_only (the default) and NDAMP = 0: 0.5 % at t_c/50 and second-order
 // convergence (error at t_c/200 below 0.15 × the error at t_c/50; second order gives 1/16).
 // tensile_allowed with damping: 0.6 % at t_c/50 (its second-order constant is about three times
@@ -45,8 +47,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <complex>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -102,8 +108,10 @@ namespace
   double bulk_modulus() { return young / (3.0 * (1.0 - 2.0 * poisson)); } // κ of eq. (5)
   double sphere_mass(const double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r * density; }
 
-  /// Runs one impact at Δt = t_c / steps_per_contact and measures it.
-  Impact run(const Case &c, const double steps_per_contact)
+  /// Runs one impact at Δt = t_c / steps_per_contact, first touch at `phase` of the first step,
+  /// and measures it (printing the result unless `quiet`).
+  Impact run(const Case &c, const double steps_per_contact, const double phase = 0.37,
+             const bool quiet = false)
   {
     dem::System s;
     const unsigned mat = s.add_material({"glass", young, poisson, density});
@@ -145,8 +153,8 @@ namespace
     dem::StepperOptions options;
     options.time_step = out.duration_ref / steps_per_contact;
     options.n_threads = 1;
-    // open a gap that closes at t₀ = 0.37 Δt, inside the first step
-    const double t0 = 0.37 * options.time_step;
+    // open a gap that closes at t₀ = 0.37 Δt (`phase`), inside the first step
+    const double t0 = phase * options.time_step;
     if (c.partner == Partner::wall)
       s.particles.position[0].z() += v0 * t0;
     else
@@ -226,7 +234,8 @@ namespace
         out.duration = dt * (static_cast<double>(last) + f[last] / (f[last - 1] - f[last])) - t0;
       }
     // signed relative errors, for the record
-    std::printf("%-12s NDAMP=%.1f %-15s NORMK=%-6g dt=t_c/%-3g e=%.6f (closed form %.6f): "
+    if (!quiet)
+      std::printf("%-12s NDAMP=%.1f %-15s NORMK=%-6g dt=t_c/%-3g e=%.6f (closed form %.6f): "
                 "error e %+.2e, duration %+.2e, max overlap %+.2e\n",
                 name(c.partner), c.ndamp, name(c.sign), c.normk, steps_per_contact, out.e,
                 out.e_ref, (out.e - out.e_ref) / out.e_ref,
@@ -279,8 +288,15 @@ TEST_P(LinearImpact, MatchesClosedFormsAndConverges)
                   tol_fine * fine.e_ref);
     }
 
-  // convergence: the smaller step is closer, by the factor of the scheme's order
-  EXPECT_LT(fine.rel_err_e(), convergence * coarse.rel_err_e());
+  // convergence: the smaller step is closer, by the factor of the scheme's order (an undamped
+  // rebound is exact to round-off at both steps, see the file comment)
+  if (c.ndamp == 0.0)
+    {
+      EXPECT_LT(coarse.rel_err_e(), 1e-12);
+      EXPECT_LT(fine.rel_err_e(), 1e-12);
+    }
+  else
+    EXPECT_LT(fine.rel_err_e(), convergence * coarse.rel_err_e());
   EXPECT_LT(fine.rel_err_duration(), convergence * coarse.rel_err_duration());
   EXPECT_LT(fine.rel_err_overlap(), convergence * coarse.rel_err_overlap());
 }
@@ -300,8 +316,10 @@ std::string case_name(const ::testing::TestParamInfo<Case> &info)
 INSTANTIATE_TEST_SUITE_P(AllCases, LinearImpact, ::testing::ValuesIn(all_cases()), case_name);
 
 // Physics: an undamped linear contact is conservative, so the impact returns all kinetic energy:
-// e = 1 within 5e-5 at t_c/50 and 1e-6 at t_c/200 (measured 1.6e-5 and 2.5e-7, O(Δt³)), and the
-// kinetic energy after the impact equals the one before within twice that.
+// e = 1 within 1e-12 at t_c/50 and t_c/200 (measured ≤ 7e-14: the boundary spring weight closes
+// Verlet's modified energy exactly; 1.6e-5 and 2.5e-7 with the first form of the weight, whose
+// exit read the predicted |ḋ|), and the kinetic energy after the impact equals the one before
+// within twice that.
 TEST(LinearImpactElastic, ConservesKineticEnergy)
 {
   for (const Partner partner : {Partner::wall, Partner::equal_sphere, Partner::unequal_sphere})
@@ -310,10 +328,99 @@ TEST(LinearImpactElastic, ConservesKineticEnergy)
       {
         const Case c{partner, 0.0, sign, -1000.0};
         const Impact coarse = run(c, 50.0), fine = run(c, 200.0);
-        EXPECT_NEAR(coarse.e, 1.0, 5e-5) << name(partner) << ", " << name(sign);
-        EXPECT_NEAR(fine.e, 1.0, 1e-6) << name(partner) << ", " << name(sign);
-        EXPECT_NEAR(coarse.kinetic_out / coarse.kinetic_in, 1.0, 1e-4);
-        EXPECT_NEAR(fine.kinetic_out / fine.kinetic_in, 1.0, 2e-6);
-        EXPECT_LT(std::abs(fine.e - 1.0), std::abs(coarse.e - 1.0));
+        EXPECT_NEAR(coarse.e, 1.0, 1e-12) << name(partner) << ", " << name(sign);
+        EXPECT_NEAR(fine.e, 1.0, 1e-12) << name(partner) << ", " << name(sign);
+        EXPECT_NEAR(coarse.kinetic_out / coarse.kinetic_in, 1.0, 2e-12);
+        EXPECT_NEAR(fine.kinetic_out / fine.kinetic_in, 1.0, 2e-12);
       }
+}
+
+namespace
+{
+  /// Restitution of the stepper's in-contact map alone (no onset, no separation): the map on
+  /// (x, v, a) of one step for ω = 1 (stepper_impl.h: v^{n+1/2} = vⁿ + ½Δt aⁿ, x' = x + Δt v^{n+1/2},
+  /// predicted v' = v^{n+1/2} + ½Δt aⁿ, a' = −x' − 2ζ v', v^{n+1} = v^{n+1/2} + ½Δt a') has the
+  /// complex pair ρe^{±iθ}; the overlap x_n ∝ ρⁿ sin(nθ + φ) returns to zero after π/θ steps with
+  /// its velocity scaled by ρ^{π/θ}, so e_interior = exp(π ln ρ / θ), against the exact
+  /// exp(−πζ/√(1−ζ²)).
+  double interior_restitution(const double omega_dt, const double z)
+  {
+    Eigen::Matrix3d m;
+    const double h = 0.5 * omega_dt;
+    for (int c = 0; c < 3; ++c)
+      {
+        Eigen::Vector3d s = Eigen::Vector3d::Zero();
+        s[c] = 1.0;
+        const double vh = s[1] + h * s[2], x = s[0] + omega_dt * vh, vp = vh + h * s[2];
+        const double a = -x - 2.0 * z * vp;
+        m.col(c) << x, vh + h * a, a;
+      }
+    const Eigen::Vector3cd ev = Eigen::EigenSolver<Eigen::Matrix3d>(m).eigenvalues();
+    std::complex<double> lambda = ev[0];
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(ev[k].imag()) > std::abs(lambda.imag()))
+        lambda = ev[k];
+    return std::exp(std::numbers::pi * std::log(std::abs(lambda)) / std::abs(std::arg(lambda)));
+  }
+} // namespace
+
+// Issue 11 §4, the tensile convention at t_c/50 (target ≤ 0.2 % for NDAMP ≤ 0.5). The error is
+// second order (the order printed from t_c/50, /100, /200 is 2.0) and splits into the in-contact
+// map's own error — the dashpot reads the predicted velocity vⁿ + Δt aⁿ, whose O(Δt²) error
+// shifts the decay rate and the frequency of the discrete oscillator, computed above from its
+// eigenvalues, no simulation — and what the onset and the separation add. At t_c/50: NDAMP 0.1
+// 6.0e-4 of which the map 5.8e-4; 0.3: 2.2e-3, map 1.86e-3; 0.5: 4.7e-3, map 3.40e-3. So the
+// 0.2 % target is below the floor of the scheme for NDAMP ≳ 0.32 whatever the separation does;
+// reaching it needs a better predictor of v^{n+1} in the dashpot (e.g. with the force of two
+// evaluations back), which changes the stability limit and the error map (not done here).
+// Checked: the order ≥ 1.8 over both halvings, the map's error matches its eigenvalue form to
+// 0.2 of itself at NDAMP 0.1 (the boundary part is small there), and the boundary part
+// (measured − map) stays below 1.5e-3 at t_c/50 and shrinks at second order.
+// Printed beside it: the worst error over 32 phases of touch. That one is first order (NDAMP 0.3:
+// 2.3e-2, 1.1e-2, 5.0e-3): in a band of phases of width ~ζωΔt the separation weight ½ + g is
+// given to a step after which the contact does not end (the dashpot's own impulse, lumped into
+// that step, keeps it closed), and the next step adds its own. Not fixed here: it takes a dashpot
+// impulse in the first step out of contact (a 1-D model of that brings the worst phase to
+// 2.6e-3, 6.5e-4, 1.6e-4), i.e. evaluating contacts that have just opened. (32 phases can miss
+// the band, whose width shrinks with Δt: the printed order of the worst case is then not
+// meaningful.)
+TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
+{
+  const std::vector<double> steps = {50.0, 100.0, 200.0};
+  for (const double z : {0.1, 0.3, 0.5})
+    {
+      const Case c{Partner::wall, z, NormalForceSign::tensile_allowed, -1000.0};
+      std::vector<double> err, interior, worst_phase;
+      for (const double n : steps)
+        {
+          const Impact r = run(c, n);
+          err.push_back(r.e / r.e_ref - 1.0);
+          const double omega_dt = std::numbers::pi / (n * std::sqrt(1.0 - z * z));
+          interior.push_back(interior_restitution(omega_dt, z) / r.e_ref - 1.0);
+          double worst = 0.0;
+          for (int k = 0; k < 32; ++k)
+            {
+              const Impact p = run(c, n, (k + 0.5) / 32.0, true);
+              worst = std::max(worst, std::abs(p.e / p.e_ref - 1.0));
+            }
+          worst_phase.push_back(worst);
+        }
+      std::printf("tensile NDAMP %.1f: e error at t_c/50, /100, /200: %+.3e %+.3e %+.3e, order "
+                  "%.2f %.2f; in-contact map alone %+.3e %+.3e %+.3e; onset + separation "
+                  "%+.3e %+.3e %+.3e\n",
+                  z, err[0], err[1], err[2], std::log2(err[0] / err[1]),
+                  std::log2(err[1] / err[2]), interior[0], interior[1], interior[2],
+                  err[0] - interior[0], err[1] - interior[1], err[2] - interior[2]);
+      std::printf("  worst over 32 phases of touch: %.3e %.3e %.3e, order %.2f %.2f (first order: "
+                  "the separation band, see above)\n",
+                  worst_phase[0], worst_phase[1], worst_phase[2],
+                  std::log2(worst_phase[0] / worst_phase[1]),
+                  std::log2(worst_phase[1] / worst_phase[2]));
+      EXPECT_GT(std::log2(err[0] / err[1]), 1.8);
+      EXPECT_GT(std::log2(err[1] / err[2]), 1.8);
+      if (z == 0.1)
+        EXPECT_NEAR(err[0], interior[0], 0.2 * std::abs(interior[0]));
+      EXPECT_LT(std::abs(err[0] - interior[0]), 1.5e-3);
+      EXPECT_LT(std::abs(err[2] - interior[2]), std::abs(err[0] - interior[0]) / 8.0);
+    }
 }

@@ -27,8 +27,9 @@ namespace dem::contact
     /// the half-step velocity and the last force: read by the dashpots and the rolling model.
     Vec3 v_rel;
     /// The same at t^{n+1/2}, the velocity that moved the positions: increments the tangential
-    /// spring, which is a displacement and so lives at the positions' time level. Only read with a
-    /// tangential model.
+    /// spring, which is a displacement and so lives at the positions' time level, and its normal
+    /// part is the overlap rate of the last step, which the linear law's boundary spring weight
+    /// reads. Only read with a tangential model or the linear law (ContactLaw::reads_mid_velocity).
     Vec3 v_rel_mid;
     Vec3 omega_rel;     ///< predicted ω_i − ω_partner [rad/s]; only read with a rolling model
     double m_eff;       ///< m* = m₁m₂/(m₁+m₂), a wall: m* = m [kg]
@@ -70,6 +71,14 @@ namespace dem::contact
     /// (0 for the linear law, whose k_t is constant).
     double stiffness_change = 0.0;
     double rolling = 0.0; ///< −M_r·ω_roll [W]
+    /// The dissipative forces behind these powers, so that the stepper can book them with the
+    /// velocity of t^{n+1} once it is known (energy.h): the normal dashpot force as applied,
+    /// F_n − F_el, along the normal [N]; and the tangential force that `tangential_damping` or
+    /// `sliding` is the power of on i [N]: the dashpot −D_t w v_t of a sticking contact, the
+    /// whole Coulomb force of a sliding one (`sliding_force` true).
+    double normal_damping_force = 0.0;
+    Vec3 tangential_dissipative_force = Vec3::Zero();
+    bool sliding_force = false;
   };
 
   /**
@@ -91,6 +100,10 @@ namespace dem::contact
     static constexpr bool has_rolling = !std::is_same_v<Rolling, rolling::None>;
     /// 6 DOF when a contact can exert a torque, 3 otherwise.
     static constexpr bool rotational = has_tangential || has_rolling;
+    /// The law reads ContactInput::v_rel_mid: the tangential spring, and the linear law's
+    /// boundary spring weight (the normal part, the overlap rate of the last step).
+    static constexpr bool reads_mid_velocity =
+      has_tangential || std::is_same_v<Normal, normal::LinearLsDyna>;
 
     /// A liquid bridge (cohesion::Capillary): applied by the stepper, which also keeps the
     /// per-contact "bridge exists" state it needs, beside the law's repulsive force.
@@ -128,9 +141,21 @@ namespace dem::contact
       const double d_n = w * Damping::normal(c, in.m_eff, r.normal_stiffness);
       double f_el = r.elastic_force;
       if constexpr (std::is_same_v<Normal, normal::LinearLsDyna>)
-        if (in.overlap < in.dt * std::abs(v_n)) // only a contact's first or last step
-          f_el *= boundary_spring_weight(in.overlap, std::abs(v_n), in.dt,
-                                         r.normal_stiffness / in.m_eff);
+        {
+          // the overlap rate of the last step, (d^{n+1} − d^n)/Δt (> 0 closing), and the
+          // predicted one of t^{n+1}, which carries the last force
+          const double rate = -in.v_rel_mid.dot(in.normal), rate_pred = -v_n;
+          // only a contact's first or last step passes (no division in the common case): the
+          // last overlap d − Δt·rate < 0 closing, the next one (weight 1) < 0 opening
+          // (boundary_spring_weight, `next`·m*)
+          const double dt = in.dt;
+          if (rate > 0.0 ? in.overlap < dt * rate
+                         : in.m_eff * (in.overlap + dt * (2.0 * rate_pred - rate)) -
+                               r.normal_stiffness * dt * dt * dt * rate <
+                             0.0)
+            f_el *= boundary_spring_weight(in.overlap, rate, rate_pred, dt,
+                                           r.normal_stiffness / in.m_eff);
+        }
       // eqs. (5) + (6): spring plus dashpot; the floor is 0 (repulsive only) or −∞
       const double f_n = std::max(f_el - d_n * v_n, c.normal_force_floor);
       out.normal_force = f_n;
@@ -139,6 +164,7 @@ namespace dem::contact
         {
           *power = ContactPower{};
           power->normal_damping = -(f_n - f_el) * v_n; // dashpot part as applied
+          power->normal_damping_force = f_n - f_el;
         }
       if constexpr (has_tangential)
         {
@@ -155,9 +181,14 @@ namespace dem::contact
                 {
                   power->sliding = -out.tangential.dot(v_t);
                   power->sliding_spring_change = slip.spring_energy_change;
+                  power->tangential_dissipative_force = out.tangential;
+                  power->sliding_force = true;
                 }
               else
-                power->tangential_damping = d_t * v_t.squaredNorm();
+                {
+                  power->tangential_damping = d_t * v_t.squaredNorm();
+                  power->tangential_dissipative_force = -d_t * v_t;
+                }
               if constexpr (!Normal::constant_stiffness)
                 {
                   // the overlap at the last evaluation: the positions moved by Δt v^{n+1/2}, and
@@ -214,30 +245,62 @@ namespace dem::contact
      * Weight of the linear spring in a step where the contact begins or ends, so that an undamped
      * impact rebounds with e = 1 whatever the phase of touch (README, "Time step").
      *
-     * Velocity Verlet conserves J = v^{n+1/2}² + ω² xⁿ xⁿ⁺¹ while both overlaps are in contact
-     * (x = overlap, ω² = K/m*), not v² + ω²x². A free approach at v₀ with x^{n−1} < 0 < xⁿ enters
-     * with J = v₀² − ω²|x^{n−1}|xⁿ, and a rebound leaves with v² = J + ω² xᵐ|x^{m+1}|: errors up
-     * to (ωΔt)²/4 of the impact energy either way, unbounded at separation as ωΔt → 2 (e = 2.2 at
-     * ωΔt = 2, measured). Weighting the spring of that step by w, with s = d/(Δt|ḋ|) < 1 the part
-     * of a step it reaches across, gives J = v₀² exactly when
-     *   (ωΔt)² s w² − (2 + (ωΔt)² s) w + (1 + s) = 0,   w = (1+s)/2 + O((ωΔt)²),
-     * and, Verlet being time-reversible, the same weight at the last step in contact (the
-     * predicted |ḋ| is then the one that carries it out) makes the exit exact too. w(1) = 1, so
-     * the weight is continuous; a contact whose overlap changes by less than itself in a step
-     * (every one but an arriving or leaving one) has s ≥ 1 and w = 1. Stateless, like
-     * onset_fraction().
+     * Velocity Verlet keeps E = Σ ½m|v^{n+1/2}|² + Σ_contacts ½K xⁿ xⁿ⁺¹ (+ the potential of the
+     * other forces), not the kinetic plus ½Kx²: a contact's force −K xⁿ changes the kinetic energy
+     * by −½K xⁿ (xⁿ⁺¹ − xⁿ⁻¹), which telescopes, whatever else acts on the particles (x = overlap,
+     * linear in the positions against a plane, to O(Δt²) for a pair). What does not telescope is
+     * a contact's first and last step. Weighting the spring of the first step (x^{n−1} < 0 < xⁿ)
+     * by w closes it exactly when
+     *     w = xⁿ⁺¹ / (xⁿ⁺¹ − xⁿ⁻¹),
+     * and that of the last step (xⁿ > 0 > xⁿ⁺¹) when
+     *     w = xⁿ⁻¹ / (xⁿ⁻¹ − xⁿ⁺¹):
+     * the share of the two steps around it that the contact covers. xⁿ⁻¹ = xⁿ − Δt·rate is known
+     * (`rate`, the normal part of ContactInput::v_rel_mid: (xⁿ − xⁿ⁻¹)/Δt against a plane);
+     * xⁿ⁺¹ = xⁿ + Δt·rate + Δt² (g − w ω² xⁿ) depends on w itself (ω² = K/m*) and on g, the
+     * overlap acceleration of every other force, taken from the last evaluation:
+     * g = 2(rate_pred − rate)/Δt (the predicted rate carries the last force) less this contact's
+     * own spring of then, −ω² xⁿ⁻¹, at exit. The two conditions are quadratics in w, solved below;
+     * with g = 0 they are a²s w² − (2 + a²s) w + (1+s) = 0 at entry (s = x/(Δt·rate), a = ωΔt)
+     * and w = (1+σ)/(1 + √(1 + a²σ(1+σ))) at exit (σ = x/(Δt|rate|)), both (1+s)/2 + O(a²).
+     * The step is the last when xⁿ⁺¹ < 0 with w = 1.
+     *
+     * An isolated undamped contact, or one under a constant force (gravity), then conserves its
+     * energy from approach to exit to round-off for any phase and any ωΔt < 2
+     * (tests/dem/test_conservation.cpp); with other contacts the estimate of g is one step old.
+     * (An earlier form used the entry root with the predicted |ḋ| of t^{n+1} at exit, which
+     * exceeds the rate that carries the contact out by ½a²(1+σ)|rate|: every rebound lost
+     * a⁴σ²(1 − σ²)/2 of its normal energy, a⁴/15 on average over the phase of separation,
+     * −9.9e-5 per collision at f = 0.1, the −2.3e-2 per 1e5 steps of the undamped gas.)
+     * Stateless, like onset_fraction().
      */
-    static double boundary_spring_weight(const double overlap, const double speed, const double dt,
+    static double boundary_spring_weight(const double overlap, const double rate,
+                                         const double rate_pred, const double dt,
                                          const double omega2)
     {
-      const double reach = dt * speed;
-      if (!(overlap < reach))
-        return 1.0;
-      const double s = overlap / reach;
-      const double q = omega2 * dt * dt * s;
-      // the root near (1+s)/2, in the form without cancellation; the discriminant is
-      // 4 − s²(ωΔt)²(4 − (ωΔt)²) ≥ (2 − (ωΔt)²)² ≥ 0 for 0 ≤ s ≤ 1
-      return 2.0 * (1.0 + s) / ((2.0 + q) + std::sqrt(4.0 - 4.0 * q * s + q * q));
+      const double x_before = overlap - dt * rate;      // x^{n−1}
+      const double q = omega2 * dt * dt * overlap;      // Δt²ω²xⁿ: x^{n+1} = p − w q
+      double g = 2.0 * (rate_pred - rate) / dt;         // the other forces' overlap acceleration
+      if (rate < 0.0)
+        g += omega2 * x_before;                         // less this spring's own at exit
+      const double p = overlap + dt * rate + dt * dt * g; // x^{n+1} without this spring
+      double w;
+      if (rate > 0.0)
+        {
+          if (!(x_before < 0.0))
+            return 1.0;
+          // q w² − b w + p = 0, b = p − x^{n−1} + q; the root near (1+s)/2, without cancellation
+          const double b = p - x_before + q;
+          w = p > 0.0 ? 2.0 * p / (b + std::sqrt(std::max(b * b - 4.0 * q * p, 0.0))) : 0.0;
+        }
+      else
+        {
+          if (!(p - q < 0.0))
+            return 1.0;
+          // q w² + l w − x^{n−1} = 0, l = x^{n−1} − p
+          const double l = x_before - p;
+          w = 2.0 * x_before / (l + std::sqrt(l * l + 4.0 * q * x_before));
+        }
+      return std::clamp(w, 0.0, 2.0);
     }
 
     /// Elastic energy held by the contact (normal spring and, if any, tangential spring) [J].

@@ -22,13 +22,20 @@
 ///     floor and the onset weight (contact_law.h), F_el the spring part, v_n = v_rel·n;
 ///   - tangential dashpot: P = D_t w |v_t|² (w the onset weight) while the contact sticks;
 ///   - rolling resistance: P = −M_r·ω_roll;
-/// each with the *predicted* relative velocities v^{n+1} the dashpot itself reads (stepper_impl.h):
-/// the force is defined with them, so the booked power is the one the force law implies, and the
-/// predicted velocity differs from the true v^{n+1} by (Δt/2)(F^{n+1} − F^n)/m = O(Δt²), so the
-/// booked energy is second-order accurate. Because each force acts half in the step it is computed
-/// and half in the next, the powers are integrated with the trapezoidal rule,
-/// D^{n+1} = D^n + Δt (P^n + P^{n+1}) / 2, which puts D at the same time level as the kinetic
-/// energy of the velocities a user reads after step().
+/// each first with the *predicted* relative velocities v^{n+1} the dashpot itself reads
+/// (stepper_impl.h), v_pred = v^{n+1/2} + ½Δt Fⁿ/m. That differs from the true v^{n+1} by
+/// ½Δt(F^{n+1} − Fⁿ)/m, and a power booked with it is off by O(Δt²) per unit time where the
+/// force changes fast: about 2.8e-3 of the energy of a damped impact at t_c/50 (NDAMP 0.3), all
+/// of one sign (more dissipation booked than done), the drift of a settling fill's balance. So
+/// once the kick has given v^{n+1}, the stepper books each contact's dissipative force again with
+/// it (StepperImpl::rebook_dissipation(): per particle, the sum of the dissipative forces and
+/// torques of its contacts times v^{n+1} − v_pred, for each category), which makes the booked
+/// power the exact power of the applied dashpot and Coulomb forces; a damped impact then closes
+/// to 2e-5 of its energy at t_c/50 once the contact has opened (the rest is the spring of the
+/// first and last steps). Because
+/// each force acts half in the step it is computed and half in the next, the powers are
+/// integrated with the trapezoidal rule, D^{n+1} = D^n + Δt (P^n + P^{n+1}) / 2, which puts D at
+/// the same time level as the kinetic energy of the velocities a user reads after step().
 ///
 /// Coulomb sliding: while a contact slides, its tangential force is the Coulomb force μ|F_n| and
 /// the spring is set to carry it less the dashpot, ξ = −(F_t + D_t v_t)/k_t, or emptied when the
@@ -60,9 +67,11 @@
 /// chatters with amplitude M_r Δt/I once rolling has stopped; the energy of that chatter is
 /// booked with the predicted angular velocity, an O(Δt) error per unit time while it lasts; the
 /// transitions between sticking and sliding are first order too. Measured
-/// (tests/dem/test_energy_balance.cpp): a damped impact closes to 1.9e-3 of the impact energy at
-/// Δt = t_c/50 and 1.1e-4 at t_c/200; sliding to rolling to 8e-8; a settling frictional bed with
-/// rolling friction to 2e-3 of the energy dissipated.
+/// (tests/dem/test_energy_balance.cpp): a damped impact closes to 2e-5 of the impact energy at
+/// Δt = t_c/50 after it (about 2.8e-3 with the predicted velocities); sliding to rolling to 8e-8; a settling
+/// frictional bed with rolling friction to 2e-3 of the energy dissipated; the settling fill of
+/// tests/app/test_energy_diagnostics.cpp to 6.8e-4 of its energy at the default step, first order
+/// (7.3e-3 with the predicted velocities).
 
 #include <string>
 
@@ -73,8 +82,11 @@ namespace dem
 
   /// Whether a stepper keeps an EnergyTally. Off, the force loop compiled for it has no energy
   /// code at all (the same instruction count as before the tally existed, ±0.8 %); on, every
-  /// contact also computes its dissipated power, which costs 6–10 % of a step of a 4096-sphere
-  /// bed (instructions; wall time +1 to +9 %), hence a compile-time choice made once per step.
+  /// contact also computes its dissipated power, which cost 6–10 % of a step of a 4096-sphere
+  /// bed (instructions; wall time +1 to +9 %), and since the rebooking with v^{n+1} also stores
+  /// its dissipative forces per contact: the force phase of a frictional 4096-sphere gas takes
+  /// +50 % with the tally on (0.64 → 1.0 s per 3000 steps, wall time on a shared machine), hence a
+  /// compile-time choice made once per step.
   enum class EnergyTracking
   {
     off,

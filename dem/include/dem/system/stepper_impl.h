@@ -156,6 +156,8 @@ namespace dem
               if constexpr (Law::rotational)
                 p_.angular_velocity[i] += (half * p_.inverse_inertia[i]) * p_.torque[i];
             }
+          if (dissipative_valid_)
+            rebook_dissipation();
           const auto t4 = clock::now();
           times_.integrate += seconds(t1 - t0) + seconds(t4 - t3);
           times_.neighbor += seconds(t2 - t1);
@@ -757,6 +759,99 @@ namespace dem
       }
     };
 
+    /// Generalised dissipative forces on one particle from the last evaluation, by tally
+    /// category: what the booked powers of that evaluation are the power of. They are booked with
+    /// the predicted velocities the dashpots read, v_pred = v^{n+1/2} + ½Δt Fⁿ/m; once the kick
+    /// has given the velocity of t^{n+1}, rebook_dissipation() books them with that instead
+    /// (energy.h).
+    struct DissipativeLoads
+    {
+      Vec3 normal = Vec3::Zero();                                         ///< normal dashpots [N]
+      Vec3 damping_force = Vec3::Zero(), damping_torque = Vec3::Zero();   ///< sticking dashpots
+      Vec3 friction_force = Vec3::Zero(), friction_torque = Vec3::Zero(); ///< sliding contacts
+      Vec3 rolling = Vec3::Zero(); ///< rolling-resistance torques [N m]
+
+      void add(const DissipativeLoads &o)
+      {
+        normal += o.normal;
+        damping_force += o.damping_force;
+        damping_torque += o.damping_torque;
+        friction_force += o.friction_force;
+        friction_torque += o.friction_torque;
+        rolling += o.rolling;
+      }
+      /// Sets the partner's side of one pair contact, only the members the law uses.
+      template <bool tangential, bool rolling>
+      void set_partner(const Vec3 &f_n, const contact::ContactPower &power, const Vec3 &f_t,
+                       const Vec3 &torque, const Vec3 &roll)
+      {
+        normal = f_n;
+        if constexpr (tangential)
+          {
+            const bool sliding = power.sliding_force;
+            friction_force = sliding ? f_t : Vec3::Zero();
+            friction_torque = sliding ? torque : Vec3::Zero();
+            damping_force = sliding ? Vec3::Zero() : f_t;
+            damping_torque = sliding ? Vec3::Zero() : torque;
+          }
+        if constexpr (rolling)
+          this->rolling = roll;
+      }
+      /// Adds one contact's tangential dissipative force `f_t` acting with torque `torque` on
+      /// the particle, in its category.
+      void add_tangential(const contact::ContactPower &power, const Vec3 &f_t, const Vec3 &torque)
+      {
+        if (power.sliding_force)
+          {
+            friction_force += f_t;
+            friction_torque += torque;
+          }
+        else
+          {
+            damping_force += f_t;
+            damping_torque += torque;
+          }
+      }
+    };
+
+    /// Books the dissipation of the last evaluation with the velocities of t^{n+1} that the kick
+    /// has just given, instead of the predicted ones (energy.h): a contact's booked power is
+    /// −F_d·v_pred, the kinetic energy its force removes is −F_d·v^{n+1}·Δt over its window, so
+    /// each particle adds −F_d·(v^{n+1} − v_pred) (and the torques with ω), to this step's half
+    /// of the trapezoid and to P^{n+1} for the next one. Serial: the same sum for any number of
+    /// threads.
+    void rebook_dissipation()
+    {
+      PowerSums c;
+      for (Index i = 0; i < p_.n_particles(); ++i)
+        {
+          const DissipativeLoads &d = dissipative_[i];
+          const Vec3 dv = p_.velocity[i] - v_pred_[i];
+          c.normal_damping -= d.normal.dot(dv);
+          c.tangential_damping -= d.damping_force.dot(dv);
+          c.sliding -= d.friction_force.dot(dv);
+          if constexpr (Law::rotational)
+            {
+              const Vec3 dw = p_.angular_velocity[i] - w_pred_[i];
+              c.tangential_damping -= d.damping_torque.dot(dw);
+              c.sliding -= d.friction_torque.dot(dw);
+              c.rolling -= d.rolling.dot(dw);
+            }
+        }
+      if (half_booked_)
+        {
+          const double h = 0.5 * dt_;
+          tally_.normal_damping += h * c.normal_damping;
+          tally_.tangential_damping += h * c.tangential_damping;
+          tally_.friction += h * c.sliding;
+          tally_.rolling_friction += h * c.rolling;
+        }
+      last_power_.normal_damping += c.normal_damping;
+      last_power_.tangential_damping += c.tangential_damping;
+      last_power_.sliding += c.sliding;
+      last_power_.rolling += c.rolling;
+    }
+
     /// The force evaluation compiled with or without the energy tally, as set.
     void compute_forces_tracked()
     {
@@ -774,6 +869,7 @@ namespace dem
       tally_.friction += now.friction;
       tally_.tangential_stiffness_work += now.stiffness;
       tally_.capillary += now.capillary;
+      half_booked_ = power_valid_; // P^{n+1}'s first half is booked now (rebook_dissipation)
       if (power_valid_)
         {
           const double h = 0.5 * dt_;
@@ -904,7 +1000,14 @@ namespace dem
       double worst = 0.0; // largest overlap / smaller radius, where it is near the limit
       const double overlap_guard = max_overlap_fraction_ * (1.0 - 1e-9);
       if constexpr (tally)
-        row_power_.resize(n);
+        {
+          row_power_.resize(n);
+          dissipative_row_.resize(n);
+          dissipative_j_.resize(list_.n_entries());
+          touching_.resize(list_.n_entries());
+          dissipative_.resize(n);
+        }
+      dissipative_valid_ = tally;
 
       // 1. every neighbour entry: the force on i (and torques), stored per entry
 #pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) if (parallel_) reduction(max : worst)
@@ -918,6 +1021,7 @@ namespace dem
           // row sums in entry order: the gather starts from them (same terms, same order)
           Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
           [[maybe_unused]] PowerSums p_row;
+          [[maybe_unused]] DissipativeLoads d_row;
           for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
             {
               const Index j = list_.neighbor[k];
@@ -954,6 +1058,8 @@ namespace dem
                     }
                   if constexpr (Law::rotational)
                     pair_torque_j_[column_pos_[k]].setZero();
+                  if constexpr (tally)
+                    touching_[column_pos_[k]] = 0;
                   continue;
                 }
               const double dist = std::sqrt(dist2);
@@ -977,10 +1083,14 @@ namespace dem
                   in.v_rel -= (a_i * wi + a_j * wj).cross(in.normal);
                   in.omega_rel = wi - wj;
                 }
-              if constexpr (Law::has_tangential)
-                in.v_rel_mid = p_.velocity[i] - p_.velocity[j] -
-                               (a_i * p_.angular_velocity[i] + a_j * p_.angular_velocity[j])
-                                 .cross(in.normal);
+              if constexpr (Law::reads_mid_velocity)
+                {
+                  in.v_rel_mid = p_.velocity[i] - p_.velocity[j];
+                  if constexpr (Law::rotational)
+                    in.v_rel_mid -=
+                      (a_i * p_.angular_velocity[i] + a_j * p_.angular_velocity[j])
+                        .cross(in.normal);
+                }
               [[maybe_unused]] double roll_j = 1.0; // rolling lever of j over that of i
               if constexpr (Law::has_rolling)
                 {
@@ -994,9 +1104,9 @@ namespace dem
                     }
                 }
               contact::ContactOutput out;
+              [[maybe_unused]] contact::ContactPower power;
               if constexpr (tally)
                 {
-                  contact::ContactPower power;
                   Law::template evaluate<true>(c, in, history_slot(k), out, &power);
                   if constexpr (Law::has_rolling)
                     // the torques −(M_i·ω_i + M_j·ω_j) with M_j = −roll_j M_i, whatever the radii
@@ -1025,12 +1135,36 @@ namespace dem
                   t_row += a_i * t + roll;
                   pair_torque_j_[s] = a_j * t - roll_j * roll;
                 }
+              if constexpr (tally)
+                {
+                  // the same forces and torques as above, their dissipative parts
+                  const Vec3 f_d = power.normal_damping_force * in.normal;
+                  d_row.normal += f_d;
+                  Vec3 f_t = Vec3::Zero(), t = Vec3::Zero(), roll = Vec3::Zero();
+                  if constexpr (Law::has_tangential)
+                    {
+                      f_t = power.tangential_dissipative_force;
+                      t = -in.normal.cross(f_t);
+                      d_row.add_tangential(power, f_t, a_i * t);
+                    }
+                  if constexpr (Law::has_rolling)
+                    {
+                      d_row.rolling += out.rolling_torque;
+                      roll = -roll_j * out.rolling_torque;
+                    }
+                  dissipative_j_[s].template set_partner<Law::has_tangential, Law::has_rolling>(
+                    -f_d, power, -f_t, a_j * t, roll);
+                  touching_[s] = 1;
+                }
             }
           row_force_[i] = f_row;
           if constexpr (Law::rotational)
             row_torque_[i] = t_row;
           if constexpr (tally)
-            row_power_[i] = p_row;
+            {
+              row_power_[i] = p_row;
+              dissipative_row_[i] = d_row;
+            }
         }
 
       // 2. per particle, in a fixed order: gather entries, walls, body force
@@ -1062,17 +1196,26 @@ namespace dem
               Vec3 f = row_force_[i], t = Vec3::Zero();
               if constexpr (Law::rotational)
                 t = row_torque_[i];
+              [[maybe_unused]] DissipativeLoads *dl = nullptr;
+              if constexpr (tally)
+                {
+                  dl = &dissipative_[i];
+                  *dl = dissipative_row_[i];
+                }
               for (std::size_t s = list_.column_start[i]; s < list_.column_start[i + 1]; ++s)
                 {
                   f -= pair_force_[s];
                   if constexpr (Law::rotational)
                     t += pair_torque_j_[s];
+                  if constexpr (tally)
+                    if (touching_[s])
+                      dl->add(dissipative_j_[s]);
                 }
               if (p_.inverse_mass[i] != 0.0)
                 {
                   f += p_.mass[i] * g;
                   if (n_walls > 0)
-                    wall_forces<tally>(i, b, n_mat, f, t, worst);
+                    wall_forces<tally>(i, b, n_mat, f, t, worst, dl);
                 }
               p_.force[i] = f;
               if constexpr (Law::rotational)
@@ -1198,7 +1341,7 @@ namespace dem
     /// `tally`, the contacts' powers added to the block's block_power_[b].
     template <bool tally>
     void wall_forces(const Index i, const std::size_t b, const std::size_t n_mat, Vec3 &f, Vec3 &t,
-                     double &worst)
+                     double &worst, [[maybe_unused]] DissipativeLoads *dl)
     {
       const unsigned int n_walls = system_.walls.n_walls();
       const Vec3 x = p_.position[i];
@@ -1225,9 +1368,12 @@ namespace dem
             in.v_rel -= a * w_pred_[i].cross(wc.normal);
             in.omega_rel = w_pred_[i] - wall.angular_velocity;
           }
-        if constexpr (Law::has_tangential)
-          in.v_rel_mid =
-            p_.velocity[i] - v_wall - a * p_.angular_velocity[i].cross(wc.normal);
+        if constexpr (Law::reads_mid_velocity)
+          {
+            in.v_rel_mid = p_.velocity[i] - v_wall;
+            if constexpr (Law::rotational)
+              in.v_rel_mid -= a * p_.angular_velocity[i].cross(wc.normal);
+          }
         if constexpr (Law::has_rolling)
           in.rolling_radius = r; // eq. (9) against a wall: the particle's radius
         contact::ContactOutput out;
@@ -1236,6 +1382,15 @@ namespace dem
             contact::ContactPower cp;
             Law::template evaluate<true>(c, in, xi, out, &cp);
             block_power_[b].add(cp, weight);
+            // the dissipative parts of the force and torques below (carrying the weight too)
+            dl->normal += (weight * cp.normal_damping_force) * wc.normal;
+            if constexpr (Law::has_tangential)
+              {
+                const Vec3 f_t = weight * cp.tangential_dissipative_force;
+                dl->add_tangential(cp, f_t, -a * wc.normal.cross(f_t));
+              }
+            if constexpr (Law::has_rolling)
+              dl->rolling += weight * out.rolling_torque;
           }
         else
           Law::evaluate(c, in, xi, out);
@@ -1840,6 +1995,12 @@ namespace dem
     PowerSums last_power_;     ///< powers of the last evaluation, P^n (trapezoidal rule)
     bool power_valid_ = false; ///< last_power_ belongs to the previous evaluation
     std::vector<PowerSums> row_power_, block_power_; ///< per particle row, per block (tally)
+    bool half_booked_ = false; ///< the last update_tally() booked the first half of its powers
+    /// DissipativeLoads of the last evaluation: per row (i's side), per entry at column_pos_[k]
+    /// (j's side), per particle; valid when that evaluation kept the tally
+    std::vector<DissipativeLoads> dissipative_row_, dissipative_j_, dissipative_;
+    std::vector<unsigned char> touching_; ///< per entry at column_pos_[k]: dissipative_j_ is set
+    bool dissipative_valid_ = false;
 
     std::vector<InteractionCoefficients> pair_table_; ///< [m_i · n_mat + m_j]
     std::vector<InteractionCoefficients> wall_table_; ///< [wall · n_mat + m]
