@@ -240,9 +240,10 @@ namespace
 // impact energy each, and ContactLaw::boundary_spring_weight closes both. Before this test the
 // exit used the entry's root with the predicted |ḋ| of t^{n+1}, which exceeds the rate that
 // carries the contact out by ½(ωΔt)²(1+σ)|ḋ|: every rebound lost (ωΔt)⁴σ²(1−σ²)/2 of its normal
-// energy (σ the part of the last step in contact), worst 1.9e-4 at f = 0.1 and 2.6e-3 at f = 0.2
-// (measured over 16 phases, sphere on a plane), and with gravity the entry was off by
-// O((ωΔt)² g Δt/v) too (9e-4 on average at f = 0.1 in a 1-D model with g = 0.3 v ω). Now: a
+// energy (σ the part of the last step in contact): measured before, worst over 16 phases 1.9e-4
+// at f = 0.1 and 1.8e-2 at f = 0.3 head-on (plane or pair), 4.8e-5 and 4.5e-3 at 60°; with
+// gravity the entry is off by O((ωΔt)² g Δt/v) unless the weight accounts for the other forces
+// (it does: 9e-4 on average at f = 0.1 without, in a 1-D model with g = 0.3 v ω). Now: a
 // sphere on a plane, head-on, with and without gravity, and at 60° incidence, returns its
 // energy to 1e-12 at f = 0.1 and f = 0.3 for every phase (measured ≤ 1e-14); a pair head-on to
 // 1e-12 too; a pair at 60°, whose overlap is the distance of the centres and so not linear in

@@ -119,7 +119,7 @@ namespace
 // the same for the plane and the pair. Before the dissipation was booked again with the velocity of t^{n+1}
 // (StepperImpl::rebook_dissipation, energy.h) the balance drifted by the O(Δt²) error of booking
 // it with the predicted velocity the dashpot reads, all of one sign: 1.9e-3 and 1.1e-4 at the
-// largest, ≈ 2.8e-3 after the impact at t_c/50 in a 1-D model of the scheme, and the restitution
+// largest, 2.76e-3 and 1.7e-4 after the impact at t_c/50 and t_c/200, and the restitution
 // error was 3.3e-3. Tolerances: dissipation 0.5 % at t_c/50, largest balance error 0.3 % and
 // both shrinking at second order (t_c/200: below 0.1 × the t_c/50 error; second order gives
 // 1/16), the balance after the impact 1e-4 of the impact energy at t_c/50.
