@@ -115,7 +115,7 @@ namespace
     dem::StepperOptions o;
     o.time_step = dt;
     o.n_threads = 1;
-    o.max_overlap_fraction = 1.0;
+    o.max_overlap_fraction = 0.99; // the largest accepted: the map explores steps near instability
     auto stepper = dem::make_stepper(s, o);
     bool touched = false;
     for (long n = 0; n < 2000000; ++n)
@@ -189,7 +189,7 @@ namespace
     dem::StepperOptions o;
     o.time_step_fraction = f;
     o.n_threads = 1;
-    o.max_overlap_fraction = 1.0;
+    o.max_overlap_fraction = 0.99; // the largest accepted: the map explores steps near instability
     o.energy = dem::EnergyTracking::on;
     auto stepper = dem::make_stepper(s, o);
     const double ke0 = s.particles.kinetic_energy();

@@ -84,10 +84,11 @@ def main():
     start = float(scene[feed + 'Start time'])
     inlet = vector(scene[feed + 'Inlet centre'])
     v_feed = vector(scene[feed + 'Velocity'])
-    end = float(scene['Time/End time'])
-    steady = end - 0.25 * (end - start)
-
     diag = read_csv(os.path.join(out, 'diagnostics.csv'))
+    end = diag[-1]['time']  # the run's end (a run may be shortened with --end-time)
+    if not end > start:
+        sys.exit(f'conveyor_report: the run ended at {end} s, before the feed starts at {start} s')
+    steady = end - 0.25 * (end - start)
     flow = read_csv(os.path.join(out, 'mass_flow.csv'))
     spans = [read_csv(os.path.join(out, f'gravel_span_{s + 1}.csv')) for s in range(n_spans)]
     sags = [read_csv(os.path.join(out, f'sag_span_{s + 1}.csv')) for s in range(n_spans)]
@@ -129,7 +130,10 @@ def main():
         print(f'  idler {j + 1} (x = {x:.2f} m): {force:.1f} N; half the adjacent spans\' '
               f'weight {statics:.1f} N')
     belt_weight = q_belt * length
-    v_land = math.sqrt(v_feed[2] ** 2 + 2 * G * max(0.0, inlet[2]))
+    size = 'Insertion 1/Size distribution/'
+    r_mean = 0.5 * (float(scene.get(size + 'Min radius', 0)) + float(scene.get(size + 'Max radius', 0)))
+    # the stream falls from the inlet until a sphere's underside meets the belt
+    v_land = math.sqrt(v_feed[2] ** 2 + 2 * G * max(0.0, inlet[2] - r_mean))
     impact = rate * v_land
     carried = belt_weight + sum(span_mass) * G + impact
     print(f'  supports together {total:.1f} N; belt {belt_weight:.1f} N + gravel on the belt '

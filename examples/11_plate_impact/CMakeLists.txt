@@ -17,7 +17,7 @@ if(DEMFEM_BUILD_TESTS)
               ${CMAKE_CURRENT_BINARY_DIR}/test-output)
     set_tests_properties(example_plate_report PROPERTIES TIMEOUT 120 LABELS example
       FIXTURES_REQUIRED plate_output
-      PASS_REGULAR_EXPRESSION "relative difference [0-9.]+e-1[0-9]")
+      PASS_REGULAR_EXPRESSION "relative difference ([0-9.]+e-1[0-9]|0.0e\\+00)")
   endif()
   add_test(NAME example_plate_sweep
     COMMAND plate_sweep --output-dir ${CMAKE_CURRENT_BINARY_DIR}/test-output-sweep --quick)

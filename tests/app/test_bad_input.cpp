@@ -235,7 +235,7 @@ namespace
          {"@:10: Insertion 1/Inlet v = 2, 0, 0: parallel to Inlet u: the inlet has no area"}},
         {"probe without ids",
          base + two_particles + "subsection Probe 1\n  set Name = p\nend\n",
-         {"@:12: Probe 1/Ids: a probe needs particle ids; valid: at least one id"}},
+         {"@:12: Probe 1/Ids: a probe of particles needs particle ids; valid: at least one id"}},
         {"Hertz wall without material",
          "subsection Contact\n  set Normal law = hertz\nend\n" + base,
          {"@:7: Plane wall 1/Material: a Hertz-Mindlin wall needs a material"}},
