@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/read_csv.h"
 #include "common/unique_dir.h"
 
 #include <algorithm>
@@ -122,26 +123,7 @@ namespace
     return 0;
   }
 
-  /// The columns of a CSV file by name.
-  std::map<std::string, std::vector<double>> read_csv(const std::filesystem::path &file)
-  {
-    std::ifstream in(file);
-    std::string line;
-    std::getline(in, line);
-    std::vector<std::string> names;
-    std::stringstream header(line);
-    for (std::string n; std::getline(header, n, ',');)
-      names.push_back(n);
-    std::map<std::string, std::vector<double>> columns;
-    while (std::getline(in, line))
-      {
-        std::stringstream row(line);
-        std::string v;
-        for (std::size_t k = 0; std::getline(row, v, ','); ++k)
-          columns[names.at(k)].push_back(std::stod(v));
-      }
-    return columns;
-  }
+  using demfem_test::read_csv;
 
   struct CoupledRun
   {
