@@ -266,9 +266,8 @@ namespace app
         if (t.model == StructureSpec::Model::deformable)
           {
             // the coupled stable step for every size the run will hold
-            dem::System sizes = probe;
             const coupling::CoupledStableStep c = coupling::coupled_stable_step(
-                sizes, solid, structure->options.surface, structure->options.surface_material);
+                probe, solid, structure->options.surface, structure->options.surface_material);
             const double dt_s = structure->options.structure_step;
             const double dt_d = built.options.time_step;
             const double m = std::max(1.0, std::ceil(dt_s / dt_d * (1.0 - 1e-12)));

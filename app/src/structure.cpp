@@ -4,6 +4,7 @@
 #include <dem/core/error.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -39,11 +40,6 @@ namespace app
       return p;
     }
   } // namespace
-
-  bool has_structures(const Scene &scene)
-  {
-    return !scene.structures.empty();
-  }
 
   BuiltStructure build_structure(const StructureSpec &spec, const std::string &section,
                                  const Scene &scene, const std::filesystem::path &scene_file,
@@ -127,6 +123,42 @@ namespace app
                       "a mesh whose cells are all of material id 0 (one material per structure)");
         throw blame("", "", e.what(), "");
       }
+
+    // a displacement or sag probe reads the support point nearest to its point: outside a box
+    // structure that is a node far away, a wrong answer, so such a point is refused
+    if (spec.mesh_kind == StructureSpec::MeshKind::box)
+      for (std::size_t k = 0; k < scene.probes.size(); ++k)
+        {
+          const ProbeSpec &q = scene.probes[k];
+          if (q.structure != spec.name ||
+              (q.kind != ProbeSpec::Kind::displacement && q.kind != ProbeSpec::Kind::sag))
+            continue;
+          const double slack =
+              1e-9 * std::hypot(spec.upper.x - spec.lower.x, spec.upper.y - spec.lower.y,
+                                spec.upper.z - spec.lower.z);
+          auto inside = [&](const Vector3 &x) {
+            return x.x >= spec.lower.x - slack && x.x <= spec.upper.x + slack &&
+                   x.y >= spec.lower.y - slack && x.y <= spec.upper.y + slack &&
+                   x.z >= spec.lower.z - slack && x.z <= spec.upper.z + slack;
+          };
+          const std::string range = "a point of the structure's box " + text(spec.lower.x) + ", " +
+                                    text(spec.lower.y) + ", " + text(spec.lower.z) + " ... " +
+                                    text(spec.upper.x) + ", " + text(spec.upper.y) + ", " +
+                                    text(spec.upper.z);
+          const std::string probe = "Probe " + std::to_string(k + 1);
+          for (const auto &[entry, x] :
+               {std::pair{std::string("Point"), q.point}, std::pair{std::string("End point"), q.end_point}})
+            if ((entry == "Point" || q.kind == ProbeSpec::Kind::sag) && !inside(x))
+              {
+                const std::string path = probe + "/" + entry;
+                throw InputError(file, source ? source->line_of(path) : 0, path,
+                                 text(x.x) + ", " + text(x.y) + ", " + text(x.z),
+                                 "outside structure '" + spec.name +
+                                     "': the probe would read the displacement of the nearest "
+                                     "node instead",
+                                 range);
+              }
+        }
 
     // what only the mesh can tell
     const std::vector<unsigned int> ids = b.solid->boundary_ids();

@@ -42,6 +42,4 @@ namespace app
                                  const Scene &scene, const std::filesystem::path &scene_file,
                                  const SourceMap *source);
 
-  /// True when `scene` has a structure of Model = deformable (a run then needs MPI).
-  bool has_structures(const Scene &scene);
 } // namespace app

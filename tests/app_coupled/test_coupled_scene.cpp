@@ -453,6 +453,19 @@ namespace
          "set End point = -1, 1, 1",
          "Probe 2/End point = -1, 1, 1: the region is not a box above Point = 0, 0, 0; valid: End "
          "point > Point in x, y and z"},
+        {"displacement probe outside the structure",
+         plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
+                         "  set Structure = plate\n  set Point = 0.05, 0.05, 0.1\nend\n"),
+         "set Point = 0.05, 0.05, 0.1",
+         "Probe 2/Point = 0.05, 0.05, 0.1: outside structure 'plate': the probe would read the "
+         "displacement of the nearest node instead; valid: a point of the structure's box 0, 0, "
+         "0 ... 0.1, 0.1, 0.004"},
+        {"sag line leaving the structure",
+         plate_scene({}, "subsection Probe 2\n  set Name = s\n  set Kind = sag\n"
+                         "  set Structure = plate\n  set Point = 0, 0.05, 0.004\n"
+                         "  set End point = 0.2, 0.05, 0.004\nend\n"),
+         "set End point = 0.2",
+         "Probe 2/End point = 0.2, 0.05, 0.004: outside structure 'plate'"},
         {"structure probe with particle ids",
          plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
                          "  set Structure = plate\n  set Ids = 0\nend\n"),
