@@ -396,7 +396,7 @@ namespace app
 
   // ------------------------------------------------------------------ OverlapGrid
 
-  OverlapGrid::OverlapGrid(const double cell_size) : cell_(cell_size > 0 ? cell_size : 1.0) {}
+  OverlapGrid::OverlapGrid(const double cell_size) : cell_(cell_size > 0 ? cell_size : 0.0) {}
 
   namespace
   {
@@ -420,6 +420,19 @@ namespace app
 
   void OverlapGrid::add(const Vector3 &x, const double r)
   {
+    // the cell follows the spheres: 2 r of the first one when none was given, and twice the
+    // largest radius once a sphere exceeds the cell (all re-binned: O(N) per doubling), so that
+    // a query scans 3³ cells and not, with a 1 m cell and 1 mm spheres, the whole packing
+    if (cell_ <= 0.0 || r > cell_)
+      {
+        cell_ = std::max(2.0 * r, 2.0 * cell_);
+        cells_.clear();
+        for (std::size_t k = 0; k < centres_.size(); ++k)
+          {
+            const Vector3 &c = centres_[k];
+            cells_.emplace(key(cell_of(c.x, cell_), cell_of(c.y, cell_), cell_of(c.z, cell_)), k);
+          }
+      }
     cells_.emplace(key(cell_of(x.x, cell_), cell_of(x.y, cell_), cell_of(x.z, cell_)),
                    centres_.size());
     centres_.push_back(x);
@@ -437,6 +450,8 @@ namespace app
 
   long OverlapGrid::overlapping(const Vector3 &x, const double r, const double tolerance) const
   {
+    if (centres_.empty())
+      return -1;
     const long reach = cell_of(r + max_radius_, cell_) + 1;
     const long ci = cell_of(x.x, cell_), cj = cell_of(x.y, cell_), ck = cell_of(x.z, cell_);
     long found = -1;

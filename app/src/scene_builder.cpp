@@ -381,7 +381,7 @@ namespace app
 
     // the initial insertions
     built.random = Random(scene.seed);
-    OverlapGrid placed(r_max > 0 ? 2.0 * r_max : 1.0);
+    OverlapGrid placed(2.0 * r_max); // 0 (CSV radii unknown yet): the grid takes them as they come
     for (std::size_t i = 0; i < scene.insertions.size(); ++i)
       {
         const InsertionSpec &in = scene.insertions[i];

@@ -258,3 +258,49 @@ TEST(CoarseGraining, ScalesRadiiAndWarnsBelowTen)
   s.coarse_graining.length = 0.5; // S_n = 16.7: no warning
   EXPECT_TRUE(app::build_scene(s, "scene.prm").warnings.empty());
 }
+
+// The overlap grid of a scene whose radii are not known in advance (a CSV list) starts without a
+// cell size and takes 2 r from the first sphere; a larger sphere later re-bins everything with
+// twice its radius. Checked against the brute-force answer (the lowest overlapping index) for
+// 2000 random queries over a packing of 1 mm spheres with one 20 mm sphere added half way —
+// before, such a grid had 1 m cells and every query scanned the whole packing.
+TEST(OverlapGrid, AdaptsItsCellToTheSpheresAdded)
+{
+  app::OverlapGrid grid(0.0);
+  std::vector<app::Vector3> c;
+  std::vector<double> r;
+  app::Random random(17);
+  auto brute = [&](const app::Vector3 &x, const double rad) {
+    for (std::size_t k = 0; k < c.size(); ++k)
+      {
+        const double d = std::sqrt((c[k].x - x.x) * (c[k].x - x.x) +
+                                   (c[k].y - x.y) * (c[k].y - x.y) +
+                                   (c[k].z - x.z) * (c[k].z - x.z));
+        if (r[k] + rad - d > 0.0)
+          return long(k);
+      }
+    return -1L;
+  };
+  EXPECT_EQ(grid.overlapping({0, 0, 0}, 1.0), -1); // empty
+  for (int k = 0; k < 4000; ++k)
+    {
+      const app::Vector3 x{0.1 * random.uniform(), 0.1 * random.uniform(),
+                           0.1 * random.uniform()};
+      const double rad = k == 2000 ? 0.02 : 0.001;
+      c.push_back(x);
+      r.push_back(rad);
+      grid.add(x, rad);
+    }
+  int hits = 0;
+  for (int q = 0; q < 2000; ++q)
+    {
+      const app::Vector3 x{0.12 * random.uniform() - 0.01, 0.12 * random.uniform() - 0.01,
+                           0.12 * random.uniform() - 0.01};
+      const double rad = 0.0005 + 0.003 * random.uniform();
+      const long expected = brute(x, rad);
+      EXPECT_EQ(grid.overlapping(x, rad), expected);
+      hits += expected >= 0;
+    }
+  EXPECT_GT(hits, 100); // the queries do find overlaps
+  EXPECT_LT(hits, 1900); // and misses
+}

@@ -72,10 +72,12 @@ namespace
     double final_error; ///< |balance − its start| after the impact, the contact open [J]
   };
 
-  ImpactResult impact(const bool against_wall, const double steps_per_contact)
+  ImpactResult impact(const bool against_wall, const double steps_per_contact,
+                      const dem::NormalForceSign sign = dem::NormalForceSign::repulsive_only)
   {
     Scene sc;
     dem::System &s = sc.system;
+    s.contact.sign = sign;
     const unsigned m = s.add_material({"steel", 2e11, 0.3, 7800.0});
     s.contact.particle.normk = -k_impact;
     s.contact.particle.ndamp = ndamp;
@@ -102,7 +104,7 @@ namespace
     const double b0 = dem::energy_balance(s, *sc.stepper).total();
     const double err = run_balance(sc, n);
     const double final_error = std::abs(dem::energy_balance(s, *sc.stepper).total() - b0);
-    const double e = dem::restitution_linear(ndamp, dem::NormalForceSign::repulsive_only);
+    const double e = dem::restitution_linear(ndamp, sign);
     const dem::EnergyTally &t = sc.stepper->energy_tally();
     EXPECT_EQ(sc.stepper->n_contacts(), 0u);
     EXPECT_EQ(t.tangential_damping + t.friction + t.rolling_friction, 0.0);
@@ -123,11 +125,19 @@ namespace
 // error was 3.3e-3. Tolerances: dissipation 0.5 % at t_c/50, largest balance error 0.3 % and
 // both shrinking at second order (t_c/200: below 0.1 × the t_c/50 error; second order gives
 // 1/16), the balance after the impact 1e-4 of the impact energy at t_c/50.
+//
+// The same with the tensile convention (the dashpot acts until the overlap is back to zero, and
+// the first step out of contact applies its tail, ContactLaw::separation_tail_force(), booked
+// like the dashpot): dissipated / closed form − 1 = 6.8e-4 at t_c/50 (4.4e-5 at t_c/200), the
+// balance after the impact 2.2e-5 of the impact energy, under the same tolerances.
 TEST(EnergyBalance, DampedNormalImpact)
 {
+  for (const auto sign : {dem::NormalForceSign::repulsive_only, dem::NormalForceSign::tensile_allowed})
   for (const bool wall : {true, false})
     {
-      const ImpactResult coarse = impact(wall, 50.0), fine = impact(wall, 200.0);
+      const ImpactResult coarse = impact(wall, 50.0, sign), fine = impact(wall, 200.0, sign);
+      std::printf("%s\n", sign == dem::NormalForceSign::tensile_allowed ? "tensile allowed"
+                                                                         : "repulsive only");
       const double err_coarse = std::abs(coarse.dissipated / coarse.expected - 1.0);
       const double err_fine = std::abs(fine.dissipated / fine.expected - 1.0);
       std::printf("  %s: dissipated / closed form - 1 = %.2e (t_c/50), %.2e (t_c/200); balance "

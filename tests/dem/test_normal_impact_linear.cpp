@@ -202,6 +202,9 @@ namespace
       }
     EXPECT_TRUE(touched && d.back() < 0.0) << "the impact did not end within " << max_steps
                                            << " steps";
+    // one step more: the force of the step that ended the contact (the tensile dashpot's tail,
+    // which pair_contacts() does not list, the contact being open) gives its second half-kick
+    stepper->step(1);
     out.e = std::abs(approach_speed()) / v0;
     out.kinetic_out = p.kinetic_energy();
 
@@ -371,19 +374,19 @@ namespace
 // eigenvalues, no simulation — and what the onset and the separation add. At t_c/50: NDAMP 0.1
 // 6.0e-4 of which the map 5.8e-4; 0.3: 2.2e-3, map 1.86e-3; 0.5: 4.7e-3, map 3.40e-3. So the
 // 0.2 % target is below the floor of the scheme for NDAMP ≳ 0.32 whatever the separation does;
-// reaching it needs a better predictor of v^{n+1} in the dashpot (e.g. with the force of two
-// evaluations back), which changes the stability limit and the error map (not done here).
+// reaching it needs a better predictor of v^{n+1} in the dashpot (solving the contact's own
+// dashpot implicitly with its last dashpot rate as state takes the map's error to 1.3e-4 / 1.4e-7
+// at NDAMP 0.3 / 0.5, t_c/50), which changes the stability limit and the error map (not done).
 // Checked: the order ≥ 1.8 over both halvings, the map's error matches its eigenvalue form to
 // 0.2 of itself at NDAMP 0.1 (the boundary part is small there), and the boundary part
 // (measured − map) stays below 1.5e-3 at t_c/50 and shrinks at second order.
-// Printed beside it: the worst error over 32 phases of touch. That one is first order (NDAMP 0.3:
-// 2.3e-2, 1.1e-2, 5.0e-3): in a band of phases of width ~ζωΔt the separation weight ½ + g is
-// given to a step after which the contact does not end (the dashpot's own impulse, lumped into
-// that step, keeps it closed), and the next step adds its own. Not fixed here: it takes a dashpot
-// impulse in the first step out of contact (a 1-D model of that brings the worst phase to
-// 2.6e-3, 6.5e-4, 1.6e-4), i.e. evaluating contacts that have just opened. (32 phases can miss
-// the band, whose width shrinks with Δt: the printed order of the worst case is then not
-// meaningful.)
+// The worst error over 64 phases of touch, for a wall and for equal and unequal pairs, is second
+// order too (order ≥ 1.8, and ≤ 1.3 × the 0.37 phase's error at t_c/50). It was first order
+// (NDAMP 0.3: 2.2e-2, 1.0e-2 at t_c/50, /100): the separation weight ½ + g, up to 3/2, relied on
+// the predicted end of the contact, and in a band of phases where the contact did not end the
+// next step added its own. Now the last touching step weights its dashpot up to t^{n+1/2} at most
+// and the first step out of contact applies the rest, from the overlaps actually reached
+// (ContactLaw::separation_tail_force()): 2.6e-3, 6.5e-4, 1.6e-4.
 TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
 {
   const std::vector<double> steps = {50.0, 100.0, 200.0};
@@ -398,11 +401,15 @@ TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
           const double omega_dt = std::numbers::pi / (n * std::sqrt(1.0 - z * z));
           interior.push_back(interior_restitution(omega_dt, z) / r.e_ref - 1.0);
           double worst = 0.0;
-          for (int k = 0; k < 32; ++k)
-            {
-              const Impact p = run(c, n, (k + 0.5) / 32.0, true);
-              worst = std::max(worst, std::abs(p.e / p.e_ref - 1.0));
-            }
+          for (const Partner partner :
+               {Partner::wall, Partner::equal_sphere, Partner::unequal_sphere})
+            for (int k = 0; k < 64; ++k)
+              {
+                Case cp = c;
+                cp.partner = partner;
+                const Impact p = run(cp, n, (k + 0.5) / 64.0, true);
+                worst = std::max(worst, std::abs(p.e / p.e_ref - 1.0));
+              }
           worst_phase.push_back(worst);
         }
       std::printf("tensile NDAMP %.1f: e error at t_c/50, /100, /200: %+.3e %+.3e %+.3e, order "
@@ -411,8 +418,8 @@ TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
                   z, err[0], err[1], err[2], std::log2(err[0] / err[1]),
                   std::log2(err[1] / err[2]), interior[0], interior[1], interior[2],
                   err[0] - interior[0], err[1] - interior[1], err[2] - interior[2]);
-      std::printf("  worst over 32 phases of touch: %.3e %.3e %.3e, order %.2f %.2f (first order: "
-                  "the separation band, see above)\n",
+      std::printf("  worst over 64 phases of touch, wall and pairs: %.3e %.3e %.3e, order %.2f "
+                  "%.2f\n",
                   worst_phase[0], worst_phase[1], worst_phase[2],
                   std::log2(worst_phase[0] / worst_phase[1]),
                   std::log2(worst_phase[1] / worst_phase[2]));
@@ -422,5 +429,8 @@ TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
         EXPECT_NEAR(err[0], interior[0], 0.2 * std::abs(interior[0]));
       EXPECT_LT(std::abs(err[0] - interior[0]), 1.5e-3);
       EXPECT_LT(std::abs(err[2] - interior[2]), std::abs(err[0] - interior[0]) / 8.0);
+      EXPECT_GT(std::log2(worst_phase[0] / worst_phase[1]), 1.8);
+      EXPECT_GT(std::log2(worst_phase[1] / worst_phase[2]), 1.8);
+      EXPECT_LT(worst_phase[0], 1.3 * std::abs(err[0]));
     }
 }

@@ -72,6 +72,8 @@ namespace app
   class OverlapGrid
   {
   public:
+    /// Cells of `cell_size` [m], grown to twice the largest radius added when a sphere exceeds
+    /// them; 0: chosen from the first sphere (a CSV list whose radii are not known in advance).
     explicit OverlapGrid(const double cell_size);
     void add(const Vector3 &x, const double r);
     /// Index of a sphere overlapping (x, r) by more than `tolerance` [m], or −1.

@@ -41,6 +41,10 @@ namespace dem::contact
     double rolling_radius;
     double parameter;   ///< the normal model's per-contact parameter (pair_/wall_parameter)
     double dt;          ///< time step [s], for the incremental tangential spring
+    /// The caller applies ContactLaw::separation_tail_force() in the first step after a
+    /// tensile contact opens (pairs, analytic walls), so the separation weight stops at 1;
+    /// false where it does not (mesh walls): the weight then reaches up to 3/2.
+    bool separation_tail = true;
   };
 
   /// What a law with a rolling history (rolling::Epsd) knows besides: its own type, so that every
@@ -173,10 +177,16 @@ namespace dem::contact
       const double v_n = in.v_rel.dot(in.normal); // = −ḋ_int
       const double f = onset_fraction(in.overlap, -v_n, in.dt);
       double w = f < 1.0 ? 0.5 + f : 1.0; // dashpot impulse weight at onset
+      double w_n = w;                      // the normal dashpot's
       if (c.normal_force_floor < 0.0) // tensile allowed: the dashpot acts until d = 0
         if (const double g = onset_fraction(in.overlap, v_n, in.dt); g < 1.0)
-          w = 0.5 + g; // and at separation, symmetrically (separation_weight)
-      const double d_n = w * Damping::normal(c, in.m_eff, r.normal_stiffness);
+          {
+            // and at separation, symmetrically (separation weight); the normal dashpot's part
+            // after t^{n+3/2} is left to separation_tail_force(), the tangential one has no tail
+            w = 0.5 + g;
+            w_n = Normal::constant_stiffness && in.separation_tail ? std::min(w, 1.0) : w;
+          }
+      const double d_n = w_n * Damping::normal(c, in.m_eff, r.normal_stiffness);
       double f_el = r.elastic_force;
       if constexpr (std::is_same_v<Normal, normal::LinearLsDyna>)
         {
@@ -298,18 +308,53 @@ namespace dem::contact
      * And the tangential spring is incremented by v_t·fΔt, the slip since touch, not v_t·Δt.
      *
      * Separation weight. With the tensile convention the dashpot acts until the overlap returns to
-     * zero, at t_end = t^{n+1} + d/|ḋ|, and then drops from D ḋ to 0: the same jump as at onset,
-     * mirrored. When the opening contact will have d < 0 at the next evaluation (g = d/(Δt |ḋ|)
-     * < 1), its last dashpot force is weighted by 1/2 + g, the length of [t^{n+1/2}, t_end] over
-     * Δt, instead of acting over the whole window [t^{n+1/2}, t^{n+3/2}]. Both conventions then
-     * converge at second order. (With the repulsive-only default the force reaches zero while
-     * d > 0, continuously, so no weight is needed there.)
+     * zero, at t_end ≈ t^{n+1} + g Δt, g = d/(Δt |ḋ|), and then drops from D ḋ to 0: the same
+     * jump as at onset, mirrored. When t_end falls before t^{n+3/2} (g < 1/2) the last dashpot
+     * force is weighted by 1/2 + g, the length of [t^{n+1/2}, t_end] over Δt; a later end is
+     * covered by the step after, which no longer touches: separation_tail_force() applies the
+     * part [t^{n+3/2}, t_end] from the overlaps actually reached. (The weight 1/2 + g up to 3/2
+     * in one step, the earlier form, relied on the predicted g: where it said "ends before
+     * t^{n+2}" and the contact did not, a band of phases of touch got up to half a window too
+     * much, a first-order error, 4.3e-2 in e at t_c/50 for NDAMP 0.5.) Where no tail follows
+     * (ContactInput::separation_tail false: mesh walls), and for the tangential dashpot, which
+     * has no tail, the weight is the predicted 1/2 + g for g < 1. Both
+     * conventions then converge at second order. (With the repulsive-only default the force
+     * reaches zero while d > 0, continuously, so no weight is needed there.)
      */
     static double onset_fraction(const double overlap, const double overlap_rate, const double dt)
     {
       // (also the separation fraction g = d/(Δt |ḋ|) when called with the opening rate −ḋ)
       const double reach = dt * overlap_rate;
       return overlap < reach ? overlap / reach : 1.0;
+    }
+
+    /**
+     * Tensile convention (floor −∞), the first evaluation after separation: the normal force [N]
+     * (≤ 0, pulling together) of the dashpot's last part, or 0. The overlap went from
+     * `overlap_before` = dⁿ > 0 at the last evaluation to `overlap` = dⁿ⁺¹ ≤ 0 now, so the contact
+     * ended at t_end = t^{n+1} − hΔt, h = −dⁿ⁺¹/(dⁿ − dⁿ⁺¹) (linear in between: the end time to
+     * O(Δt²)). The last evaluation weighted its dashpot up to t^{n+1/2} at most (evaluate(), the
+     * separation weight); the part [t^{n+1/2}, t_end], (1/2 − h)Δt when positive, acts now with
+     * the eq. (6) dashpot at the predicted opening rate `v_n` (= −ḋ > 0). Stateless: it reads only
+     * the two overlaps. Laws whose damping vanishes at zero overlap (Hertz, Tsuji: D ∝ d^{1/4})
+     * have no jump at separation and return 0. Only the normal dashpot is continued; the
+     * tangential one keeps the predicted separation weight (TDAMP with the tensile convention
+     * keeps the band there).
+     */
+    static double separation_tail_force(const InteractionCoefficients &c, const double m_eff,
+                                        const double parameter, const double overlap,
+                                        const double overlap_before, const double v_n)
+    {
+      if constexpr (!Normal::constant_stiffness)
+        return 0.0;
+      else
+        {
+          const double w = 0.5 + overlap / (overlap_before - overlap); // 1/2 − h
+          if (!(w > 0.0) || !(c.normal_force_floor < 0.0))
+            return 0.0;
+          const double k = Normal::response(c, parameter, 0.0).normal_stiffness;
+          return -w * Damping::normal(c, m_eff, k) * v_n; // eq. (6) over (1/2 − h)Δt
+        }
     }
 
     /**

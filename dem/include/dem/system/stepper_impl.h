@@ -960,6 +960,50 @@ namespace dem
       return 0.5 * Law::Normal::response(c, parameter, d).tangential_stiffness * xi.squaredNorm();
     }
 
+    /**
+     * Tensile convention: pair entry k (i with j, centre difference d, |d|² = dist2) does not touch
+     * now; if it did at the last evaluation (x^n = x^{n+1} − Δt v^{n+1/2}), the part of its normal
+     * dashpot after t^{n+1/2} acts now (ContactLaw::separation_tail_force()), as a central force
+     * added to the entry and to i's row sums, with its dissipation booked like the dashpot's.
+     */
+    template <bool tally>
+    void separation_tail(const Index i, const std::size_t k, const InteractionCoefficients &c,
+                         const Vec3 &d,
+                         const double dist2, const double ri, const double rj,
+                         const double inv_mi, const Vec3 &vi, Vec3 &f_row,
+                         [[maybe_unused]] PowerSums &p_row,
+                         [[maybe_unused]] DissipativeLoads &d_row)
+    {
+      const Index j = list_.neighbor[k];
+      const double rsum = ri + rj;
+      const double before = rsum - (d - dt_ * (p_.velocity[i] - p_.velocity[j])).norm();
+      if (!(before > 0.0))
+        return;
+      const double dist = std::sqrt(dist2);
+      const Vec3 normal = d / dist;
+      const double v_n = (vi - v_pred_[j]).dot(normal); // spin has no normal part
+      const double f_n = Law::separation_tail_force(c, 1.0 / (inv_mi + p_.inverse_mass[j]),
+                                                    Law::Normal::pair_parameter(c, ri, rj),
+                                                    rsum - dist, before, v_n);
+      if (f_n == 0.0)
+        return;
+      const Vec3 force = f_n * normal;
+      const std::size_t s = column_pos_[k];
+      pair_force_[s] += force;
+      f_row += force;
+      if constexpr (tally)
+        {
+          contact::ContactPower power;
+          power.normal_damping = -f_n * v_n;
+          power.normal_damping_force = f_n;
+          p_row.add(power, 1.0);
+          d_row.normal += force;
+          dissipative_j_[s].template set_partner<Law::has_tangential, Law::has_rolling>(
+            -force, power, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
+          touching_[s] = 1;
+        }
+    }
+
     /// The contact of particle position x (radius r) with analytic wall w (plane or cylinder),
     /// overlap ≤ 0 when they do not touch (diagnostics of the tally, not hot).
     WallContact analytic_contact(const unsigned int w, const Vec3 &x, const double r) const
@@ -1138,6 +1182,13 @@ namespace dem
                     pair_torque_j_[column_pos_[k]].setZero();
                   if constexpr (tally)
                     touching_[column_pos_[k]] = 0;
+                  if constexpr (Law::Normal::constant_stiffness) // tensile: the dashpot's tail
+                    {
+                      const InteractionCoefficients &c = row[p_.material[j]];
+                      if (c.normal_force_floor < 0.0)
+                        separation_tail<tally>(i, k, c, d, dist2, ri, rj, inv_mi, vi, f_row,
+                                               p_row, d_row);
+                    }
                   continue;
                 }
               const double dist = std::sqrt(dist2);
@@ -1467,6 +1518,8 @@ namespace dem
         in.m_eff = p_.mass[i]; // a wall: m* = m
         in.parameter = Law::Normal::wall_parameter(c, r, wc.effective_radius);
         in.dt = dt_;
+        // analytic walls continue a tensile dashpot after separation, mesh walls do not
+        in.separation_tail = w < system_.walls.planes.size() + system_.walls.cylinders.size();
         in.v_rel = v_pred_[i] - v_wall;
         const double a = r - lever_overlap_share_ * wc.overlap; // lever arm (LeverArm)
         if constexpr (Law::rotational)
@@ -1636,6 +1689,45 @@ namespace dem
         const Vec3 &s = wall.surface_velocity; // conveyor: only its tangential part acts
         return Vec3(wall.velocity_at(wc.point) + s - s.dot(wc.normal) * wc.normal);
       };
+      // tensile convention, an analytic wall contact that touched at the last evaluation and no
+      // longer does: the normal dashpot's tail (ContactLaw::separation_tail_force()). The sphere
+      // is found again with its radius grown by the step's relative motion, Δt(|v^{n+1/2}| +
+      // |v_wall|), which covers the gap opened since.
+      [[maybe_unused]] auto separation_tail = [&](const unsigned int w, const auto &wall,
+                                                  auto &&wall_velocity) {
+        const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
+        if (!(c.normal_force_floor < 0.0))
+          return;
+        const WallContact before = analytic_contact(w, Vec3(x - dt_ * p_.velocity[i]), r);
+        if (!(before.overlap > 0.0))
+          return;
+        const double grow =
+          dt_ * (p_.velocity[i].norm() + wall.velocity_at(x).norm()) + before.overlap;
+        WallContact now;
+        if (!wall.contact(x, r + grow, now))
+          return;
+        now.overlap -= grow; // the overlap of the sphere itself, ≤ 0
+        const Vec3 v_wall = wall_velocity(now);
+        const double v_n = (v_pred_[i] - v_wall).dot(now.normal);
+        const double f_n = Law::separation_tail_force(
+          c, p_.mass[i], Law::Normal::wall_parameter(c, r, now.effective_radius), now.overlap,
+          before.overlap, v_n);
+        if (f_n == 0.0)
+          return;
+        const Vec3 force = f_n * now.normal; // central: no torque on the sphere
+        f += force;
+        block_wall_force_[b * n_walls + w] -= force;
+        block_wall_torque_[b * n_walls + w] += (now.point - wall.pivot).cross(-force);
+        if constexpr (tally)
+          {
+            contact::ContactPower cp;
+            cp.normal_damping = -f_n * v_n;
+            cp.normal_damping_force = f_n;
+            block_power_[b].add(cp, 1.0);
+            dl->normal += force;
+            block_power_[b].wall += force.dot(v_wall);
+          }
+      };
       WallContact wc;
       unsigned int w = 0;
       const std::uint64_t reach = plane_reach_[i] | planes_always_;
@@ -1662,6 +1754,8 @@ namespace dem
                 if constexpr (Law::has_cohesion)
                   stretched_wall_bridge(w, wall);
                 drop(w);
+                if constexpr (Law::Normal::constant_stiffness)
+                  separation_tail(w, wall, [&](const WallContact &c) { return surface(wall, c); });
               }
             ++w;
           }
@@ -1678,6 +1772,9 @@ namespace dem
               if constexpr (Law::has_cohesion)
                 stretched_wall_bridge(w, wall);
               drop(w);
+              if constexpr (Law::Normal::constant_stiffness)
+                separation_tail(w, wall,
+                                [&](const WallContact &c) { return wall.velocity_at(c.point); });
             }
           ++w;
         }
