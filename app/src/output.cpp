@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -21,12 +22,13 @@ namespace app
       return b;
     }
 
-    void vec3_array(std::ostringstream &o, const char *name, const std::vector<Vec3> &values)
+    void vec3_array(std::ostream &o, const char *name, const std::vector<Vec3> &values)
     {
       o << "        <DataArray type=\"Float64\" Name=\"" << name
         << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      char b[96];
       for (const Vec3 &v : values)
-        o << number(v.x()) << ' ' << number(v.y()) << ' ' << number(v.z()) << '\n';
+        o.write(b, std::snprintf(b, sizeof b, "%.17g %.17g %.17g\n", v.x(), v.y(), v.z()));
       o << "        </DataArray>\n";
     }
 
@@ -51,7 +53,8 @@ namespace app
     };
   } // namespace
 
-  void write_file_atomically(const std::filesystem::path &path, const std::string &content)
+  void write_file_atomically(const std::filesystem::path &path,
+                             const std::function<void(std::ostream &)> &write)
   {
     const std::filesystem::path temporary = path.string() + ".tmp";
     std::error_code ec;
@@ -59,7 +62,16 @@ namespace app
       std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
       if (!out)
         throw std::runtime_error("cannot write '" + temporary.string() + "'");
-      out.write(content.data(), static_cast<std::streamsize>(content.size()));
+      try
+        {
+          write(out);
+        }
+      catch (...)
+        {
+          out.close();
+          std::filesystem::remove(temporary, ec);
+          throw;
+        }
       out.flush();
       if (!out)
         {
@@ -78,11 +90,17 @@ namespace app
       }
   }
 
-  std::string particles_vtu(const dem::System &system)
+  void write_file_atomically(const std::filesystem::path &path, const std::string &content)
+  {
+    write_file_atomically(path, [&content](std::ostream &out) {
+      out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    });
+  }
+
+  void write_particles_vtu(std::ostream &o, const dem::System &system)
   {
     const dem::ParticleStore &p = system.particles;
     const std::size_t n = p.n_particles();
-    std::ostringstream o;
     o << "<?xml version=\"1.0\"?>\n"
          "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
          "  <UnstructuredGrid>\n"
@@ -91,12 +109,13 @@ namespace app
     vec3_array(o, "position", p.position);
     o << "      </Points>\n      <Cells>\n"
          "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    char b[48];
     for (std::size_t i = 0; i < n; ++i)
-      o << i << '\n';
+      o.write(b, std::snprintf(b, sizeof b, "%zu\n", i));
     o << "        </DataArray>\n"
          "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
-      o << i + 1 << '\n';
+      o.write(b, std::snprintf(b, sizeof b, "%zu\n", i + 1));
     o << "        </DataArray>\n"
          "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
@@ -109,7 +128,7 @@ namespace app
     o << "        </DataArray>\n"
          "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
     for (const double r : p.radius)
-      o << number(r) << '\n';
+      o.write(b, std::snprintf(b, sizeof b, "%.17g\n", r));
     o << "        </DataArray>\n";
     vec3_array(o, "velocity", p.velocity);
     vec3_array(o, "angular_velocity", p.angular_velocity);
@@ -120,8 +139,8 @@ namespace app
       o << m << '\n';
     o << "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n"
          "</VTKFile>\n";
-    return o.str();
   }
+
 
   std::string walls_vtu(const dem::System &system, const Vec3 &lo, const Vec3 &hi)
   {

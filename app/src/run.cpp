@@ -839,7 +839,8 @@ namespace app
         char name[64];
         const std::size_t k = state_.particle_snapshots.size();
         std::snprintf(name, sizeof name, "particles_%06zu.vtu", k);
-        write_file_atomically(directory_ / name, particles_vtu(s_));
+        write_file_atomically(directory_ / name,
+                              [this](std::ostream &out) { write_particles_vtu(out, s_); });
         state_.particle_snapshots.emplace_back(s_.time, name);
         write_file_atomically(directory_ / "particles.pvd", pvd(state_.particle_snapshots));
 

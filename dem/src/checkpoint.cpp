@@ -336,27 +336,92 @@ namespace dem
     return h.h;
   }
 
+  namespace
+  {
+    /// Counts what is written to it and keeps nothing: the sizes of the sections, before they are
+    /// written for real.
+    class CountingBuffer : public std::streambuf
+    {
+    public:
+      std::uint64_t count = 0;
+
+    protected:
+      int_type overflow(const int_type c) override
+      {
+        if (!traits_type::eq_int_type(c, traits_type::eof()))
+          ++count;
+        return traits_type::not_eof(c);
+      }
+      std::streamsize xsputn(const char *, const std::streamsize n) override
+      {
+        count += static_cast<std::uint64_t>(n);
+        return n;
+      }
+    };
+
+    /// Writes through to a FILE in 1 MiB blocks and keeps the running FNV-1a hash of every byte.
+    class HashingFileBuffer : public std::streambuf
+    {
+    public:
+      HashingFileBuffer(std::FILE *file, const std::uint64_t hash) : file_(file), hash(hash)
+      {
+        setp(block_.data(), block_.data() + block_.size());
+      }
+      std::uint64_t hash;
+      bool failed = false;
+
+    protected:
+      int_type overflow(const int_type c) override
+      {
+        if (!drain())
+          return traits_type::eof();
+        if (!traits_type::eq_int_type(c, traits_type::eof()))
+          {
+            *pptr() = traits_type::to_char_type(c);
+            pbump(1);
+          }
+        return traits_type::not_eof(c);
+      }
+      int sync() override { return drain() ? 0 : -1; }
+
+    private:
+      bool drain()
+      {
+        const std::size_t n = static_cast<std::size_t>(pptr() - pbase());
+        hash = fnv1a_64(pbase(), n, hash);
+        if (n > 0 && std::fwrite(pbase(), 1, n, file_) != n)
+          failed = true;
+        setp(block_.data(), block_.data() + block_.size());
+        return !failed;
+      }
+      std::FILE *file_;
+      std::array<char, 1 << 20> block_{};
+    };
+  } // namespace
+
   void write_checkpoint(const std::string &path, const System &system, const Stepper &stepper,
                         const std::string &user_data)
   {
     using Reason = CheckpointError::Reason;
-    // each section length-prefixed, so that a reader can skip to the user data
-    std::ostringstream system_section(std::ios::binary), stepper_section(std::ios::binary);
-    write_system_state(system_section, system);
-    stepper.write_state(stepper_section);
-    std::ostringstream body(std::ios::binary);
-    write_string(body, std::move(system_section).str());
-    write_string(body, std::move(stepper_section).str());
-    write_string(body, user_data);
-    const std::string payload = std::move(body).str();
-
+    // Streamed, never held whole in memory (a 1e6-particle checkpoint is ≈ 270 MB): a first pass
+    // counts each section (the layout puts its length before it, and the header the payload's),
+    // the second writes them through a buffer that hashes as it goes, and the checksum is put
+    // into the header last. Serialisation is deterministic, so both passes give the same bytes.
+    std::uint64_t system_size = 0, stepper_size = 0;
+    {
+      CountingBuffer counter;
+      std::ostream counted(&counter);
+      write_system_state(counted, system);
+      system_size = counter.count;
+      counter.count = 0;
+      stepper.write_state(counted);
+      stepper_size = counter.count;
+    }
     Header h;
     h.version = checkpoint_format_version;
     h.fingerprint = scene_fingerprint(system);
-    h.payload_size = payload.size();
-    std::string header = encode_header(h);
-    h.checksum = checksum_of(header, payload);
-    header = encode_header(h);
+    h.payload_size = 3 * sizeof(std::uint64_t) + system_size + stepper_size + user_data.size();
+    const std::string header = encode_header(h); // checksum 0 until the end
 
     // write beside the target and rename over it: a reader sees the old file or the new one
     const std::string tmp = path + ".tmp";
@@ -364,10 +429,29 @@ namespace dem
     if (!f)
       throw CheckpointError(Reason::io_error, path,
                             "cannot create '" + tmp + "': " + std::strerror(errno));
-    const bool written = std::fwrite(header.data(), 1, header.size(), f) == header.size() &&
-                         std::fwrite(payload.data(), 1, payload.size(), f) == payload.size() &&
-                         std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-    const int write_errno = errno;
+    bool written = std::fwrite(header.data(), 1, header.size(), f) == header.size();
+    int write_errno = errno;
+    if (written)
+      {
+        HashingFileBuffer buffer(f, fnv1a_64(header.data(), checksummed_header, fnv1a_offset));
+        std::ostream out(&buffer);
+        write<std::uint64_t>(out, system_size);
+        write_system_state(out, system);
+        write<std::uint64_t>(out, stepper_size);
+        stepper.write_state(out);
+        write_string(out, user_data);
+        out.flush();
+        written = out.good() && !buffer.failed;
+        write_errno = errno;
+        h.checksum = buffer.hash;
+        const std::string final_header = encode_header(h);
+        written = written && std::fseek(f, 0, SEEK_SET) == 0 &&
+                  std::fwrite(final_header.data(), 1, final_header.size(), f) ==
+                    final_header.size() &&
+                  std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+        if (!written && write_errno == 0)
+          write_errno = errno;
+      }
     if (std::fclose(f) != 0 || !written)
       {
         std::remove(tmp.c_str());

@@ -7,6 +7,8 @@
 #include <dem/system/system.h>
 
 #include <filesystem>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,9 +20,15 @@ namespace app
   /// Throws std::runtime_error naming the file when it cannot be written.
   void write_file_atomically(const std::filesystem::path &path, const std::string &content);
 
+  /// The same with the content streamed by `write` into the temporary file, never held in memory
+  /// whole (a 1e6-particle snapshot is ≈ 0.5 GB of text); an exception from `write` removes the
+  /// temporary file and propagates.
+  void write_file_atomically(const std::filesystem::path &path,
+                             const std::function<void(std::ostream &)> &write);
+
   /// Particles as a VTK UnstructuredGrid of vertices, with point data id, radius, velocity,
-  /// angular_velocity, force, torque and material.
-  std::string particles_vtu(const dem::System &system);
+  /// angular_velocity, force, torque and material, written to `out`.
+  void write_particles_vtu(std::ostream &out, const dem::System &system);
 
   /**
    * Walls as a VTK UnstructuredGrid of polygons, with cell data wall (index), force and torque
