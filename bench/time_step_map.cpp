@@ -5,8 +5,9 @@
 //
 //   time_step_map [--out DIR] [--quick]
 //
-// prints four tables and, with gnuplot on the PATH, writes DIR/time_step_map.png (DIR defaults to
-// the current directory):
+// prints four tables, writes tables 2 and 3 to DIR/time_step_map.dat (from which
+// `scripts/update-error-map DIR` regenerates the tables of dem/src/time_step.cpp and the README)
+// and, with gnuplot on the PATH, DIR/time_step_map.png (DIR defaults to the current directory):
 //  1. stability of the stepper's in-contact map: the largest ωΔt by bisection on the spectral
 //     radius of its 3×3 amplification matrix, against dem::critical_omega_dt() (the closed form)
 //     and the central-difference form (2/ω)(√(1+ζ²) − ζ) the critical step used before;
@@ -255,7 +256,7 @@ int main(int argc, char **argv)
     }
 
   std::ofstream data(out_dir + "/time_step_map.dat");
-  data << "# law ndamp f worst_restitution_error max_excess gas_drift_per_1e5_steps\n";
+  data << "# law ndamp f worst_restitution_error max_excess gas_drift_per_1e5_steps e_ref\n";
   for (const Law law : {Law::linear, Law::hertz})
     {
       std::printf("\n2./3. %s: restitution at 2 m/s over %d phases of touch, gas drift\n",
@@ -272,7 +273,7 @@ int main(int argc, char **argv)
                           r.max_excess, drift);
               std::fflush(stdout);
               data << (law == Law::linear ? "linear" : "hertz") << ' ' << z << ' ' << f << ' '
-                   << r.worst << ' ' << r.max_excess << ' ' << drift << '\n';
+                   << r.worst << ' ' << r.max_excess << ' ' << drift << ' ' << r.e_ref << '\n';
             }
           data << "\n\n";
         }

@@ -94,14 +94,19 @@ namespace app
            << " % off";
       if (a.creates_energy)
         {
-          what << " and rebounds " << format(100.0 * a.restitution_excess)
-               << " % faster than they should";
+          if (a.largest_restitution > 1.0 + dem::energy_creation_threshold)
+            what << " and rebounds " << format(100.0 * a.restitution_excess)
+                 << " % faster than they should";
           if (!std::isfinite(a.gas_drift))
             what << " (an elastic gas at this fraction blows up)";
+          else if (a.gas_drift > dem::gas_energy_creation_threshold)
+            what << " (an elastic gas at this fraction gains " << format(100.0 * a.gas_drift)
+                 << " % of its energy per 1e5 steps)";
           what << ": this step creates energy";
           const std::string range = "Critical fraction <= " +
                                     format(a.largest_accurate_fraction) +
-                                    " (rebound error <= 1 %), or Allow unstable fraction = true";
+                                    " (rebound error <= 1 %, no energy created), or Allow unstable "
+                                    "fraction = true";
           if (!scene.time.allow_unstable_fraction)
             throw blame(entry, value, what.str(), range);
           built.warnings.push_back(what.str() + "; run anyway (Allow unstable fraction = true)");

@@ -96,9 +96,44 @@ TEST(TimeStepPolicy, FractionThatCreatesEnergyIsRefused)
           << m;
       EXPECT_NE(m.find("this step creates energy"), std::string::npos) << m;
       EXPECT_NE(m.find("Critical fraction <= " + format_like_the_app(a.largest_accurate_fraction) +
-                       " (rebound error <= 1 %), or Allow unstable fraction = true"),
+                       " (rebound error <= 1 %, no energy created), or Allow unstable "
+                       "fraction = true"),
                 std::string::npos)
           << m;
+    }
+}
+
+// NDAMP 0 at f = 0.3: the rebound is exact (round-off), but the map's undamped gas gains 7.8 % of
+// its energy per 1e5 steps there (+1.0 at 0.4, a blow-up at 0.5): refused for the gas, and the
+// accurate range ends below 0.3 (0.23: the gas gains more than 1e-2 from there).
+TEST(TimeStepPolicy, FractionWhoseGasGainsEnergyIsRefused)
+{
+  const dem::FractionAccuracy a =
+      dem::fraction_accuracy(dem::NormalModel::linear_lsdyna, 0.0, 0.3);
+  ASSERT_LT(a.restitution_excess, dem::energy_creation_threshold);
+  ASSERT_GT(a.gas_drift, dem::gas_energy_creation_threshold);
+  ASSERT_TRUE(a.creates_energy);
+  EXPECT_LT(a.largest_accurate_fraction, 0.3);
+  EXPECT_GT(a.largest_accurate_fraction, 0.2);
+  try
+    {
+      build(bouncing(0.3, 0.0));
+      FAIL() << "accepted";
+    }
+  catch (const app::InputError &e)
+    {
+      EXPECT_EQ(std::string(e.what()),
+                "scene.prm:4: Time/Critical fraction = 0.3: Dt = 0.3 x the critical step; the "
+                "measured error map (README, Time step; linear law, NDAMP 0) gives a rebound "
+                "restitution up to " +
+                    format_like_the_app(100.0 * a.restitution_error) +
+                    " % off (an elastic gas at this fraction gains " +
+                    format_like_the_app(100.0 * a.gas_drift) +
+                    " % of its energy per 1e5 steps): this step creates energy; valid: Critical "
+                    "fraction <= " +
+                    format_like_the_app(a.largest_accurate_fraction) +
+                    " (rebound error <= 1 %, no energy created), or Allow unstable fraction = "
+                    "true");
     }
 }
 

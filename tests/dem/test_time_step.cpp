@@ -13,8 +13,10 @@
 //    moment of touch swept over 16 phases of a step; the worst relative restitution error must
 //    stay within the map's figure (dem::fraction_accuracy) + 10 %, at two fractions each:
 //    NDAMP 0 at f = 0.1 and 0.2, NDAMP 0.3 at f = 0.05 and at the largest fraction the map calls
-//    accurate (≤ 1 %). Undamped at f = 0.2 the spring's onset/separation weight is what keeps it
-//    at 1.3e-3: plain Verlet there errs by up to (ωΔt)²/8 = 2 % in e.
+//    accurate (≤ 1 %). Undamped, the spring's onset/separation weight closes the rebound's energy
+//    exactly (plain Verlet errs by up to (ωΔt)²/8 = 2 % in e at f = 0.2): the map reads round-off
+//    there, so the pair is held to 1e-12 (round-off of a few hundred steps, far below any
+//    discretisation error) rather than to 1.1 × the map's round-off.
 #include <dem/contact/restitution.h>
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
@@ -23,6 +25,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -95,8 +98,10 @@ TEST(TimeStep, CriticalStepIsTheStabilityLimitOfTheScheme)
       EXPECT_LE(spectral_radius(0.999 * limit, z), 1.0 + 1e-12) << "NDAMP " << z;
       EXPECT_GT(spectral_radius(1.001 * limit, z), 1.0) << "NDAMP " << z;
       if (z > 0.0)
-        EXPECT_GT(spectral_radius(2.0 * (std::sqrt(1.0 + z * z) - z), z), 1.0 + 1e-3)
-            << "the central-difference limit is stable at NDAMP " << z;
+        {
+          EXPECT_GT(spectral_radius(2.0 * (std::sqrt(1.0 + z * z) - z), z), 1.0 + 1e-3)
+              << "the central-difference limit is stable at NDAMP " << z;
+        }
     }
 }
 
@@ -148,7 +153,8 @@ TEST(TimeStep, RestitutionAtTheAcceptedFractionsIsWithinTheMap)
       const double measured = worst_pair_error(p.ndamp, p.f);
       std::printf("NDAMP %.1f f = %.4f: worst restitution error %.3e (error map %.3e)\n", p.ndamp,
                   p.f, measured, map.restitution_error);
-      EXPECT_LE(measured, 1.1 * map.restitution_error) << "NDAMP " << p.ndamp << ", f " << p.f;
+      EXPECT_LE(measured, std::max(1.1 * map.restitution_error, 1e-12))
+          << "NDAMP " << p.ndamp << ", f " << p.f;
       EXPECT_LE(measured, 0.011) << "NDAMP " << p.ndamp << ", f " << p.f;
     }
 }

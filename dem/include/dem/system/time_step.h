@@ -55,7 +55,8 @@ namespace dem
     /// leaves faster than it came).
     double largest_restitution = 0.0;
     /// The fraction can create energy: a rebound leaves faster than it came by more than
-    /// energy_creation_threshold, or the gas blew up. Refused by `demfem` unless
+    /// energy_creation_threshold, or the gas gains more than gas_energy_creation_threshold of its
+    /// energy per 1e5 steps (or blew up). Refused by `demfem` unless
     /// `Allow unstable fraction = true`.
     bool creates_energy = false;
     /// Largest fraction whose worst restitution error is at most accurate_restitution_error and
@@ -67,6 +68,10 @@ namespace dem
   inline constexpr double accurate_restitution_error = 0.01;
   /// e − 1 above which a rebound is said to create energy (1e-3).
   inline constexpr double energy_creation_threshold = 1e-3;
+  /// Gain of the gas's energy balance per 1e5 steps, over its initial kinetic energy, above which
+  /// a fraction is said to create energy (1e-2): with the rebound exact, the undamped gas is what
+  /// gains (+7.8e-2 at f = 0.3, +1.0 at f = 0.4, a blow-up at 0.5: README "Time step").
+  inline constexpr double gas_energy_creation_threshold = 1e-2;
 
   /**
    * The error map at `fraction` for the normal law and its damping: NDAMP for the linear law;
