@@ -112,7 +112,20 @@ namespace
     if (end_time > 0.0)
       scene.time.end_time = end_time;
     start_mpi_for(scene);
-    const app::RunResult r = app::run_scene(scene, file, &source, options, std::cerr);
+    app::RunResult r;
+    try
+      {
+        r = app::run_scene(scene, file, &source, options, std::cerr);
+      }
+    catch (const dem::CheckpointError &e)
+      {
+        // a refused restart names the scene too; a checkpoint the run fails to write does not
+        // say "restart"
+        const bool restarting = !options.restart.empty() && e.path() == options.restart.string();
+        std::cerr << "demfem: error: " << (restarting ? "cannot restart " + file + ": " : "")
+                  << e.what() << "\n";
+        return 1;
+      }
     switch (r.status)
       {
       case app::RunResult::Status::finished:
@@ -240,7 +253,7 @@ int dispatch(int argc, char **argv)
     }
   catch (const dem::CheckpointError &e)
     {
-      std::cerr << "demfem: error: cannot restart: " << e.what() << "\n";
+      std::cerr << "demfem: error: " << e.what() << "\n";
       return 1;
     }
   catch (const std::exception &e)

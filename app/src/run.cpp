@@ -133,9 +133,10 @@ namespace app
     // 2: outlets (removed energy and count); 3: the state of a deformable structure
     constexpr std::uint32_t state_version = 3;
 
-    /// The blob is the serialised state followed by its own length, so that a restart can find
-    /// it at the end of the checkpoint file (checkpoint.h puts the user data last) before it has
-    /// a System to restore into: it needs the pour-added particles to rebuild that System.
+    /// The blob is the serialised state followed by its own length. A restart reads it with
+    /// dem::read_checkpoint_info() before it has a System to restore into: it needs the
+    /// pour-added particles to rebuild that System. (It used to find it at the end of the file;
+    /// the scene entries of checkpoint format 5 follow it now.)
     std::string encode(const RunState &s)
     {
       std::ostringstream out;
@@ -226,25 +227,6 @@ namespace app
           throw refuse(e.what());
         }
       return s;
-    }
-
-    /// The user data at the end of a verified checkpoint file (see encode()).
-    std::string user_data_of(const std::filesystem::path &path)
-    {
-      std::ifstream in(path, std::ios::binary);
-      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      constexpr std::size_t header = 40, u64 = sizeof(std::uint64_t);
-      if (bytes.size() < header + 2 * u64)
-        return {};
-      std::uint64_t size;
-      std::memcpy(&size, bytes.data() + bytes.size() - u64, u64);
-      if (size > bytes.size() - header - 2 * u64)
-        return {};
-      std::uint64_t stored_length; // the length prefix checkpoint_io::write_string put before it
-      std::memcpy(&stored_length, bytes.data() + bytes.size() - 2 * u64 - size, u64);
-      if (stored_length != size + u64)
-        return {};
-      return bytes.substr(bytes.size() - u64 - size, size + u64);
     }
 
     // ------------------------------------------------------------ diagnostics
@@ -1145,8 +1127,8 @@ namespace app
       void restart()
       {
         const std::string file = options_.restart.string();
-        dem::read_checkpoint_info(file); // header, size and checksum first: refuse garbage early
-        RunState state = decode(user_data_of(options_.restart), file);
+        // header, size and checksum first (refuses garbage early), then the run state
+        RunState state = decode(dem::read_checkpoint_info(file).user_data, file);
         for (const AddedParticle &a : state.added)
           {
             const auto slot = s_.add_particle(Vec3(a.position[0], a.position[1], a.position[2]),

@@ -4,12 +4,15 @@
 
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string_view>
+#include <unordered_map>
 
 #include <unistd.h> // fsync
 
@@ -56,11 +59,150 @@ namespace dem
       return x ^ (x >> 31);
     }
 
-    void hash_common(Hasher &h, const WallCommon &w)
+    // --- the scene's static data, entry by entry ---
+
+    /// One fingerprinted item of the scene, named as the scene language names it where it can:
+    /// `key` identifies it across scenes (section by index), `label` is what a refusal prints.
+    struct SceneEntry
     {
-      h.add(w.name);
-      h.add(w.coupling);
-      h.add(w.material);
+      std::string key, label, value;
+    };
+    using SceneEntries = std::vector<SceneEntry>;
+
+    /// Shortest text that reads back as the same double: any difference of bits shows.
+    std::string exact(const double v)
+    {
+      char b[32];
+      const auto r = std::to_chars(b, b + sizeof b, v);
+      return std::string(b, r.ptr);
+    }
+
+    std::string hex(const std::uint64_t v)
+    {
+      std::ostringstream s;
+      s << "0x" << std::hex << v;
+      return s.str();
+    }
+
+    /// Every static item of the scene the fingerprint covers but the particles (whose radii,
+    /// masses, inertias and materials the system state stores by slot and id).
+    SceneEntries scene_entries(const System &s)
+    {
+      SceneEntries e;
+      auto add = [&e](const std::string &key, const std::string &label, std::string value) {
+        e.push_back({key, label, std::move(value)});
+      };
+      auto add_interaction = [&add](const std::string &key, const std::string &label,
+                                    const InteractionParameters &p) {
+        const std::pair<const char *, double> items[] = {
+          {"NDAMP", p.ndamp},   {"TDAMP", p.tdamp},   {"FRIC", p.fric},
+          {"FRICR", p.fricr},   {"NORMK", p.normk},   {"SHEARK", p.sheark},
+          {"Restitution", p.restitution}};
+        for (const auto &[name, value] : items)
+          add(key + name, label + name, exact(value));
+      };
+      add("particles", "number of particles", std::to_string(s.particles.n_particles()));
+      add("materials", "number of materials", std::to_string(s.materials.size()));
+      for (std::size_t m = 0; m < s.materials.size(); ++m)
+        {
+          const Material &mat = s.materials[m];
+          const std::string key = "Material " + std::to_string(m + 1) + "/";
+          const std::string label = "Material " + std::to_string(m + 1) + " ('" + mat.name + "')/";
+          add(key + "Name", label + "Name", mat.name);
+          add(key + "Young modulus", label + "Young modulus", exact(mat.young_modulus));
+          add(key + "Poisson ratio", label + "Poisson ratio", exact(mat.poisson_ratio));
+          add(key + "Density", label + "Density", exact(mat.density));
+        }
+      const ContactModel &c = s.contact;
+      add("Contact/Normal law", "Contact/Normal law",
+          c.normal == NormalModel::linear_lsdyna ? "linear_lsdyna" : "hertz");
+      add("Contact/Force sign", "Contact/Force sign",
+          c.sign == NormalForceSign::repulsive_only ? "repulsive_only" : "tensile_allowed");
+      add("Contact/Lever arm", "Contact/Lever arm",
+          c.lever_arm == LeverArm::radius ? "radius" : "contact_point");
+      add("Contact/Rolling radius", "Contact/Rolling radius",
+          c.rolling_radius == RollingRadius::particle ? "particle" : "effective");
+      add("Contact/Rolling model", "Contact/Rolling model",
+          c.rolling_model == RollingModel::constant_torque ? "constant_torque" : "epsd");
+      add("Contact/Rolling damping ratio", "Contact/Rolling damping ratio",
+          exact(c.rolling_damping));
+      add_interaction("Contact/", "Contact/", c.particle);
+
+      auto add_wall = [&](const std::string &kind, const std::size_t index, const WallCommon &w) {
+        const std::string key = kind + " " + std::to_string(index + 1) + "/";
+        const std::string label = kind + " " + std::to_string(index + 1) + " ('" + w.name + "')/";
+        add(key + "Name", label + "Name", w.name);
+        add(key + "Material", label + "Material",
+            w.material < 0 ? std::string("rigid")
+            : static_cast<std::size_t>(w.material) < s.materials.size()
+              ? s.materials[static_cast<std::size_t>(w.material)].name
+              : "index " + std::to_string(w.material));
+        add_interaction(key + "Coupling/", label + "Coupling/", w.coupling);
+        return std::make_pair(key, label);
+      };
+      add("plane walls", "number of plane walls", std::to_string(s.walls.planes.size()));
+      for (std::size_t k = 0; k < s.walls.planes.size(); ++k)
+        {
+          const PlaneWall &w = s.walls.planes[k];
+          const auto [key, label] = add_wall("Plane wall", k, w);
+          add(key + "Bounded", label + "Bounded", w.bounded ? "true" : "false");
+          add(key + "Half extents", label + "Half extents",
+              exact(w.half_extent[0]) + ", " + exact(w.half_extent[1]));
+        }
+      add("cylinder walls", "number of cylinder walls", std::to_string(s.walls.cylinders.size()));
+      for (std::size_t k = 0; k < s.walls.cylinders.size(); ++k)
+        {
+          const CylinderWall &w = s.walls.cylinders[k];
+          const auto [key, label] = add_wall("Cylinder wall", k, w);
+          add(key + "Radius", label + "Radius", exact(w.radius));
+          add(key + "Side", label + "Side",
+              w.side == CylinderWall::Side::inside ? "inside" : "outside");
+        }
+      add("mesh walls", "number of mesh walls", std::to_string(s.walls.meshes.size()));
+      for (std::size_t k = 0; k < s.walls.meshes.size(); ++k)
+        {
+          const MeshWall &w = s.walls.meshes[k];
+          const auto [key, label] = add_wall("Mesh wall", k, w);
+          add(key + "Prescribed motion", label + "Prescribed motion",
+              w.prescribed_motion ? "true" : "false");
+          add(key + "Nodes", label + "Nodes", std::to_string(w.node_position.size()));
+          add(key + "Faces", label + "Faces", std::to_string(w.faces.size()));
+          Hasher faces;
+          for (const MeshFace &f : w.faces)
+            {
+              faces.add(f.nodes);
+              faces.add(f.n_nodes);
+              faces.add(f.id);
+            }
+          add(key + "Face connectivity", label + "Face connectivity (hash)", hex(faces.h));
+        }
+      return e;
+    }
+
+    void write_entries(std::ostream &out, const SceneEntries &entries)
+    {
+      write<std::uint64_t>(out, entries.size());
+      for (const SceneEntry &e : entries)
+        {
+          write_string(out, e.key);
+          write_string(out, e.label);
+          write_string(out, e.value);
+        }
+    }
+
+    SceneEntries read_entries(std::istream &in)
+    {
+      const auto n = read<std::uint64_t>(in, "the scene entries");
+      if (n > (std::uint64_t(1) << 32))
+        throw FormatError("the scene entries state an implausible count " + std::to_string(n));
+      SceneEntries entries(n);
+      for (SceneEntry &e : entries)
+        {
+          e.key = read_string(in, "the scene entries");
+          e.label = read_string(in, "the scene entries");
+          e.value = read_string(in, "the scene entries");
+        }
+      return entries;
     }
 
     // --- the System's dynamic state ---
@@ -76,14 +218,6 @@ namespace dem
     {
       return {s.particles.n_particles(), s.materials.size(), s.walls.planes.size(),
               s.walls.cylinders.size(), s.walls.meshes.size(), s.time};
-    }
-
-    std::string describe(const SceneSummary &s)
-    {
-      return std::to_string(s.n_particles) + " particles, " + std::to_string(s.n_materials) +
-             " materials, " + std::to_string(s.n_planes) + " planes, " +
-             std::to_string(s.n_cylinders) + " cylinders, " + std::to_string(s.n_meshes) +
-             " mesh walls";
     }
 
     void write_common(std::ostream &out, const WallCommon &w)
@@ -135,6 +269,98 @@ namespace dem
           write_array(out, w.node_velocity);
           write_array(out, w.node_load);
         }
+    }
+
+    /// What differs between a checkpoint's scene and `s`: its entries (scene_entries()), then,
+    /// with the same particle count, the static data of each particle by stable id, as
+    /// "<entry>: checkpoint <value>, scene <value>", at most four, and how many more.
+    std::string scene_differences(const SceneEntries &stored, const std::string &system_section,
+                                  const System &s)
+    {
+      std::vector<std::string> found;
+      const SceneEntries current = scene_entries(s);
+      std::map<std::string, const SceneEntry *> now;
+      for (const SceneEntry &e : current)
+        now[e.key] = &e;
+      std::map<std::string, bool> seen;
+      for (const SceneEntry &e : stored)
+        {
+          seen[e.key] = true;
+          const auto it = now.find(e.key);
+          if (it == now.end())
+            found.push_back(e.label + ": checkpoint " + e.value + ", not in this scene");
+          else if (it->second->value != e.value)
+            found.push_back(it->second->label + ": checkpoint " + e.value + ", scene " +
+                            it->second->value);
+        }
+      for (const SceneEntry &e : current)
+        if (!seen.count(e.key))
+          found.push_back(e.label + ": not in the checkpoint, scene " + e.value);
+
+      const ParticleStore &p = s.particles;
+      std::istringstream in(system_section, std::ios::binary);
+      const auto summary = read<SceneSummary>(in, "the scene summary");
+      if (found.empty() && summary.n_particles == p.n_particles())
+        {
+          read_vec3(in, "gravity");
+          std::vector<Vec3> skip;
+          for (const char *what : {"particle positions", "particle velocities",
+                                   "particle angular velocities", "particle forces",
+                                   "particle torques"})
+            read_array(in, skip, what);
+          const std::int64_t n = p.n_particles();
+          std::vector<double> radius, mass, inverse_mass, inverse_inertia;
+          std::vector<unsigned int> material;
+          std::vector<ParticleId> id;
+          read_array(in, radius, "particle radii", n);
+          read_array(in, mass, "particle masses", n);
+          read_array(in, inverse_mass, "particle inverse masses", n);
+          read_array(in, inverse_inertia, "particle inverse inertias", n);
+          read_array(in, material, "particle materials", n);
+          read_array(in, id, "particle ids", n);
+          std::unordered_map<ParticleId, Index> slot;
+          for (Index i = 0; i < p.n_particles(); ++i)
+            slot[p.id[i]] = i;
+          for (std::size_t k = 0; k < id.size(); ++k)
+            {
+              const std::string who = "particle id " + std::to_string(id[k]);
+              const auto it = slot.find(id[k]);
+              if (it == slot.end())
+                {
+                  found.push_back(who + ": in the checkpoint, not in this scene");
+                  continue;
+                }
+              const Index i = it->second;
+              auto compare = [&](const char *what, const double stored_value,
+                                 const double scene_value) {
+                if (!(stored_value == scene_value))
+                  found.push_back(who + "/" + what + ": checkpoint " + exact(stored_value) +
+                                  ", scene " + exact(scene_value));
+              };
+              compare("radius", radius[k], p.radius[i]);
+              compare("mass", mass[k], p.mass[i]);
+              if ((inverse_mass[k] == 0.0) != (p.inverse_mass[i] == 0.0))
+                found.push_back(who + "/fixed: checkpoint " +
+                                (inverse_mass[k] == 0.0 ? "true" : "false") + ", scene " +
+                                (p.inverse_mass[i] == 0.0 ? "true" : "false"));
+              else
+                compare("inverse mass", inverse_mass[k], p.inverse_mass[i]);
+              compare("inverse inertia", inverse_inertia[k], p.inverse_inertia[i]);
+              if (material[k] != p.material[i])
+                found.push_back(who + "/material: checkpoint " + std::to_string(material[k] + 1) +
+                                ", scene " + std::to_string(p.material[i] + 1));
+            }
+        }
+      if (found.empty()) // only a hash collision of the fingerprint's inputs could come here
+        return "its scene fingerprint differs from this scene's, but no entry and no particle "
+               "does";
+      constexpr std::size_t shown = 4;
+      std::string d = found[0];
+      for (std::size_t k = 1; k < std::min(shown, found.size()); ++k)
+        d += "; " + found[k];
+      if (found.size() > shown)
+        d += "; and " + std::to_string(found.size() - shown) + " more";
+      return d;
     }
 
     /// Reads into `s`, whose static data the fingerprint has matched.
@@ -289,49 +515,12 @@ namespace dem
         particles += mix(one.h);
       }
     h.add(particles);
-    h.add<std::uint64_t>(s.materials.size());
-    for (const Material &m : s.materials)
+    // the rest from the entries a refusal names, so that a differing fingerprint has an entry
+    // (or a particle) to name (from format version 5 on)
+    for (const SceneEntry &e : scene_entries(s))
       {
-        h.add(m.name);
-        h.add(m.young_modulus);
-        h.add(m.poisson_ratio);
-        h.add(m.density);
-      }
-    h.add(static_cast<int>(s.contact.normal));
-    h.add(static_cast<int>(s.contact.sign));
-    h.add(static_cast<int>(s.contact.lever_arm));      // (from version 4 on)
-    h.add(static_cast<int>(s.contact.rolling_radius)); // (from version 4 on)
-    h.add(static_cast<int>(s.contact.rolling_model));  // (from version 4 on)
-    h.add(s.contact.rolling_damping);
-    h.add(s.contact.particle);
-    h.add<std::uint64_t>(s.walls.planes.size());
-    for (const PlaneWall &w : s.walls.planes)
-      {
-        hash_common(h, w);
-        h.add(w.bounded);
-        h.add(w.half_extent[0]);
-        h.add(w.half_extent[1]);
-      }
-    h.add<std::uint64_t>(s.walls.cylinders.size());
-    for (const CylinderWall &w : s.walls.cylinders)
-      {
-        hash_common(h, w);
-        h.add(w.radius);
-        h.add(static_cast<int>(w.side));
-      }
-    h.add<std::uint64_t>(s.walls.meshes.size());
-    for (const MeshWall &w : s.walls.meshes)
-      {
-        hash_common(h, w);
-        h.add(w.prescribed_motion);
-        h.add<std::uint64_t>(w.node_position.size());
-        h.add<std::uint64_t>(w.faces.size());
-        for (const MeshFace &f : w.faces)
-          {
-            h.add(f.nodes);
-            h.add(f.n_nodes);
-            h.add(f.id);
-          }
+        h.add(e.key);
+        h.add(e.value);
       }
     return h.h;
   }
@@ -348,6 +537,9 @@ namespace dem
     write_string(body, std::move(system_section).str());
     write_string(body, std::move(stepper_section).str());
     write_string(body, user_data);
+    std::ostringstream entries(std::ios::binary);
+    write_entries(entries, scene_entries(system));
+    write_string(body, std::move(entries).str());
     const std::string payload = std::move(body).str();
 
     Header h;
@@ -417,17 +609,21 @@ namespace dem
     std::istringstream in(payload, std::ios::binary);
     if (h.fingerprint != scene_fingerprint(system))
       {
-        std::string detail = "its scene fingerprint differs from this scene's (particles, "
-                             "materials, contact parameters or walls differ)";
+        std::string detail;
         try
           {
-            std::istringstream system_section(read_string(in, "the system state"));
-            const auto stored = read<SceneSummary>(system_section, "the scene summary");
-            detail += "; it was written for " + describe(stored) + ", this scene has " +
-                      describe(summary_of(system));
+            const std::string system_section = read_string(in, "the system state");
+            read_string(in, "the stepper state");
+            read_string(in, "the user data");
+            std::istringstream entries(read_string(in, "the scene entries"), std::ios::binary);
+            detail = scene_differences(read_entries(entries), system_section, system);
           }
-        catch (const FormatError &)
-          {}
+        catch (const FormatError &e)
+          {
+            detail = std::string("its scene fingerprint differs from this scene's, and its "
+                                 "scene entries cannot be read: ") +
+                     e.what();
+          }
         throw CheckpointError(Reason::scene_mismatch, path, detail);
       }
     // On a refusal past this point the System is put back as it was.
@@ -443,8 +639,9 @@ namespace dem
         if (stepper_section.peek() != std::char_traits<char>::eof())
           throw FormatError("bytes follow the stepper state");
         std::string user_data = read_string(in, "the user data");
+        read_string(in, "the scene entries"); // matched: the fingerprint covers them
         if (in.peek() != std::char_traits<char>::eof())
-          throw FormatError("bytes follow the user data");
+          throw FormatError("bytes follow the scene entries");
         return user_data;
       }
     catch (const MismatchError &e)

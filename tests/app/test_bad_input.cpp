@@ -9,6 +9,7 @@
 #include <app/scene_file.h>
 
 #include <dem/core/error.h>
+#include <dem/system/checkpoint.h>
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
 
@@ -17,6 +18,7 @@
 #include "common/unique_dir.h"
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +26,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -521,11 +524,9 @@ TEST(SilentlyWrong, FailedWriteLeavesNoTemporary)
     }
   catch (const std::runtime_error &e)
     {
-      EXPECT_EQ(std::string(e.what()).rfind("cannot rename '" + target + ".tmp' to '" + target +
-                                                "': ",
-                                            0),
-                0u)
-          << e.what();
+      EXPECT_EQ(std::string(e.what()),
+                "cannot rename '" + target + ".tmp' to '" + target + "': " +
+                    std::error_code(EISDIR, std::generic_category()).message());
     }
   EXPECT_FALSE(std::filesystem::exists(target + ".tmp"));
 }
@@ -547,6 +548,64 @@ namespace
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
 } // namespace
+
+// A checkpoint of another scene said "another scene" and listed counts that were identical: it
+// names the entry that differs, both values, the scene and the checkpoint file; exit status 1.
+TEST(SilentlyWrong, CheckpointOfAnotherSceneNamesTheEntry)
+{
+  const demfem_test::UniqueDir dir;
+  const std::string time = "subsection Time\n  set End time = 1e-3\nend\n";
+  const auto scene = [&](const std::string &name, const std::string &fric) {
+    const auto file = dir / name;
+    std::ofstream(file) << base + two_particles + time + "subsection Contact\n  set FRIC = " +
+                               fric + "\nend\n";
+    return file.string();
+  };
+  const std::string a = scene("a.prm", "0.3"), b = scene("b.prm", "0.5");
+  const std::string checkpoint = (dir / "a" / "checkpoint.bin").string();
+  std::string err;
+  ASSERT_EQ(demfem("run " + a + " --quiet --output-dir " + (dir / "a").string(), err), 0) << err;
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  EXPECT_EQ(demfem("run " + b + " --quiet --restart " + checkpoint + " --output-dir " +
+                       (dir / "b").string(),
+                   err),
+            1);
+  EXPECT_EQ(err, "demfem: error: cannot restart " + b + ": checkpoint '" + checkpoint +
+                     "': written for another scene: Contact/FRIC: checkpoint 0.3, scene 0.5\n");
+  // its own scene restarts from it
+  EXPECT_EQ(demfem("run " + a + " --quiet --restart " + checkpoint + " --output-dir " +
+                       (dir / "a2").string(),
+                   err),
+            0)
+      << err;
+}
+
+// A checkpoint whose rename fails (its target is a directory) leaves no `.tmp` file behind, and
+// says which file and why.
+TEST(SilentlyWrong, FailedCheckpointWriteLeavesNoTemporary)
+{
+  const demfem_test::UniqueDir dir;
+  std::filesystem::create_directories(dir / "checkpoint.bin" / "inside");
+  const std::string target = (dir / "checkpoint.bin").string();
+  dem::System s;
+  s.add_material({"rock", 1e7, 0.3, 2600.0});
+  s.add_particle(dem::Vec3(0, 0, 0), 0.01, 0);
+  auto stepper = dem::make_stepper(s, {.time_step_fraction = 0.1});
+  try
+    {
+      dem::write_checkpoint(target, s, *stepper);
+      ADD_FAILURE() << "the checkpoint was written onto a directory";
+    }
+  catch (const dem::CheckpointError &e)
+    {
+      EXPECT_EQ(e.reason(), dem::CheckpointError::Reason::io_error);
+      EXPECT_EQ(std::string(e.what()),
+                "checkpoint '" + target + "': input/output error: cannot rename '" + target +
+                    ".tmp' to it: " + std::error_code(EISDIR, std::generic_category()).message());
+    }
+  EXPECT_FALSE(std::filesystem::exists(target + ".tmp"));
+  EXPECT_TRUE(std::filesystem::is_directory(target)); // what was there is left alone
+}
 
 // `demfem import x.k -o x.k` overwrote the deck with the scene.
 TEST(SilentlyWrong, ImportDoesNotOverwriteTheDeck)
@@ -588,6 +647,20 @@ TEST(SilentlyWrong, NonFiniteReportNamesTheCulprit)
       EXPECT_EQ(e.report().particle, s.particles.id[culprit]);
       EXPECT_EQ(e.report().position, s.particles.position[culprit]);
       EXPECT_NE(e.report().position, dem::Vec3::Zero());
+      // the whole message: its head names the culprit, its cause the overflow (the figures
+      // between them are the culprit's state, checked above)
+      EXPECT_EQ(std::string(e.what()).rfind("blow-up at t = 0 s: particle " +
+                                                std::to_string(s.particles.id[culprit]) +
+                                                " has a non-finite position or velocity "
+                                                "(NaN/Inf); position (",
+                                            0),
+                0u)
+          << e.what();
+      EXPECT_EQ(e.report().cause,
+                "its displacement since the last neighbour-list build (from 1 0 0) overflows "
+                "although position and velocity are finite: a coordinate beyond ~1e154 m; keep "
+                "the scene within a sane domain");
+      EXPECT_EQ(std::string(e.what()), e.report().message());
     }
 }
 

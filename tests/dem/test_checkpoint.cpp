@@ -15,6 +15,7 @@
 #include "common/unique_dir.h"
 
 #include <bit>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -326,12 +327,24 @@ namespace
       EXPECT_TRUE(same_bits(fresh->system.particles.position[5], x0)) << "the scene was modified";
       EXPECT_EQ(fresh->system.time, 0.0);
       std::printf("  refused: %s\n", message.c_str());
+      last_message = message;
+    }
+
+    /// The whole message of the last expect_refused().
+    const std::string &refusal_message() const { return last_message; }
+
+    /// The shortest text that reads back as `v` (how the refusal prints values).
+    static std::string shortest(const double v)
+    {
+      char b[32];
+      return std::string(b, std::to_chars(b, b + sizeof b, v).ptr);
     }
 
     const demfem_test::UniqueDir dir; // removed with its files after the test
     const std::string good = temp_path(dir, "good"), bad = temp_path(dir, "bad");
     std::string bytes;
     std::unique_ptr<Scene> fresh;
+    std::string last_message;
   };
 } // namespace
 
@@ -392,8 +405,11 @@ TEST_F(Refusal, TrailingBytes)
                  "3 bytes follow the payload the header states");
 }
 
+// A checkpoint of another scene names what differs, with both values (it said "another scene"
+// and listed counts that could be identical).
 TEST_F(Refusal, AnotherScene)
 {
+  const std::string head = "checkpoint '" + good + "': written for another scene: ";
   // one particle more
   fresh = make_scene(Law::linear_6dof);
   {
@@ -403,14 +419,41 @@ TEST_F(Refusal, AnotherScene)
     other->stepper = dem::make_stepper(other->system, {.time_step_fraction = 0.1});
     std::swap(fresh, other);
   }
-  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch,
-                 "it was written for 64 particles, 1 materials, 4 planes, 0 cylinders, 1 mesh "
-                 "walls, this scene has 65 particles");
-  // the same count, another friction coefficient
+  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch, "");
+  EXPECT_EQ(refusal_message(), head + "number of particles: checkpoint 64, scene 65");
+  // the same counts, another friction coefficient of the particle contacts
   fresh = make_scene(Law::linear_6dof);
   fresh->system.contact.particle.fric = 0.5;
-  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch,
-                 "its scene fingerprint differs from this scene's");
+  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch, "");
+  EXPECT_EQ(refusal_message(), head + "Contact/FRIC: checkpoint 0.4, scene 0.5");
+  // a wall's coupling and a material: both named, the wall by its index and name
+  fresh = make_scene(Law::linear_6dof);
+  fresh->system.walls.planes[1].coupling.ndamp = 0.25;
+  fresh->system.materials[0].density = 2600.0;
+  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch, "");
+  EXPECT_EQ(refusal_message(),
+            head + "Material 1 ('grain')/Density: checkpoint 2500, scene 2600; Plane wall 2 "
+                   "('back')/Coupling/NDAMP: checkpoint 0.3, scene 0.25");
+  // a mesh wall's faces
+  fresh = make_scene(Law::linear_6dof);
+  std::swap(fresh->system.walls.meshes[0].faces[0].nodes[0],
+            fresh->system.walls.meshes[0].faces[0].nodes[1]);
+  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch, "");
+  EXPECT_EQ(refusal_message().rfind(head + "Mesh wall 1 ('plate')/Face connectivity (hash): "
+                                           "checkpoint 0x",
+                                    0),
+            0u)
+    << refusal_message();
+  // the same entries, one particle of another radius: named by its id
+  fresh = make_scene(Law::linear_6dof);
+  const double r7 = fresh->system.particles.radius[7];
+  fresh->system.particles.radius[7] = 1.01 * r7;
+  expect_refused(good, dem::CheckpointError::Reason::scene_mismatch, "");
+  char expected[200];
+  std::snprintf(expected, sizeof expected, "particle id %llu/radius: checkpoint %s, scene %s",
+                static_cast<unsigned long long>(fresh->system.particles.id[7]),
+                shortest(r7).c_str(), shortest(1.01 * r7).c_str());
+  EXPECT_EQ(refusal_message(), head + expected);
 }
 
 TEST_F(Refusal, AnotherStepper)

@@ -13,7 +13,7 @@
 /// tally. Restoring into a fresh System + Stepper built from the same scene and stepping on gives
 /// the same bits as never having stopped, for any thread count.
 ///
-/// <h3>Format (version 4; the header has not changed since version 2)</h3>
+/// <h3>Format (version 5; the header has not changed since version 2)</h3>
 /// Little-endian, fixed-width fields:
 ///
 ///     offset  size  field
@@ -23,17 +23,24 @@
 ///         16     8  scene fingerprint (uint64, scene_fingerprint())
 ///         24     8  payload size in bytes (uint64)
 ///         32     8  FNV-1a-64 of bytes 0..31 followed by the payload (uint64)
-///         40     …  payload: three length-prefixed sections (uint64 size, then the bytes):
-///                   system state, stepper state (Stepper::write_state()), user data
+///         40     …  payload: four length-prefixed sections (uint64 size, then the bytes):
+///                   system state, stepper state (Stepper::write_state()), user data, scene
+///                   entries
 ///
-/// The user data is last and length-prefixed, so read_checkpoint_info() returns it without a
-/// System to restore into (a driver that must rebuild its scene from it, e.g. particles a pour
-/// added, reads it first).
+/// The user data is length-prefixed and comes before anything a reader needs a System for, so
+/// read_checkpoint_info() returns it without a System to restore into (a driver that must rebuild
+/// its scene from it, e.g. particles a pour added, reads it first). The scene entries are the
+/// scene's static data item by item (materials, contact parameters, walls, each as text, named as
+/// the scene language names it: "Contact/FRIC", "Plane wall 1 ('floor')/Coupling/NDAMP"), from
+/// which the fingerprint is computed: a checkpoint of another scene is refused naming the items
+/// that differ, with both values, or the particle (by id) whose radius, mass, fixed state,
+/// inertia or material differs.
 ///
 /// Checks on reading, in this order, each refusal a CheckpointError with its Reason: the file
 /// opens (io_error); magic (not_a_checkpoint); version (unsupported_version); the file holds the
 /// header and the stated payload (truncated); no trailing bytes and the checksum matches
-/// (corrupt); the fingerprint matches the scene (scene_mismatch); the stepper's law composition,
+/// (corrupt); the fingerprint matches the scene (scene_mismatch: "Contact/FRIC: checkpoint 0.3,
+/// scene 0.5", at most four such items and how many more); the stepper's law composition,
 /// Δt, skin and sizes match (stepper_mismatch). Nothing is modified before all header checks
 /// have passed; a refusal while parsing a payload that passed its checksum (which only a bug can
 /// cause) leaves the System and Stepper in an unspecified state.
@@ -64,9 +71,10 @@ namespace dem
   /// The checkpoint format version this build writes and reads.
   /// 2: EnergyTally::capillary; 3: and tangential_stiffness_work; 4: the EPSD rolling springs
   /// (written only by EPSD laws) and their instantaneous energy terms in the stepper's power
-  /// sums, and lever arm, rolling radius, rolling model and rolling damping in the fingerprint.
+  /// sums, and lever arm, rolling radius, rolling model and rolling damping in the fingerprint;
+  /// 5: the scene entries section, and the fingerprint computed from it.
   /// Older versions are refused (unsupported_version), as before.
-  inline constexpr std::uint32_t checkpoint_format_version = 4;
+  inline constexpr std::uint32_t checkpoint_format_version = 5;
 
   /**
    * 64-bit fingerprint of the scene's static data: particle count and, independent of the slot
