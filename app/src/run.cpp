@@ -91,10 +91,14 @@ namespace app
     }
 
     /// The step before which an event at time t happens: ⌈t/Δt⌉ with a relative slack of 1e-9,
-    /// so that t = 1000 Δt computed with round-off is step 1000, not 1001.
+    /// so that t = 1000 Δt computed with round-off is step 1000, not 1001. An event beyond 2^64
+    /// steps never happens: the conversion saturates (an Output interval of 1e30 s converted to
+    /// 0, made every chunk of steps empty and hung the run).
     std::uint64_t step_of(const double t, const double dt)
     {
-      return static_cast<std::uint64_t>(std::ceil(t / dt * (1.0 - 1e-9)));
+      const double n = std::ceil(t / dt * (1.0 - 1e-9));
+      return n < 0x1p64 ? static_cast<std::uint64_t>(std::max(n, 0.0))
+                        : std::numeric_limits<std::uint64_t>::max();
     }
 
     // ------------------------------------------------------------ the app's checkpoint blob

@@ -580,6 +580,29 @@ TEST(SilentlyWrong, CheckpointOfAnotherSceneNamesTheEntry)
       << err;
 }
 
+// An output interval beyond the run's steps (1e30 s, 1e300 s) converted to step 0: every chunk of
+// steps was empty and `demfem run` hung (SIGTERM included). Such an event never happens now: the
+// run ends, with the diagnostics rows of t = 0 and of the end only.
+TEST(SilentlyWrong, HugeOutputIntervalDoesNotHang)
+{
+  const demfem_test::UniqueDir dir;
+  const auto file = dir / "scene.prm";
+  std::ofstream(file) << base + two_particles +
+                             "subsection Time\n  set End time = 1e-3\nend\n"
+                             "subsection Output\n  set Diagnostics interval = 1e30\n"
+                             "  set VTU interval = 1e300\nend\n";
+  std::string err;
+  EXPECT_EQ(demfem("run " + file.string() + " --quiet --output-dir " + (dir / "o").string(), err),
+            0)
+      << err;
+  std::ifstream csv(dir / "o" / "diagnostics.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(csv, line))
+    ++rows;
+  EXPECT_EQ(rows, 3); // the header, t = 0 and the end
+}
+
 // A checkpoint whose rename fails (its target is a directory) leaves no `.tmp` file behind, and
 // says which file and why.
 TEST(SilentlyWrong, FailedCheckpointWriteLeavesNoTemporary)
