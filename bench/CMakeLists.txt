@@ -25,3 +25,9 @@ target_compile_options(mesh_floor PRIVATE $<$<CONFIG:Release>:-O3>)
 add_executable(time_step_map time_step_map.cpp)
 target_link_libraries(time_step_map PRIVATE demfem::dem demfem_warnings)
 target_compile_options(time_step_map PRIVATE $<$<CONFIG:Release>:-O3>)
+
+# The sphere–face geometry: closest points on quads (flat, belt-like and strongly warped) and
+# triangles, and MeshWall::contacts() on quad and triangle surfaces (issue #14, issue #12 §4).
+add_executable(mesh_contact mesh_contact.cpp)
+target_link_libraries(mesh_contact PRIVATE demfem::dem benchmark::benchmark demfem_warnings)
+target_compile_options(mesh_contact PRIVATE $<$<CONFIG:Release>:-O3>)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -68,7 +69,7 @@ namespace dem
     /// Per-thread work space of MeshWall::contacts(): no allocation once warmed up.
     struct Scratch
     {
-      std::vector<std::uint32_t> faces, edges, nodes, order, parent;
+      std::vector<std::uint32_t> faces, near, edges, nodes, order, parent;
       std::vector<int> weight;
       std::vector<double> key;
       std::vector<std::uint32_t> best;
@@ -153,7 +154,12 @@ namespace dem
     return finish(1.0 - t_bc, t_bc, true);
   }
 
-  FacePoint closest_point_on_quad(const Vec3 &p, const std::array<Vec3, 4> &x)
+  namespace
+  {
+    /// The general search of closest_point_on_quad(): the four edges exactly, and a projected,
+    /// line-searched Newton iteration from two starts. Used where the fast path cannot show the
+    /// distance to be convex on the face (strongly warped or distorted patches).
+    FacePoint closest_point_on_quad_search(const Vec3 &p, const std::array<Vec3, 4> &x)
   {
     FacePoint best;
     best.distance_squared = std::numeric_limits<double>::infinity();
@@ -281,6 +287,121 @@ namespace dem
       newton(0.5 * (s_edge + 0.5), 0.5 * (t_edge + 0.5));
     return best;
   }
+  } // namespace
+
+  FacePoint closest_point_on_quad(const Vec3 &p, const std::array<Vec3, 4> &x)
+  {
+    // x(s, t) = x0 + s b + t c + s t d; f = ½|x − p|², ∇f = Jᵀr with J = [x_s, x_t], r = x − p,
+    // ∇²f = JᵀJ + (r·d) [0 1; 1 0] (x_st = d, x_ss = x_tt = 0).
+    const Vec3 b = x[1] - x[0], c = x[3] - x[0], d = x[0] - x[1] + x[2] - x[3];
+
+    // 1. Convexity certificate. J = J0 + d ⊗ (t − ½, s − ½) with J0 the centre's Jacobian; the
+    //    correction has rank one and norm |d| |(t − ½, s − ½)| ≤ |d|/√2, so (Weyl)
+    //    σ_min(J) ≥ σ0 − |d|/√2 =: σ on the whole square. r·d is bilinear in (s, t): its largest
+    //    magnitude on the square is at a corner, ρ = max_i |(x_i − p)·d|. With μ = σ² − ρ > 0,
+    //    ∇²f ≥ μ I on the square: f is strictly convex there, a stationary point inside is the
+    //    unique minimum, and a boundary point that satisfies the KKT conditions is the minimum.
+    const Vec3 xs0 = b + 0.5 * d, xt0 = c + 0.5 * d;
+    const double a00 = xs0.squaredNorm(), a11 = xt0.squaredNorm(), a01 = xs0.dot(xt0);
+    const double half_gap = 0.5 * (a00 - a11);
+    const double lambda0 = 0.5 * (a00 + a11) - std::sqrt(half_gap * half_gap + a01 * a01);
+    const double dd = d.norm();
+    const double sigma = std::sqrt(std::max(lambda0, 0.0)) - dd * std::numbers::sqrt2 * 0.5;
+    double rho = 0.0;
+    for (unsigned int k = 0; k < 4; ++k)
+      rho = std::max(rho, std::abs((x[k] - p).dot(d)));
+    // 1e-8 of σ² for the round-off of the bounds themselves
+    const double mu = sigma > 0.0 ? sigma * sigma * (1.0 - 1e-8) - rho : -1.0;
+    if (!(mu > 0.0))
+      return closest_point_on_quad_search(p, x);
+
+    auto finish = [&](const double s, const double t, const bool boundary) {
+      FacePoint r;
+      r.xi = s;
+      r.eta = t;
+      r.shape = quad_shape(s, t);
+      r.point = r.shape[0] * x[0] + r.shape[1] * x[1] + r.shape[2] * x[2] + r.shape[3] * x[3];
+      r.distance_squared = (p - r.point).squaredNorm();
+      r.on_boundary = boundary;
+      return r;
+    };
+
+    // 2. Newton from the centre, unconstrained. For a parallelogram (d = 0) f is quadratic and
+    //    the first step is exact. Otherwise the error contracts as e' ≤ (L / 2μ) e², with L a
+    //    Lipschitz constant of ∇²f on the square (its entries are affine in s and t with slopes
+    //    2 x_s·d, 2 x_t·d, so L ≤ 4 |d| (|x_s| + |x_t|) ≤ 4 |d| (|x_s0| + |x_t0| + |d|)): the
+    //    iterate after a step δ is within (L / 2μ) δ² of the minimum, and the iteration stops
+    //    once that is below round-off of the unit square (1e-16).
+    const double contraction = 2.0 * dd * (std::sqrt(a00) + std::sqrt(a11) + dd) / mu;
+    double s = 0.5, t = 0.5;
+    bool converged = false, inside = true;
+    for (unsigned int it = 0; it < 8; ++it)
+      {
+        const Vec3 xs = b + t * d, xt = c + s * d;
+        const Vec3 r = x[0] + s * b + t * c + (s * t) * d - p;
+        const double g0 = r.dot(xs), g1 = r.dot(xt);
+        const double h00 = xs.squaredNorm(), h11 = xt.squaredNorm(), h01 = xs.dot(xt) + r.dot(d);
+        const double det = h00 * h11 - h01 * h01; // ≥ μ² > 0 inside the square
+        const double ds = -(h11 * g0 - h01 * g1) / det, dt = -(h00 * g1 - h01 * g0) / det;
+        s += ds;
+        t += dt;
+        const double step = std::max(std::abs(ds), std::abs(dt));
+        if (!(s >= 0.0 && s <= 1.0 && t >= 0.0 && t <= 1.0))
+          {
+            inside = false;
+            break;
+          }
+        if (contraction * step * step <= 1e-16 || step == 0.0)
+          {
+            converged = true;
+            break;
+          }
+      }
+    if (converged)
+      return finish(s, t, s <= 0.0 || s >= 1.0 || t <= 0.0 || t >= 1.0);
+    if (inside)
+      return closest_point_on_quad_search(p, x); // not converged in 8 steps: never seen
+
+    // 3. The Newton iterate left the square: the best point of the four (straight) edges, exact.
+    //    It is the minimum on the square if no direction into the square descends from it (KKT;
+    //    along its edge it is a minimum already, so at a corner this holds by construction).
+    double best_d2 = std::numeric_limits<double>::infinity(), bs = 0.0, bt = 0.0;
+    for (unsigned int k = 0; k < 4; ++k)
+      {
+        const Vec3 &a = x[k];
+        const Vec3 e = x[(k + 1) % 4] - a;
+        const double u = segment_parameter(p, a, e);
+        const double d2 = (p - (a + u * e)).squaredNorm();
+        if (d2 < best_d2)
+          {
+            best_d2 = d2;
+            switch (k)
+              {
+                case 0:
+                  bs = u, bt = 0.0;
+                  break;
+                case 1:
+                  bs = 1.0, bt = u;
+                  break;
+                case 2:
+                  bs = 1.0 - u, bt = 1.0;
+                  break;
+                default:
+                  bs = 0.0, bt = 1.0 - u;
+                  break;
+              }
+          }
+      }
+    FacePoint edge = finish(bs, bt, true);
+    const Vec3 r = edge.point - p;
+    const double g0 = r.dot(b + bt * d), g1 = r.dot(c + bs * d);
+    const bool kkt_s = (bs <= 0.0 && g0 >= 0.0) || (bs >= 1.0 && g0 <= 0.0) || (bs > 0.0 && bs < 1.0);
+    const bool kkt_t = (bt <= 0.0 && g1 >= 0.0) || (bt >= 1.0 && g1 <= 0.0) || (bt > 0.0 && bt < 1.0);
+    if (kkt_s && kkt_t)
+      return edge;
+    // a descent into the square: the minimum is inside, near this edge
+    return closest_point_on_quad_search(p, x);
+  }
 
   Vec3 MeshWall::face_normal(const unsigned int f, const double xi, const double eta) const
   {
@@ -316,20 +437,24 @@ namespace dem
 
   std::uint64_t MeshWall::topology_checksum() const
   {
-    // FNV-1a over the face connectivity: detects replaced faces at O(n_faces) per step
-    std::uint64_t h = 1469598103934665603ull;
-    auto mix = [&h](const std::uint64_t v) {
-      h ^= v;
-      h *= 1099511628211ull;
-    };
-    mix(faces.size());
+    // FNV-1a over the face connectivity: detects replaced faces at O(n_faces) per step. Four
+    // independent lanes (node k of every face in lane k): a single FNV chain is a serial
+    // multiply per word, and a deforming surface is checked every step.
+    constexpr std::uint64_t prime = 1099511628211ull;
+    std::uint64_t h[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1,
+                          1469598103934665603ull ^ 2, 1469598103934665603ull ^ 3};
     for (const MeshFace &f : faces)
       {
-        mix(f.n_nodes);
-        for (unsigned int k = 0; k < f.n_nodes && k < 4; ++k)
-          mix(f.nodes[k]);
+        const unsigned int m = f.n_nodes;
+        h[0] = (h[0] ^ (std::uint64_t(f.nodes[0]) | std::uint64_t(m) << 32)) * prime;
+        h[1] = (h[1] ^ (m > 1 ? f.nodes[1] : 0xffffffffull)) * prime;
+        h[2] = (h[2] ^ (m > 2 ? f.nodes[2] : 0xffffffffull)) * prime;
+        h[3] = (h[3] ^ (m > 3 ? f.nodes[3] : 0xffffffffull)) * prime;
       }
-    return h;
+    std::uint64_t r = (1469598103934665603ull ^ faces.size()) * prime;
+    for (const std::uint64_t lane : h)
+      r = (r ^ lane) * prime;
+    return r;
   }
 
   void MeshWall::build_topology()
@@ -421,8 +546,9 @@ namespace dem
 
   void MeshWall::update_broad_phase(const double reach)
   {
-    require_in_range("mesh wall '" + name + "': broad-phase reach", reach, 0.0, 1e300,
-                     "0 <= reach [m] (the largest sphere radius)");
+    if (!(reach >= 0.0 && reach <= 1e300)) // the message only when it is needed (every step)
+      require_in_range("mesh wall '" + name + "': broad-phase reach", reach, 0.0, 1e300,
+                       "0 <= reach [m] (the largest sphere radius)");
     bool rebuild = !broad_phase_valid_ || !(reach <= built_reach_);
     if (!topology_valid_ || node_position.size() != topology_n_nodes_ ||
         topology_checksum() != topology_checksum_)
@@ -477,6 +603,14 @@ namespace dem
       x_at_build_ = node_position;
     else
       x_at_build_.clear();
+    // the flat regions hold for the nodes of this build: a static wall only (its nodes stay)
+    if (moves)
+      {
+        face_plane_.clear();
+        face_flat_.clear();
+      }
+    else
+      build_flat_regions();
     if (n_faces == 0)
       {
         n_cells_ = {0, 0, 0};
@@ -514,10 +648,10 @@ namespace dem
 
     // cells about one grown face box wide, so that a face lands in ~8 cells; at most ~4 cells per
     // face, so that an open surface in a large box (a drum) keeps the grid O(n_faces)
-    double h = mean_extent + 2.0 * grow;
+    double h = 0.5 * (mean_extent + 2.0 * grow);
     if (!(h > 0.0))
       h = std::max(extent.maxCoeff(), 1e-300);
-    const double max_cells = std::max(64.0, 4.0 * double(n_faces));
+    const double max_cells = std::max(64.0, 16.0 * double(n_faces));
     for (unsigned int it = 0; it < 100; ++it)
       {
         double product = 1.0;
@@ -568,6 +702,189 @@ namespace dem
       }
   }
 
+  void MeshWall::build_flat_regions()
+  {
+    const std::size_t n_faces = faces.size(), n_nodes = node_position.size();
+    face_plane_.resize(n_faces);
+    face_flat_.assign(n_faces, 0);
+    std::vector<Vec3> centroid(n_faces);
+    for (std::size_t f = 0; f < n_faces; ++f)
+      {
+        const MeshFace &face = faces[f];
+        const unsigned int m = face.n_nodes;
+        const Vec3 &x0 = node_position[face.nodes[0]], &x1 = node_position[face.nodes[1]],
+                   &x2 = node_position[face.nodes[2]];
+        Vec3 c = x0 + x1 + x2;
+        if (m == 4)
+          c += node_position[face.nodes[3]];
+        centroid[f] = c / double(m);
+        // a quad's mean normal is along its diagonals' cross product
+        Vec3 n = m == 3 ? Vec3((x1 - x0).cross(x2 - x0)) :
+                          Vec3((x2 - x0).cross(node_position[face.nodes[3]] - x1));
+        const double len = n.norm();
+        if (!(len > 0.0))
+          continue;
+        n /= len;
+        face_plane_[f] = {n.x(), n.y(), n.z(), n.dot(centroid[f])};
+        double longest = 0.0, off_plane = 0.0;
+        for (unsigned int k = 0; k < m; ++k)
+          {
+            const Vec3 &xk = node_position[face.nodes[k]];
+            longest = std::max(longest, (node_position[face.nodes[(k + 1) % m]] - xk).norm());
+            off_plane = std::max(off_plane, std::abs(n.dot(xk - centroid[f])));
+          }
+        face_flat_[f] = off_plane <= 1e-12 * longest; // planar (a triangle always)
+      }
+
+    // interior edges (two faces) whose faces are coplanar, on either side of the edge
+    std::vector<std::uint32_t> other(edges_.size(), std::numeric_limits<std::uint32_t>::max());
+    for (std::uint32_t f = 0; f < n_faces; ++f)
+      for (unsigned int k = 0; k < faces[f].n_nodes; ++k)
+        if (edges_[face_edges_[f][k]].face != f)
+          other[face_edges_[f][k]] = f;
+    std::vector<std::uint8_t> edge_flat(edges_.size(), 0);
+    for (std::size_t e = 0; e < edges_.size(); ++e)
+      {
+        const Edge &edge = edges_[e];
+        const std::uint32_t f = edge.face, g = other[e];
+        if (edge.coefficient != -1 || g == std::numeric_limits<std::uint32_t>::max() ||
+            !face_flat_[f] || !face_flat_[g])
+          continue;
+        const Vec3 nf(face_plane_[f][0], face_plane_[f][1], face_plane_[f][2]);
+        const Vec3 ng(face_plane_[g][0], face_plane_[g][1], face_plane_[g][2]);
+        const Vec3 &a = node_position[edge.a];
+        const Vec3 ab = node_position[edge.b] - a;
+        const double side_f = ab.cross(centroid[f] - a).dot(nf);
+        const double side_g = ab.cross(centroid[g] - a).dot(nf);
+        edge_flat[e] = nf.cross(ng).norm() <= 1e-12 && side_f * side_g < 0.0;
+      }
+
+    // interior vertices whose edges are all flat and whose corner angles close to 2π (one sheet)
+    std::vector<std::uint8_t> node_flat(n_nodes, 0);
+    std::vector<double> angle(n_nodes, 0.0);
+    for (std::size_t v = 0; v < n_nodes; ++v)
+      node_flat[v] = node_coefficient_[v] == 1;
+    for (std::size_t f = 0; f < n_faces; ++f)
+      {
+        const MeshFace &face = faces[f];
+        const unsigned int m = face.n_nodes;
+        for (unsigned int k = 0; k < m; ++k)
+          {
+            const std::uint32_t v = face.nodes[k];
+            if (!edge_flat[face_edges_[f][k]])
+              node_flat[v] = node_flat[face.nodes[(k + 1) % m]] = 0;
+            const Vec3 u = node_position[face.nodes[(k + 1) % m]] - node_position[v];
+            const Vec3 w = node_position[face.nodes[(k + m - 1) % m]] - node_position[v];
+            angle[v] += std::atan2(u.cross(w).norm(), u.dot(w));
+          }
+      }
+    for (std::size_t v = 0; v < n_nodes; ++v)
+      if (std::abs(angle[v] - 2.0 * std::numbers::pi) > 1e-9)
+        node_flat[v] = 0;
+    for (std::size_t f = 0; f < n_faces; ++f)
+      for (unsigned int k = 0; k < faces[f].n_nodes && face_flat_[f]; ++k)
+        face_flat_[f] = edge_flat[face_edges_[f][k]] && node_flat[faces[f].nodes[k]];
+  }
+
+  bool MeshWall::flat_region_contact(const Vec3 &x, const double r, const double tol,
+                                     const std::span<const std::uint32_t> near,
+                                     std::vector<MeshContact> &out) const
+  {
+    // one plane: every face flat and interior, its plane within 1e-3 tol of the first's over the
+    // reach (so that the full sum's clusters, 1e-9 r wide, would merge what the shortcut merges)
+    const std::array<double, 4> &p0 = face_plane_[near[0]];
+    const Vec3 n0(p0[0], p0[1], p0[2]);
+    const double reach = r + tol, plane_tol = 1e-3 * tol;
+    for (const std::uint32_t g : near)
+      {
+        if (!face_flat_[g])
+          return false;
+        const std::array<double, 4> &pg = face_plane_[g];
+        const double sign = Vec3(pg[0], pg[1], pg[2]).dot(n0) >= 0.0 ? 1.0 : -1.0;
+        if (!(std::abs(pg[0] - sign * p0[0]) * reach <= plane_tol &&
+              std::abs(pg[1] - sign * p0[1]) * reach <= plane_tol &&
+              std::abs(pg[2] - sign * p0[2]) * reach <= plane_tol &&
+              std::abs(pg[3] - sign * p0[3]) <= plane_tol))
+          return false;
+      }
+    const double h = n0.dot(x) - p0[3]; // signed distance to the plane
+    out.clear();
+    if (std::abs(h) > r * (1.0 + 1e-12))
+      return true; // every face at least |h| away: no contact (the full sum drops all at > r)
+
+    // the foot P inside exactly one face by more than 2 tol, and no other face within 2 tol of
+    // it (their boxes first). A face is convex (validate()), so P is within 2 tol of it only if
+    // it is at most 2 tol outside each edge's line. With c_k = (e_k × (P − x_k))·n, the distance
+    // to edge k's line is c_k / |e_k|, and |e_k| ≤ |e_k|_1: c_k > 2 tol |e_k|_1 proves P inside
+    // by more than 2 tol, c_k < −2 tol |e_k|_1 proves it further than that outside.
+    const Vec3 foot = x - h * n0;
+    const double margin = 2.0 * tol;
+    long inside = -1;
+    for (const std::uint32_t g : near)
+      {
+        const std::array<double, 6> &box = face_box_[g];
+        if (foot.x() < box[0] - margin || foot.x() > box[3] + margin ||
+            foot.y() < box[1] - margin || foot.y() > box[4] + margin ||
+            foot.z() < box[2] - margin || foot.z() > box[5] + margin)
+          continue;
+        const MeshFace &face = faces[g];
+        const Vec3 ng(face_plane_[g][0], face_plane_[g][1], face_plane_[g][2]);
+        bool deep = true, away = false;
+        for (unsigned int k = 0; k < face.n_nodes; ++k)
+          {
+            const Vec3 &a = node_position[face.nodes[k]];
+            const Vec3 e = node_position[face.nodes[k + 1 < face.n_nodes ? k + 1 : 0]] - a;
+            const double c = e.cross(foot - a).dot(ng);
+            const double m = margin * e.lpNorm<1>();
+            if (c < -m)
+              {
+                away = true;
+                break;
+              }
+            deep = deep && c > m;
+          }
+        if (away)
+          continue;
+        if (!deep || inside >= 0)
+          return false; // P near an edge, or near a second face: the full sum
+        inside = g;
+      }
+    if (inside < 0)
+      return false;
+
+    // the contact, as the full sum builds it from this face's interior term
+    const MeshFace &face = faces[inside];
+    const FacePoint fp =
+      face.n_nodes == 3 ?
+        closest_point_on_triangle(x, node_position[face.nodes[0]], node_position[face.nodes[1]],
+                                  node_position[face.nodes[2]]) :
+        closest_point_on_quad(x, {node_position[face.nodes[0]], node_position[face.nodes[1]],
+                                  node_position[face.nodes[2]], node_position[face.nodes[3]]});
+    if (fp.on_boundary)
+      return false;
+    if (!(fp.distance_squared < reach * reach))
+      return true;
+    const double distance = std::sqrt(fp.distance_squared);
+    if (!(distance < r))
+      return true;
+    MeshContact c;
+    c.face = static_cast<unsigned int>(inside);
+    c.xi = fp.xi;
+    c.eta = fp.eta;
+    c.shape = fp.shape;
+    c.point = fp.point;
+    c.overlap = r - distance;
+    c.effective_radius = r;
+    c.weight = 1;
+    // face_normal(), which for a triangle is face_plane_'s normal, computed the same way
+    const Vec3 nf = face.n_nodes == 3 ? Vec3(face_plane_[inside][0], face_plane_[inside][1],
+                                             face_plane_[inside][2]) :
+                                        face_normal(c.face, c.xi, c.eta);
+    c.normal = (x - fp.point).dot(nf) >= 0.0 ? nf : Vec3(-nf);
+    out.push_back(c);
+    return true;
+  }
+
   std::span<const std::uint32_t> MeshWall::candidate_faces(const Vec3 &x, const double box_reach,
                                                            std::vector<std::uint32_t> &out) const
   {
@@ -615,6 +932,34 @@ namespace dem
     return out;
   }
 
+  bool MeshWall::may_reach(const Vec3 &x, const double distance) const
+  {
+    if (!broad_phase_valid_)
+      return true;
+    if (faces.empty())
+      return false;
+    if (!x.allFinite() || !(distance >= 0.0))
+      return true; // let contacts() see it
+    thread_local std::vector<std::uint32_t> candidates;
+    const double box_reach = distance + drift_;
+    for (const std::uint32_t f : candidate_faces(x, box_reach, candidates))
+      {
+        const std::array<double, 6> &box = face_box_[f];
+        double box2 = 0.0;
+        for (unsigned int k = 0; k < 3; ++k)
+          {
+            const double below = box[k] - x[k], above = x[k] - box[3 + k];
+            if (below > 0.0)
+              box2 += below * below;
+            else if (above > 0.0)
+              box2 += above * above;
+          }
+        if (box2 < box_reach * box_reach)
+          return true;
+      }
+    return false;
+  }
+
   long MeshWall::crossed_face(const Vec3 &x, const Vec3 &v, const double dt,
                               const double reach) const
   {
@@ -660,7 +1005,8 @@ namespace dem
     return -1;
   }
 
-  void MeshWall::contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out) const
+  void MeshWall::contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out,
+                          const ContactSearch search) const
   {
     out.clear();
     if (!broad_phase_valid_)
@@ -692,11 +1038,11 @@ namespace dem
     const double box_reach = r + tol + drift_;
     const std::span<const std::uint32_t> faces_near = candidate_faces(x, box_reach, s.faces);
 
-    // 2. faces: closest point on each; an edge or vertex is no closer than its faces, so only
-    //    the edges and vertices of faces within reach are candidates
+    // 2. the faces whose box at the build is within reach: most candidates of a cell are out of
+    //    reach of this sphere
+    s.near.clear();
     for (const std::uint32_t f : faces_near)
       {
-        // the face's box first: most candidates of a cell are out of reach of this sphere
         const std::array<double, 6> &box = face_box_[f];
         double box2 = 0.0;
         for (unsigned int k = 0; k < 3; ++k)
@@ -707,8 +1053,21 @@ namespace dem
             else if (above > 0.0)
               box2 += above * above;
           }
-        if (!(box2 < box_reach * box_reach))
-          continue;
+        if (box2 < box_reach * box_reach)
+          s.near.push_back(f);
+      }
+    if (s.near.empty())
+      return;
+
+    // 3. a flat region (see ContactSearch): one face's closest point is the contact
+    if (search == ContactSearch::shortcuts && !face_flat_.empty() &&
+        flat_region_contact(x, r, tol, s.near, out))
+      return;
+
+    // 4. faces: closest point on each; an edge or vertex is no closer than its faces, so only
+    //    the edges and vertices of faces within reach are candidates
+    for (const std::uint32_t f : s.near)
+      {
         const MeshFace &face = faces[f];
         const FacePoint fp =
           face.n_nodes == 3 ?
@@ -732,12 +1091,12 @@ namespace dem
     if (s.terms.empty())
       return;
     // an interior edge or vertex within reach has all its faces (two or more) within reach: a
-    // single face within reach is the contact, and steps 3 to 5 would find nothing to add
+    // single face within reach is the contact, and steps 5 to 7 would find nothing to add
     const bool single_face = s.terms.size() == 1;
     if (single_face)
       s.edges.clear(), s.nodes.clear();
 
-    // 3. interior edges (boundary edges have coefficient 0)
+    // 5. interior edges (boundary edges have coefficient 0)
     std::sort(s.edges.begin(), s.edges.end());
     s.edges.erase(std::unique(s.edges.begin(), s.edges.end()), s.edges.end());
     for (const std::uint32_t e : s.edges)
@@ -762,7 +1121,7 @@ namespace dem
         s.terms.push_back(term);
       }
 
-    // 4. interior vertices
+    // 6. interior vertices
     std::sort(s.nodes.begin(), s.nodes.end());
     s.nodes.erase(std::unique(s.nodes.begin(), s.nodes.end()), s.nodes.end());
     for (const std::uint32_t v : s.nodes)
@@ -778,7 +1137,7 @@ namespace dem
         s.terms.push_back(term);
       }
 
-    // 5. one cluster per point: union of terms closer than tol, by a sweep along a direction
+    // 7. one cluster per point: union of terms closer than tol, by a sweep along a direction
     //    that no mesh is aligned with (along x, the nodes of a structured mesh share their x)
     const std::uint32_t n = static_cast<std::uint32_t>(s.terms.size());
     s.order.resize(n);
@@ -816,7 +1175,7 @@ namespace dem
           s.best[root] = i;
       }
 
-    // 6. a contact per cluster with a non-zero Euler weight
+    // 8. a contact per cluster with a non-zero Euler weight
     for (std::uint32_t i = 0; i < n; ++i)
       {
         if (s.parent[i] != i || s.weight[i] == 0)

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace
 {
@@ -104,4 +106,51 @@ TEST(MeshStatic, MovingFloorIsRefitted)
   const double expected_builds = 1.0 + sunk / (0.5 * radius);
   EXPECT_NEAR(double(s.walls.meshes[0].n_broad_phase_builds()), expected_builds, 1.5)
     << "sunk " << sunk << " m";
+}
+
+// The particles a static mesh cannot reach before the next neighbour-list rebuild are skipped
+// (update_mesh_reach() in the stepper). That changes no contact: a rain of spheres falling onto
+// a static floor at up to 2 m/s (many rebuilds; particles far from the floor at one rebuild
+// reach it before the next) follows bit for bit the trajectories of the same rain on the same
+// floor declared moved every step (mark_nodes_moved(): every particle checked every step).
+TEST(MeshStatic, SkippedParticlesChangeNoContact)
+{
+  dem::System culled = scene(), checked = scene();
+  for (dem::System *s : {&culled, &checked})
+    {
+      s->walls.meshes.push_back(floor_mesh(*s, 20));
+      for (unsigned int k = 0; k < 40; ++k)
+        {
+          const double u = std::sin(7.3 * k), v = std::cos(3.1 * k);
+          s->add_particle(Vec3(0.3 * u, 0.3 * v, (2.0 + 1.3 * k) * radius), radius, 0,
+                          Vec3(0.2 * v, -0.2 * u, -0.05 * k));
+        }
+    }
+  auto sc = dem::make_stepper(culled, {.time_step_fraction = 0.1});
+  auto sk = dem::make_stepper(checked, {.time_step_fraction = 0.1});
+  // to t = 0.45 s: the highest sphere (0.53 m, falling at 1.95 m/s) lands at 0.19 s
+  std::vector<double> lowest(culled.particles.n_particles(), 1.0);
+  while (culled.time < 0.45)
+    {
+      sc->step(1);
+      for (dem::Index i = 0; i < culled.particles.n_particles(); ++i)
+        lowest[i] = std::min(lowest[i], culled.particles.position[i].z());
+      checked.walls.meshes[0].mark_nodes_moved();
+      sk->step(1);
+    }
+  EXPECT_EQ(culled.walls.meshes[0].n_broad_phase_builds(), 1u);
+  EXPECT_GT(sc->phase_times().n_rebuilds, 20u);
+  unsigned int on_floor = 0;
+  for (dem::Index i = 0; i < culled.particles.n_particles(); ++i)
+    {
+      for (unsigned int k = 0; k < 3; ++k)
+        {
+          EXPECT_EQ(culled.particles.position[i][k], checked.particles.position[i][k]) << i;
+          EXPECT_EQ(culled.particles.velocity[i][k], checked.particles.velocity[i][k]) << i;
+          EXPECT_EQ(culled.particles.angular_velocity[i][k],
+                    checked.particles.angular_velocity[i][k]) << i;
+        }
+      on_floor += lowest[i] < radius;
+    }
+  EXPECT_EQ(on_floor, 40u); // every sphere has hit the floor
 }

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -269,6 +270,156 @@ TEST(MeshClosestPoint, NonPlanarQuadMatchesBruteForceSampling)
       EXPECT_LE(fp.xi, 1.0);
       EXPECT_GE(fp.eta, 0.0);
       EXPECT_LE(fp.eta, 1.0);
+    }
+}
+
+namespace
+{
+  /// A reference closest point on a bilinear patch that shares nothing with the library's
+  /// search: the exact minimum on each straight edge, and every local minimum of a 101² sampling
+  /// of the square polished by a plain (unconstrained, undamped) Newton iteration; the smallest
+  /// distance of these. A polished point is kept only inside the square with a zero gradient.
+  double reference_quad_distance(const Vec3 &p, const std::array<Vec3, 4> &x)
+  {
+    auto at = [&x](const double s, const double t) {
+      return (1 - s) * (1 - t) * x[0] + s * (1 - t) * x[1] + s * t * x[2] + (1 - s) * t * x[3];
+    };
+    double best = 1e300;
+    for (unsigned int k = 0; k < 4; ++k)
+      {
+        const Vec3 a = x[k], e = x[(k + 1) % 4] - x[k];
+        const double u = std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (p - a - u * e).norm());
+      }
+    const Vec3 b = x[1] - x[0], c = x[3] - x[0], d = x[0] - x[1] + x[2] - x[3];
+    constexpr unsigned int n = 100;
+    std::vector<double> f((n + 1) * (n + 1));
+    for (unsigned int j = 0; j <= n; ++j)
+      for (unsigned int i = 0; i <= n; ++i)
+        f[j * (n + 1) + i] = (at(double(i) / n, double(j) / n) - p).squaredNorm();
+    for (unsigned int j = 0; j <= n; ++j)
+      for (unsigned int i = 0; i <= n; ++i)
+        {
+          bool local_min = true;
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di)
+              {
+                const int ii = int(i) + di, jj = int(j) + dj;
+                if (ii >= 0 && jj >= 0 && ii <= int(n) && jj <= int(n) &&
+                    f[jj * (n + 1) + ii] < f[j * (n + 1) + i])
+                  local_min = false;
+              }
+          if (!local_min)
+            continue;
+          double s = double(i) / n, t = double(j) / n;
+          for (unsigned int it = 0; it < 50; ++it)
+            {
+              const Vec3 xs = b + t * d, xt = c + s * d, r = at(s, t) - p;
+              const double g0 = r.dot(xs), g1 = r.dot(xt), h00 = xs.dot(xs), h11 = xt.dot(xt),
+                           h01 = xs.dot(xt) + r.dot(d), det = h00 * h11 - h01 * h01;
+              s -= (h11 * g0 - h01 * g1) / det;
+              t -= (h00 * g1 - h01 * g0) / det;
+            }
+          const Vec3 r = at(s, t) - p;
+          const double g = std::hypot(r.dot(b + t * d), r.dot(c + s * d));
+          if (s >= 0 && s <= 1 && t >= 0 && t <= 1 && std::isfinite(g) &&
+              g <= 1e-12 * (1.0 + r.norm()) * (b.norm() + c.norm()))
+            best = std::min(best, r.norm());
+        }
+    return best;
+  }
+
+  /// A random quad: a unit square sheared, stretched and tapered in its plane by up to
+  /// `distortion`, its corners moved out of the plane by up to ±`warp` (rejected while a corner
+  /// normal flips: the library refuses such faces).
+  std::array<Vec3, 4> random_quad(std::mt19937 &rng, const double distortion, const double warp)
+  {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (;;)
+      {
+        std::array<Vec3, 4> x = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};
+        for (Vec3 &e : x)
+          e += Vec3(distortion * u(rng), distortion * u(rng), warp * u(rng));
+        const Vec3 n0 = (x[1] - x[0]).cross(x[3] - x[0]);
+        bool ok = n0.norm() > 1e-3;
+        for (unsigned int k = 1; k < 4; ++k)
+          ok = ok && (x[(k + 1) % 4] - x[k]).cross(x[(k + 3) % 4] - x[k]).dot(n0) > 1e-3;
+        if (ok)
+          return x;
+      }
+  }
+} // namespace
+
+// Random warped quads (warps up to 0.5 of the size, in-plane distortion up to 0.25), points over,
+// beside and far from them: the distance equals the reference minimum (edges exactly, every
+// sampled local minimum polished by Newton) to 1e-12 relative, never below it (it is a point of
+// the patch), and the point interpolates its shape functions.
+TEST(MeshClosestPoint, WarpedQuadsMatchPolishedSampling)
+{
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(-0.5, 1.5), z(-1.0, 1.0), u01(0.0, 1.0);
+  unsigned int n = 0;
+  for (unsigned int q = 0; q < 120; ++q)
+    {
+      const double warp = q < 40 ? 1e-3 * u01(rng) : q < 80 ? 0.05 * u01(rng) : 0.5 * u01(rng);
+      const std::array<Vec3, 4> x = random_quad(rng, 0.25 * u01(rng), warp);
+      for (unsigned int k = 0; k < 25; ++k)
+        {
+          const Vec3 p(u(rng), u(rng), (k < 15 ? 0.2 : 2.0) * z(rng));
+          const dem::FacePoint fp = dem::closest_point_on_quad(p, x);
+          const double d = std::sqrt(fp.distance_squared), ref = reference_quad_distance(p, x);
+          EXPECT_NEAR(d, ref, 1e-12 * std::max(ref, 1e-3))
+            << "quad " << q << " warp " << warp << " point " << p.transpose();
+          const Vec3 at = fp.shape[0] * x[0] + fp.shape[1] * x[1] + fp.shape[2] * x[2] +
+                          fp.shape[3] * x[3];
+          EXPECT_NEAR((at - fp.point).norm(), 0.0, 1e-14);
+          EXPECT_NEAR(std::sqrt((p - at).squaredNorm()), d, 1e-14);
+          EXPECT_TRUE(fp.xi >= 0.0 && fp.xi <= 1.0 && fp.eta >= 0.0 && fp.eta <= 1.0);
+          ++n;
+        }
+    }
+  EXPECT_EQ(n, 3000u);
+}
+
+// Random flat convex quads in a tilted plane: the closest point is the orthogonal projection on
+// the plane where that falls inside the quad, else the nearest point of its edges, to 1e-13
+// (point and distance); the inside/outside flag follows.
+TEST(MeshClosestPoint, FlatQuadsMatchThePlanarProjection)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.5, 1.5), z(-1.0, 1.0), u01(0.0, 1.0);
+  const Frame frame;
+  for (unsigned int q = 0; q < 200; ++q)
+    {
+      const std::array<Vec3, 4> local = random_quad(rng, 0.25 * u01(rng), 0.0);
+      std::array<Vec3, 4> x;
+      for (unsigned int k = 0; k < 4; ++k)
+        x[k] = frame.map(local[k].head<2>(), 0.0);
+      const Vec3 n = frame.normal();
+      for (unsigned int k = 0; k < 20; ++k)
+        {
+          const Vec3 p = frame.map(Eigen::Vector2d(u(rng), u(rng)), z(rng));
+          const Vec3 foot = p - (p - x[0]).dot(n) * n;
+          bool inside = true;
+          for (unsigned int e = 0; e < 4; ++e)
+            inside = inside && (x[(e + 1) % 4] - x[e]).cross(foot - x[e]).dot(n) > 0.0;
+          Vec3 expected = foot;
+          if (!inside)
+            {
+              double best = 1e300;
+              for (unsigned int e = 0; e < 4; ++e)
+                {
+                  const Vec3 a = x[e], v = x[(e + 1) % 4] - x[e];
+                  const Vec3 q_e = a + std::clamp((p - a).dot(v) / v.squaredNorm(), 0.0, 1.0) * v;
+                  if ((p - q_e).norm() < best)
+                    best = (p - q_e).norm(), expected = q_e;
+                }
+            }
+          const dem::FacePoint fp = dem::closest_point_on_quad(p, x);
+          expect_vec_near(fp.point, expected, 1e-13);
+          EXPECT_NEAR(std::sqrt(fp.distance_squared), (p - expected).norm(), 1e-13);
+          EXPECT_EQ(fp.on_boundary, !inside) << "quad " << q << " point " << p.transpose();
+        }
     }
 }
 
@@ -649,6 +800,100 @@ TEST(MeshWall, ConvexPolyhedronOneContactAtTheClosestPoint)
 // 10^4 triangles of a wavy surface, then warped quads: the broad phase returns what the same
 // narrow phase over all faces returns (a reach larger than the mesh: one cell holds every face),
 // for random spheres up to the reach and beyond it.
+namespace
+{
+  /// The contacts of ContactSearch::shortcuts and ContactSearch::full_euler_sum, field for
+  /// field (the shortcut is documented to give the full sum's result, not an approximation).
+  void expect_same_as_full_sum(const dem::MeshWall &w, const Vec3 &x, const double r)
+  {
+    std::vector<dem::MeshContact> fast, full;
+    w.contacts(x, r, fast, dem::ContactSearch::shortcuts);
+    w.contacts(x, r, full, dem::ContactSearch::full_euler_sum);
+    ASSERT_EQ(fast.size(), full.size()) << "sphere " << x.transpose() << " r " << r;
+    for (std::size_t i = 0; i < fast.size(); ++i)
+      {
+        EXPECT_EQ(fast[i].face, full[i].face);
+        EXPECT_EQ(fast[i].weight, full[i].weight);
+        EXPECT_EQ(fast[i].xi, full[i].xi);
+        EXPECT_EQ(fast[i].eta, full[i].eta);
+        EXPECT_EQ(fast[i].overlap, full[i].overlap);
+        EXPECT_EQ(fast[i].effective_radius, full[i].effective_radius);
+        for (unsigned int k = 0; k < 4; ++k)
+          EXPECT_EQ(fast[i].shape[k], full[i].shape[k]);
+        for (unsigned int k = 0; k < 3; ++k)
+          {
+            EXPECT_EQ(fast[i].point[k], full[i].point[k]);
+            EXPECT_EQ(fast[i].normal[k], full[i].normal[k]);
+          }
+      }
+  }
+} // namespace
+
+// The flat-region shortcut of a static wall gives the full Euler sum's contacts bit for bit:
+// on flat tilted meshes (both triangle patterns, irregular quads) anywhere, over edges and
+// vertices, near the boundary and at holes; on two coplanar sheets that overlap (the full sum
+// counts both: two contacts); on a mesh bent by 1e-7 along a node line (not flat: the full sum
+// near the bend, the shortcut elsewhere); and on a quad mesh with one warped quad.
+TEST(MeshWall, FlatShortcutEqualsFullEulerSum)
+{
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Frame frame;
+  unsigned int n_checked = 0, n_two = 0;
+  for (const Pattern pattern : {Pattern::diagonal, Pattern::union_jack, Pattern::quads})
+    for (unsigned int variant = 0; variant < 4; ++variant)
+      {
+        FlatMesh m = flat_mesh(10, pattern, 0.2, rng);
+        if (variant == 1) // holes: two cells removed
+          {
+            m.faces.erase(m.faces.begin() + 44);
+            m.faces.erase(m.faces.begin() + 61);
+          }
+        dem::MeshWall w = wall_of(m, frame);
+        if (variant == 2) // a bend of 1e-7 along the node line u = 0.5 (and beyond it)
+          for (std::size_t v = 0; v < m.uv.size(); ++v)
+            if (m.uv[v].x() > 0.45)
+              w.node_position[v] += 1e-7 * (m.uv[v].x() - 0.45) * frame.normal();
+        if (variant == 3) // a second sheet: the same mesh, own nodes, shifted in its plane
+          {
+            const std::uint32_t n0 = static_cast<std::uint32_t>(w.node_position.size());
+            for (const Eigen::Vector2d &p : m.uv)
+              w.node_position.push_back(frame.map(p + Eigen::Vector2d(0.013, 0.007), 0.0));
+            for (dem::MeshFace f : m.faces)
+              {
+                for (unsigned int k = 0; k < f.n_nodes; ++k)
+                  f.nodes[k] += n0;
+                w.faces.push_back(f);
+              }
+          }
+        if (pattern == Pattern::quads && variant == 0) // one warped quad
+          w.node_position[5 * 11 + 5] += 0.01 * frame.normal();
+        w.update_broad_phase(0.12);
+        for (unsigned int k = 0; k < 600; ++k)
+          {
+            const double r = 0.02 + 0.1 * u01(rng);
+            Eigen::Vector2d p(-0.05 + 1.1 * u01(rng), -0.05 + 1.1 * u01(rng));
+            if (k % 3 == 1) // over a node or an edge
+              {
+                const dem::MeshFace &f = m.faces[rng() % m.faces.size()];
+                const unsigned int e = rng() % f.n_nodes;
+                const double s = k % 2 ? 0.0 : u01(rng);
+                p = (1 - s) * m.uv[f.nodes[e]] + s * m.uv[f.nodes[(e + 1) % f.n_nodes]];
+              }
+            const double h = (2.0 * u01(rng) - 1.0) * 1.05 * r;
+            const Vec3 x = frame.map(p, h);
+            expect_same_as_full_sum(w, x, r);
+            std::vector<dem::MeshContact> out;
+            w.contacts(x, r, out);
+            if (variant == 3 && out.size() == 2)
+              ++n_two;
+            ++n_checked;
+          }
+      }
+  EXPECT_EQ(n_checked, 3u * 4u * 600u);
+  EXPECT_GT(n_two, 100u); // the overlapping sheets do count twice (225 of 1800 queries there)
+}
+
 TEST(MeshWall, BroadPhaseMatchesAllFaces)
 {
   for (const bool quads : {false, true})

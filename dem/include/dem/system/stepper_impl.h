@@ -137,11 +137,15 @@ namespace dem
             w.advance(dt_);
           for (CylinderWall &w : system_.walls.cylinders)
             w.advance(dt_);
-          for (MeshWall &m : system_.walls.meshes)
+          for (std::size_t k = 0; k < system_.walls.meshes.size(); ++k)
             {
+              MeshWall &m = system_.walls.meshes[k];
               m.advance(dt_); // no-op for a surface an outside code moves
               if (m.broad_phase_needs_update(max_radius_)) // a static wall: nothing to do
-                m.update_broad_phase(max_radius_);
+                {
+                  m.update_broad_phase(max_radius_);
+                  meshes_always_ |= k < 64 ? std::uint64_t(1) << k : 0; // until the next rebuild
+                }
             }
           system_.time += dt_;
           check_displacements(max_step);
@@ -555,6 +559,7 @@ namespace dem
         }
       for (MeshWall &m : system_.walls.meshes)
         m.update_broad_phase(max_radius_); // as after the step that was checkpointed
+      update_mesh_reach(); // from the restored reference positions; culling changes no contact
       unevaluated_from_ = initialized_ ? p_.n_particles() : 0;
       // the nodal loads were restored with the System: which nodes this stepper loaded before
       // says nothing about them, so the next evaluation clears them in full (a stepper that had
@@ -681,6 +686,7 @@ namespace dem
           row_torque_.clear();
           x_at_build_.clear();
           update_plane_reach();
+          update_mesh_reach();
           ++times_.n_rebuilds;
           return;
         }
@@ -778,6 +784,7 @@ namespace dem
         }
       x_at_build_ = p_.position;
       update_plane_reach();
+      update_mesh_reach();
       ++times_.n_rebuilds;
     }
 
@@ -1361,6 +1368,41 @@ namespace dem
     }
 
     /**
+     * Which mesh walls each particle can touch before the next rebuild, as update_plane_reach()
+     * for planes: a static mesh that no sphere of radius r + skin/2 about the reference position
+     * reaches stays out of reach of the sphere of radius r until then. A mesh whose nodes move
+     * (or are changed) is checked for every particle until the next rebuild (meshes_always_);
+     * so are meshes beyond the 64th. wall_forces() skips only particles without contacts on the
+     * mesh at the last evaluation, so contacts, histories and energy books are those without
+     * culling.
+     */
+    void update_mesh_reach()
+    {
+      const std::vector<MeshWall> &meshes = system_.walls.meshes;
+      const Index n = p_.n_particles();
+      mesh_reach_.assign(meshes.empty() ? 0 : n, 0);
+      meshes_always_ = 0;
+      const std::vector<Vec3> &x = x_at_build_.size() == std::size_t(n) ? x_at_build_ : p_.position;
+      for (std::size_t m = 0; m < meshes.size() && m < 64; ++m)
+        {
+          const std::uint64_t bit = std::uint64_t(1) << m;
+          if (meshes[m].broad_phase_needs_update(max_radius_))
+            {
+              meshes_always_ |= bit;
+              continue;
+            }
+          for (Index i = 0; i < n; ++i)
+            {
+              // the contact tolerance of MeshWall::contacts() (1e-9 r + 1e-13 |x|), with room
+              const double margin =
+                0.5 * skin_ + 1e-6 * p_.radius[i] + 1e-11 * x[i].cwiseAbs().maxCoeff();
+              if (meshes[m].may_reach(x[i], p_.radius[i] + margin))
+                mesh_reach_[i] |= bit;
+            }
+        }
+    }
+
+    /**
      * Which planes each particle can touch before the next rebuild. Between rebuilds a particle
      * moves less than skin/2, and the distance to a plane (infinite or bounded) changes by at most
      * as much, so a plane that a sphere of radius r + skin/2 does not touch now stays out of reach
@@ -1692,9 +1734,12 @@ namespace dem
       for (std::size_t m = 0; m < n_meshes; ++m, ++w)
         {
           const MeshWall &mesh = system_.walls.meshes[m];
+          unsigned char &count = mesh_history_count_[std::size_t(i) * n_meshes + m];
+          if (count == 0 && m < 64 && std::size_t(i) < mesh_reach_.size() &&
+              !(((mesh_reach_[i] | meshes_always_) >> m) & 1))
+            continue; // out of reach until the next rebuild (update_mesh_reach())
           mesh.contacts(x, r, found);
           const std::size_t base = (std::size_t(i) * n_meshes + m) * mesh_history_slots;
-          unsigned char &count = mesh_history_count_[std::size_t(i) * n_meshes + m];
           std::array<Vec3, mesh_history_slots> new_point, new_xi, new_roll;
           std::array<signed char, mesh_history_slots> new_weight;
           unsigned int taken = 0; // bit q: old slot q already inherited
@@ -2154,6 +2199,8 @@ namespace dem
     std::vector<std::uint64_t> plane_reach_; ///< per particle: bit w = plane w in reach
     std::vector<PlaneWall> plane_pose_;      ///< the culled planes as they were at the rebuild
     std::uint64_t planes_always_ = 0;        ///< planes moved or changed since: always checked
+    std::vector<std::uint64_t> mesh_reach_;  ///< per particle: bit m = mesh m in reach
+    std::uint64_t meshes_always_ = 0;        ///< meshes moved or changed since: always checked
     std::vector<Vec3> x_at_build_;
     std::vector<Vec3> v_pred_, w_pred_; ///< predicted v^{n+1}, ω^{n+1} (dashpots, rolling)
     std::vector<Vec3> block_wall_force_, block_wall_torque_;

@@ -82,11 +82,19 @@ namespace dem
   /**
    * Closest point to p on the bilinear patch through x[0..3] (cyclic order).
    *
-   * The edges of a bilinear patch are straight, so the closest points on the four edges are
-   * exact. An interior minimum is a zero of the gradient of |x(ξ, η) − p|²; it is found by a
-   * projected Newton iteration on the unit square (Gauss–Newton where the Hessian is not positive
-   * definite, backtracking line search), started from the centre and from the best edge point,
-   * and converged to round-off. The best of these is returned.
+   * One pass for the faces a sphere meets on a real surface (flat, or warped and distorted by
+   * far less than their size): a certificate first bounds the Hessian of f = ½|x(ξ, η) − p|²
+   * from below on the whole unit square (σ_min of the Jacobian by Weyl's inequality from the
+   * centre's, the warp term r·d by its corner values). When the bound is positive, f is
+   * strictly convex on the square, and a single Newton start from the centre, stopped by the
+   * certified contraction e' ≤ (L / 2μ) e² once that is below 1e-16, gives the unique minimum;
+   * if the iterate leaves the square, the best point of the four straight edges (exact) is the
+   * minimum when it satisfies the KKT conditions. For a parallelogram the first step is exact.
+   *
+   * Otherwise (strongly warped or distorted patches, and the rare cases the certificate does not
+   * settle) the general search: the four edges exactly and a projected Newton iteration
+   * (Gauss–Newton where the Hessian is not positive definite, backtracking line search) started
+   * from the centre and from the best edge point, converged to round-off; the best of these.
    */
   FacePoint closest_point_on_quad(const Vec3 &p, const std::array<Vec3, 4> &x);
 
@@ -104,6 +112,26 @@ namespace dem
     /// line of a concave valley whose contact patches join across it (and other saddle points
     /// of the distance); other integers only on non-manifold edges.
     int weight = 1;
+  };
+
+  /**
+   * How MeshWall::contacts() evaluates the Euler sum of the file comment.
+   *
+   * - `shortcuts`: a static wall answers a sphere over a flat region in one closest point. When
+   *   every face within reach is flat and interior — coplanar with its neighbours across all its
+   *   edges, none of which is a boundary or non-manifold edge, around vertices whose faces close
+   *   to 2π — and all lie in one plane, and the sphere's foot on that plane lies inside exactly
+   *   one of them, more than twice the point tolerance from its edges and from every other face,
+   *   the sum has exactly one non-zero term, the plane's contact on that face: the vertex and
+   *   edge terms cancel the face terms on them (their clusters have Euler weight 0). The result
+   *   is the one `full_euler_sum` gives, field for field.
+   * - `full_euler_sum`: every face, edge and vertex term, always (the reference the tests compare
+   *   the shortcut with).
+   */
+  enum class ContactSearch
+  {
+    shortcuts,
+    full_euler_sum
   };
 
   /**
@@ -184,8 +212,20 @@ namespace dem
      * coordinates), far below anything that changes the force (two distinct critical points
      * that close have overlaps and normals equal to ~1e-9, and merging them keeps the force
      * continuous).
+     *
+     * `search` chooses between the flat-region shortcut of a static wall and the full sum (see
+     * ContactSearch); both give the same contacts.
      */
-    void contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out) const;
+    void contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out,
+                  const ContactSearch search = ContactSearch::shortcuts) const;
+
+    /**
+     * Whether a face may lie within `distance` of x: false only if none does (the grid and the
+     * faces' boxes at the build, grown by the nodes' drift since; no closest point). A neighbour
+     * list uses it to skip, until its next rebuild, the particles that cannot reach a static
+     * wall. Thread-safe; true before the first update_broad_phase().
+     */
+    bool may_reach(const Vec3 &x, const double distance) const;
 
     /**
      * Swept test of a centre against the surface over the last step: the index of a face whose
@@ -267,6 +307,18 @@ namespace dem
     std::vector<std::array<double, 6>> face_box_; ///< node box of each face at the build (lo, hi)
     std::vector<std::array<std::int32_t, 6>> face_cells_; ///< cell range of each grown box
     std::vector<std::uint32_t> cell_cursor_;               ///< fill position while building
+
+    // flat regions of a static wall (empty for a wall that moves), see ContactSearch
+    void build_flat_regions();
+    /// The shortcut of ContactSearch::shortcuts over the faces `near` (those within reach):
+    /// false if its conditions do not hold, else true with the contact (or none) in `out`.
+    bool flat_region_contact(const Vec3 &x, const double r, const double tol,
+                             std::span<const std::uint32_t> near,
+                             std::vector<MeshContact> &out) const;
+    /// Unit normal (right-hand rule in node order) and offset n·x of each planar face.
+    std::vector<std::array<double, 4>> face_plane_;
+    /// 1: the face is planar, and all its edges and vertices are interior and flat.
+    std::vector<std::uint8_t> face_flat_;
   };
 
   /// What merge_coincident_nodes() did.
