@@ -9,9 +9,10 @@
 //    corners), as contacts() asks. Items = calls.
 // 2. BM_ClosestPointTriangle: closest_point_on_triangle, the same queries on triangles.
 // 3. BM_Contacts<Quads|Triangles>: MeshWall::contacts() for spheres resting on (overlap 0 to
-//    r/20) a flat surface of 25 mm quads (r = 12 mm, the belt) or of 2.8 mm triangles
-//    (r = 1 mm, bench/mesh_floor): the broad phase, every face's closest point and the Euler
-//    seam terms. Items = spheres.
+//    r/20) a flat static surface of 25 mm quads (r = 12 mm, the belt) or of 2.8 mm triangles
+//    (r = 1 mm, bench/mesh_floor): the broad phase and the flat-region shortcut. The
+//    ...FullSum variants ask for ContactSearch::full_euler_sum, the path of a surface that
+//    moves (the belt): every face's closest point and the Euler seam terms. Items = spheres.
 #include <dem/walls/mesh_wall.h>
 
 #include <benchmark/benchmark.h>
@@ -107,7 +108,8 @@ namespace
     return w;
   }
 
-  template <bool triangles> void BM_Contacts(benchmark::State &state)
+  template <bool triangles, dem::ContactSearch search = dem::ContactSearch::shortcuts>
+  void BM_Contacts(benchmark::State &state)
   {
     const double h = triangles ? 2.8e-3 : 0.025, r = triangles ? 1e-3 : 0.012;
     const unsigned int n = 40;
@@ -123,7 +125,7 @@ namespace
     std::size_t k = 0, n_found = 0;
     for (auto _ : state)
       {
-        w.contacts(x[k++ & (n_queries - 1)], r, out);
+        w.contacts(x[k++ & (n_queries - 1)], r, out, search);
         n_found += out.size();
         benchmark::DoNotOptimize(out.data());
       }
@@ -132,6 +134,10 @@ namespace
   }
   BENCHMARK(BM_Contacts<false>)->Name("BM_Contacts<Quads>");
   BENCHMARK(BM_Contacts<true>)->Name("BM_Contacts<Triangles>");
+  BENCHMARK(BM_Contacts<false, dem::ContactSearch::full_euler_sum>)
+      ->Name("BM_ContactsFullSum<Quads>");
+  BENCHMARK(BM_Contacts<true, dem::ContactSearch::full_euler_sum>)
+      ->Name("BM_ContactsFullSum<Triangles>");
 } // namespace
 
 BENCHMARK_MAIN();
