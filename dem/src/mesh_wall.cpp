@@ -16,6 +16,22 @@ namespace dem
 {
   namespace
   {
+    /// Squared distance from x to the axis-aligned box {lo x, lo y, lo z, hi x, hi y, hi z}
+    /// (0 inside).
+    double box_distance2(const std::array<double, 6> &box, const Vec3 &x)
+    {
+      double d2 = 0.0;
+      for (unsigned int k = 0; k < 3; ++k)
+        {
+          const double below = box[k] - x[k], above = x[k] - box[3 + k];
+          if (below > 0.0)
+            d2 += below * below;
+          else if (above > 0.0)
+            d2 += above * above;
+        }
+      return d2;
+    }
+
     /// Local coordinates of the corners: triangle {(0,0), (1,0), (0,1)}, quad cyclic on [0,1]².
     constexpr double corner_xi[2][4] = {{0.0, 1.0, 0.0, 0.0}, {0.0, 1.0, 1.0, 0.0}};
     constexpr double corner_eta[2][4] = {{0.0, 0.0, 1.0, 0.0}, {0.0, 0.0, 1.0, 1.0}};
@@ -943,20 +959,8 @@ namespace dem
     thread_local std::vector<std::uint32_t> candidates;
     const double box_reach = distance + drift_;
     for (const std::uint32_t f : candidate_faces(x, box_reach, candidates))
-      {
-        const std::array<double, 6> &box = face_box_[f];
-        double box2 = 0.0;
-        for (unsigned int k = 0; k < 3; ++k)
-          {
-            const double below = box[k] - x[k], above = x[k] - box[3 + k];
-            if (below > 0.0)
-              box2 += below * below;
-            else if (above > 0.0)
-              box2 += above * above;
-          }
-        if (box2 < box_reach * box_reach)
-          return true;
-      }
+      if (box_distance2(face_box_[f], x) < box_reach * box_reach)
+        return true;
     return false;
   }
 
@@ -1042,20 +1046,8 @@ namespace dem
     //    reach of this sphere
     s.near.clear();
     for (const std::uint32_t f : faces_near)
-      {
-        const std::array<double, 6> &box = face_box_[f];
-        double box2 = 0.0;
-        for (unsigned int k = 0; k < 3; ++k)
-          {
-            const double below = box[k] - x[k], above = x[k] - box[3 + k];
-            if (below > 0.0)
-              box2 += below * below;
-            else if (above > 0.0)
-              box2 += above * above;
-          }
-        if (box2 < box_reach * box_reach)
-          s.near.push_back(f);
-      }
+      if (box_distance2(face_box_[f], x) < box_reach * box_reach)
+        s.near.push_back(f);
     if (s.near.empty())
       return;
 

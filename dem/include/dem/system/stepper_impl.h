@@ -48,6 +48,9 @@ namespace dem
             wall_table_[w * n_mat + m] =
               make_coefficients(system.contact, wall.coupling, system.materials[m], wm);
         }
+      auto pulls = [](const InteractionCoefficients &c) { return c.normal_force_floor < 0.0; };
+      tensile_ = std::any_of(pair_table_.begin(), pair_table_.end(), pulls) ||
+                 std::any_of(wall_table_.begin(), wall_table_.end(), pulls);
       if constexpr (Law::has_tangential)
         wall_history_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
       if constexpr (Law::has_rolling_history)
@@ -1190,12 +1193,11 @@ namespace dem
                   if constexpr (tally)
                     touching_[column_pos_[k]] = 0;
                   if constexpr (Law::Normal::constant_stiffness) // tensile: the dashpot's tail
-                    {
-                      const InteractionCoefficients &c = row[p_.material[j]];
-                      if (c.normal_force_floor < 0.0)
+                    if (tensile_)
+                      if (const InteractionCoefficients &c = row[p_.material[j]];
+                          c.normal_force_floor < 0.0)
                         separation_tail<tally>(i, k, c, d, dist2, ri, rj, inv_mi, vi, f_row,
                                                p_row, d_row);
-                    }
                   continue;
                 }
               const double dist = std::sqrt(dist2);
@@ -1797,7 +1799,9 @@ namespace dem
                   stretched_wall_bridge(w, wall);
                 drop(w);
                 if constexpr (Law::Normal::constant_stiffness)
-                  separation_tail(w, wall, [&](const WallContact &c) { return surface(wall, c); });
+                  if (tensile_)
+                    separation_tail(w, wall,
+                                    [&](const WallContact &c) { return surface(wall, c); });
               }
             ++w;
           }
@@ -1815,8 +1819,9 @@ namespace dem
                 stretched_wall_bridge(w, wall);
               drop(w);
               if constexpr (Law::Normal::constant_stiffness)
-                separation_tail(w, wall,
-                                [&](const WallContact &c) { return wall.velocity_at(c.point); });
+                if (tensile_)
+                  separation_tail(w, wall,
+                                  [&](const WallContact &c) { return wall.velocity_at(c.point); });
             }
           ++w;
         }
@@ -2279,6 +2284,9 @@ namespace dem
     bool dissipative_valid_ = false;
 
     std::vector<InteractionCoefficients> pair_table_; ///< [m_i · n_mat + m_j]
+    /// Some contact may pull (NormalForceSign::tensile_allowed): only then are just-opened
+    /// contacts looked at for the dashpot's tail (ContactLaw::separation_tail_force()).
+    bool tensile_ = false;
     std::vector<InteractionCoefficients> wall_table_; ///< [wall · n_mat + m]
     NeighborList list_;
     std::vector<Vec3> history_;      ///< tangential spring ξ per entry
