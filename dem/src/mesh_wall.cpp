@@ -172,6 +172,21 @@ namespace dem
 
   namespace
   {
+    /// The point of the bilinear quad x at local coordinates (s, t), with its shape functions
+    /// and squared distance to p.
+    FacePoint quad_face_point(const Vec3 &p, const std::array<Vec3, 4> &x, const double s,
+                              const double t, const bool boundary)
+    {
+      FacePoint c;
+      c.xi = s;
+      c.eta = t;
+      c.shape = quad_shape(s, t);
+      c.point = c.shape[0] * x[0] + c.shape[1] * x[1] + c.shape[2] * x[2] + c.shape[3] * x[3];
+      c.distance_squared = (p - c.point).squaredNorm();
+      c.on_boundary = boundary;
+      return c;
+    }
+
     /// The general search of closest_point_on_quad(): the four edges exactly, and a projected,
     /// line-searched Newton iteration from two starts. Used where the fast path cannot show the
     /// distance to be convex on the face (strongly warped or distorted patches).
@@ -180,13 +195,7 @@ namespace dem
     FacePoint best;
     best.distance_squared = std::numeric_limits<double>::infinity();
     auto consider = [&](const double s, const double t, const bool boundary) {
-      FacePoint c;
-      c.xi = s;
-      c.eta = t;
-      c.shape = quad_shape(s, t);
-      c.point = c.shape[0] * x[0] + c.shape[1] * x[1] + c.shape[2] * x[2] + c.shape[3] * x[3];
-      c.distance_squared = (p - c.point).squaredNorm();
-      c.on_boundary = boundary;
+      const FacePoint c = quad_face_point(p, x, s, t, boundary);
       if (c.distance_squared < best.distance_squared)
         best = c;
     };
@@ -332,14 +341,7 @@ namespace dem
       return closest_point_on_quad_search(p, x);
 
     auto finish = [&](const double s, const double t, const bool boundary) {
-      FacePoint r;
-      r.xi = s;
-      r.eta = t;
-      r.shape = quad_shape(s, t);
-      r.point = r.shape[0] * x[0] + r.shape[1] * x[1] + r.shape[2] * x[2] + r.shape[3] * x[3];
-      r.distance_squared = (p - r.point).squaredNorm();
-      r.on_boundary = boundary;
-      return r;
+      return quad_face_point(p, x, s, t, boundary);
     };
 
     // 2. Newton from the centre, unconstrained. For a parallelogram (d = 0) f is quadratic and
