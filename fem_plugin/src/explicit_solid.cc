@@ -1356,6 +1356,24 @@ namespace fem_plugin
   // ---------------------------------------------------------------------------------------------
   // 7. Output
   // ---------------------------------------------------------------------------------------------
+  namespace
+  {
+    /// deal.II's PVTU and PVD records open with a comment holding the wall-clock date and time;
+    /// without it a restarted run writes the bytes of an uninterrupted one.
+    std::string without_date_comment(std::string text)
+    {
+      const auto open = text.find("<!--"), close = text.find("-->");
+      if (open != std::string::npos && close != std::string::npos && close > open)
+        {
+          std::size_t end = close + 3;
+          if (end < text.size() && text[end] == '\n')
+            ++end;
+          text.erase(open, end - open);
+        }
+      return text;
+    }
+  } // namespace
+
   template <int degree>
   std::filesystem::path Solid<degree>::write_output(const std::filesystem::path &directory,
                                                     const std::string &basename,
@@ -1432,23 +1450,53 @@ namespace fem_plugin
     data_out.add_data_vector(material, "material_id");
     data_out.add_data_vector(rank, "mpi_rank");
     data_out.build_patches(mapping, degree);
+    // No date and time in the files: a restarted run writes the same bytes as an uninterrupted
+    // one, and the time and snapshot index go in as VTK field data for ParaView.
+    DataOutBase::VtkFlags flags(current_time, index, /*print_date_and_time=*/false);
+    data_out.set_flags(flags);
     displacement.zero_out_ghost_values();
     velocity.zero_out_ghost_values();
 
     std::filesystem::create_directories(directory);
-    const std::string name = data_out.write_vtu_with_pvtu_record(
-      directory.string() + "/", basename, index, mpi_communicator, 4);
+    // One .vtu per rank and a .pvtu over them (the layout of write_vtu_with_pvtu_record, whose
+    // record would carry the wall-clock date: written here without it).
+    const unsigned int this_rank = Utilities::MPI::this_mpi_process(mpi_communicator);
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(mpi_communicator);
+    const std::string stem = basename + "_" + Utilities::int_to_string(index, 4);
+    const auto piece = [&](const unsigned int r) { return stem + "." + std::to_string(r) + ".vtu"; };
+    const auto write_atomically = [](const std::filesystem::path &path, const auto &writer) {
+      const std::filesystem::path tmp = path.string() + ".tmp";
+      {
+        std::ofstream out(tmp, std::ios::binary);
+        writer(out);
+        out.flush();
+        if (!out)
+          throw dem::InvalidParameter("output", "cannot write " + tmp.string());
+      }
+      std::filesystem::rename(tmp, path);
+    };
+    write_atomically(directory / piece(this_rank),
+                     [&](std::ostream &out) { data_out.write_vtu(out); });
+    const std::string name = stem + ".pvtu";
+    if (this_rank == 0)
+      {
+        std::vector<std::string> pieces;
+        for (unsigned int r = 0; r < n_ranks; ++r)
+          pieces.push_back(piece(r));
+        std::ostringstream record;
+        data_out.write_pvtu_record(record, pieces);
+        write_atomically(directory / name,
+                         [&](std::ostream &out) { out << without_date_comment(record.str()); });
+      }
+    MPI_Barrier(mpi_communicator);
     pvd_records.emplace_back(current_time, name);
-    if (Utilities::MPI::this_mpi_process(mpi_communicator) == 0)
+    if (this_rank == 0)
       {
         // temporary file + rename: a killed run never leaves a half-written record
-        const std::filesystem::path pvd = directory / (basename + ".pvd");
-        const std::filesystem::path tmp = directory / (basename + ".pvd.tmp");
-        {
-          std::ofstream out(tmp);
-          DataOutBase::write_pvd_record(out, pvd_records);
-        }
-        std::filesystem::rename(tmp, pvd);
+        std::ostringstream record;
+        DataOutBase::write_pvd_record(record, pvd_records);
+        write_atomically(directory / (basename + ".pvd"),
+                         [&](std::ostream &out) { out << without_date_comment(record.str()); });
       }
     return directory / name;
   }

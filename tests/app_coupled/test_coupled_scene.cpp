@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -273,6 +274,13 @@ TEST(CoupledScene, RestartWritesTheFilesOfAnUninterruptedRun)
 
   const auto a = files_of(dir / "whole"), b = files_of(dir / "interrupted");
   ASSERT_EQ(a.size(), b.size());
+  // Byte-identical only if no file holds the wall-clock time: a run that crossed a second
+  // would differ (deal.II stamps its VTU and PVTU files with the date unless told not to).
+  const std::time_t now = std::time(nullptr);
+  char today[16];
+  std::strftime(today, sizeof today, "%Y/%m/%d", std::localtime(&now));
+  for (const auto &[name, bytes] : a)
+    EXPECT_EQ(bytes.find(today), std::string::npos) << name << " holds today's date " << today;
   EXPECT_GT(a.count("plate.pvd"), 0u);
   for (const auto &[name, bytes] : a)
     {
