@@ -10,7 +10,9 @@
 // and, with gnuplot on the PATH, DIR/time_step_map.png (DIR defaults to the current directory):
 //  1. stability of the stepper's in-contact map: the largest ωΔt by bisection on the spectral
 //     radius of its 3×3 amplification matrix, against dem::critical_omega_dt() (the closed form)
-//     and the central-difference form (2/ω)(√(1+ζ²) − ζ) the critical step used before;
+//     and the central-difference form (2/ω)(√(1+ζ²) − ζ) the critical step used before, for the
+//     dashpot reading the predicted velocity (kept by the critical step as a margin) and, last
+//     column, solved with its own force, as the stepper does (2 for every ζ);
 //  2. restitution of a sphere dropped on a plane at 2 m/s, with the moment of touch swept over 16
 //     phases of a step (an impact in a real scene begins anywhere inside a step): worst relative
 //     error against the closed form (restitution_linear(); the e given for Hertz) and the largest
@@ -43,9 +45,10 @@ namespace
   using dem::Vec3;
 
   /// Spectral radius of the stepper's in-contact map for ω = 1, damping ratio z (stepper_impl.h:
-  /// v^{n+1/2} = vⁿ + ½Δt aⁿ, x' = x + Δt v^{n+1/2}, predicted v' = v^{n+1/2} + ½Δt aⁿ,
-  /// a' = −x' − 2z·(predicted v'), v^{n+1} = v^{n+1/2} + ½Δt a').
-  double spectral_radius(const double dt, const double z)
+  /// v^{n+1/2} = vⁿ + ½Δt aⁿ, x' = x + Δt v^{n+1/2}, a' = −x' − 2z·v', v^{n+1} = v^{n+1/2} + ½Δt a'),
+  /// with the dashpot's v' predicted, v^{n+1/2} + ½Δt aⁿ (the critical step's margin), or
+  /// `solved` with its own force, v' = v^{n+1} (the stepper).
+  double spectral_radius(const double dt, const double z, const bool solved = false)
   {
     Eigen::Matrix3d m;
     const double h = 0.5 * dt;
@@ -53,23 +56,24 @@ namespace
       {
         Eigen::Vector3d s = Eigen::Vector3d::Zero();
         s[c] = 1.0;
-        const double vh = s[1] + h * s[2], x = s[0] + dt * vh, vp = vh + h * s[2];
+        const double vh = s[1] + h * s[2], x = s[0] + dt * vh;
+        const double vp = solved ? (vh - h * x) / (1.0 + 2.0 * z * h) : vh + h * s[2];
         const double a = -x - 2.0 * z * vp;
         m.col(c) << x, vh + h * a, a;
       }
     return m.eigenvalues().cwiseAbs().maxCoeff();
   }
 
-  double measured_limit(const double z)
+  double measured_limit(const double z, const bool solved = false)
   {
     double lo = 1e-3; // stable: found by a scan first, as the radius need not be monotonic
-    while (spectral_radius(lo + 1e-3, z) <= 1.0 + 1e-12 && lo < 4.0)
+    while (spectral_radius(lo + 1e-3, z, solved) <= 1.0 + 1e-12 && lo < 4.0)
       lo += 1e-3;
     double hi = lo + 1e-3;
     for (int i = 0; i < 60; ++i)
       {
         const double mid = 0.5 * (lo + hi);
-        (spectral_radius(mid, z) <= 1.0 + 1e-12 ? lo : hi) = mid;
+        (spectral_radius(mid, z, solved) <= 1.0 + 1e-12 ? lo : hi) = mid;
       }
     return lo;
   }
@@ -246,14 +250,17 @@ int main(int argc, char **argv)
   const long gas_steps = quick ? 2000 : 20000;
 
   std::printf("1. Stability of the in-contact map (largest omega*dt)\n");
-  std::printf("%6s %12s %12s %14s %8s\n", "NDAMP", "eigenvalues", "closed form", "old (2/w)(..)",
-              "new/old");
+  std::printf("%6s %12s %12s %14s %8s %14s\n", "NDAMP", "eigenvalues", "closed form",
+              "old (2/w)(..)", "new/old", "solved dashpot");
   for (const double z : {0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0})
     {
       const double old_limit = 2.0 * (std::sqrt(1.0 + z * z) - z);
-      std::printf("%6.2f %12.6f %12.6f %14.6f %8.4f\n", z, measured_limit(z),
-                  dem::critical_omega_dt(z), old_limit, dem::critical_omega_dt(z) / old_limit);
+      std::printf("%6.2f %12.6f %12.6f %14.6f %8.4f %14.6f\n", z, measured_limit(z),
+                  dem::critical_omega_dt(z), old_limit, dem::critical_omega_dt(z) / old_limit,
+                  measured_limit(z, true));
     }
+  std::printf("(eigenvalues, closed form: the dashpot reading the predicted velocity, the limit\n"
+              " the critical step keeps as a margin; solved dashpot: the stepper's)\n");
 
   std::ofstream data(out_dir + "/time_step_map.dat");
   data << "# law ndamp f worst_restitution_error max_excess gas_drift_per_1e5_steps e_ref\n";

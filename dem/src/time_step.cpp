@@ -163,7 +163,8 @@ namespace dem
 
   double critical_omega_dt(const double ndamp)
   {
-    // λ = −1 of the in-contact map (x, v, a)ⁿ → (x, v, a)ⁿ⁺¹ of stepper_impl.h with ω = 1:
+    // λ = −1 of the in-contact map (x, v, a)ⁿ → (x, v, a)ⁿ⁺¹ of stepper_impl.h with ω = 1 and the
+    // dashpot reading the predicted velocity (the limit kept as a margin; time_step.h):
     // v' = v + Δt a (the dashpot's predicted velocity), a' = −x' − 2ζv', x' = x + Δt v + ½Δt² a;
     // λ = −1 needs v = 0, 2x + ½Δt² a = 0 and x + (1 − 2ζΔt) a = 0, so Δt² + 8ζΔt − 4 = 0.
     return 2.0 * (std::sqrt(1.0 + 4.0 * ndamp * ndamp) - 2.0 * ndamp);

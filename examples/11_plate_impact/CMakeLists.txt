@@ -24,4 +24,13 @@ if(DEMFEM_BUILD_TESTS)
   set_tests_properties(example_plate_sweep PROPERTIES TIMEOUT 120 LABELS example
     PASS_REGULAR_EXPRESSION "verdict: cheapest setting"
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  # out-of-range options are refused with the range, never truncated or overflowed
+  add_test(NAME example_plate_sweep_too_many_spheres
+    COMMAND plate_sweep --spheres 4294967297 --output-dir ${CMAKE_CURRENT_BINARY_DIR}/unused)
+  set_tests_properties(example_plate_sweep_too_many_spheres PROPERTIES TIMEOUT 60 LABELS example
+    PASS_REGULAR_EXPRESSION "--spheres 4294967297: out of range; valid: --spheres <= 100000")
+  add_test(NAME example_plate_sweep_huge_duration
+    COMMAND plate_sweep --duration 1e300 --output-dir ${CMAKE_CURRENT_BINARY_DIR}/unused)
+  set_tests_properties(example_plate_sweep_huge_duration PROPERTIES TIMEOUT 60 LABELS example
+    PASS_REGULAR_EXPRESSION "--duration 1e\\+300: out of range; valid: 0 < --duration <= 10 s")
 endif()

@@ -45,6 +45,13 @@ namespace
     bool quick = false;
   };
 
+  /// The ranges of the options: a sweep runs every setting `repeat` times for the whole duration
+  /// (the default 5 ms takes minutes), so these are far beyond any useful study, and a value
+  /// above them is refused, never truncated.
+  constexpr double max_duration = 10.0;           ///< [s]
+  constexpr unsigned long max_spheres = 100000;   ///< one sphere per 2.5 ms of the stream
+  constexpr unsigned long max_repeat = 1000;
+
   Options parse(int argc, char **argv)
   {
     Options o;
@@ -61,12 +68,12 @@ namespace
           }
         else if (line.is("--spheres"))
           {
-            o.n_spheres = static_cast<unsigned int>(line.count());
+            o.n_spheres = static_cast<unsigned int>(line.count(max_spheres));
             spheres_given = true;
           }
         else if (line.is("--repeat"))
           {
-            o.repeat = static_cast<unsigned int>(line.count());
+            o.repeat = static_cast<unsigned int>(line.count(max_repeat));
             repeat_given = true;
           }
         else if (line.is("--quick"))
@@ -86,8 +93,15 @@ namespace
         if (!repeat_given)
           o.repeat = 1;
       }
-    if (!(o.duration > 0.0) || o.n_spheres == 0 || o.repeat == 0)
-      throw std::invalid_argument("--duration must be > 0 s, --spheres and --repeat >= 1");
+    if (!(o.duration > 0.0 && o.duration <= max_duration))
+      {
+        char b[160];
+        std::snprintf(b, sizeof b, "--duration %g: out of range; valid: 0 < --duration <= %g s",
+                      o.duration, max_duration);
+        throw std::invalid_argument(b);
+      }
+    if (o.n_spheres == 0 || o.repeat == 0)
+      throw std::invalid_argument("--spheres and --repeat: valid: >= 1");
     return o;
   }
 

@@ -95,9 +95,10 @@ namespace
 
   double hand_limit(const double k, const double m_eff, const double z)
   {
-    // the stepper's dashpot reads the velocity predicted a whole step ahead, so its in-contact
-    // map gets the eigenvalue −1 at ωΔt = 2(√(1+4ζ²) − 2ζ) (time_step.h; checked against the
-    // eigenvalues and the stepper in tests/dem/test_time_step.cpp)
+    // a dashpot reading the velocity predicted a whole step ahead has its in-contact map's
+    // eigenvalue −1 at ωΔt = 2(√(1+4ζ²) − 2ζ), the limit the critical step keeps as a margin
+    // (time_step.h; checked against the eigenvalues and the stepper in
+    // tests/dem/test_time_step.cpp)
     const double omega = std::sqrt(k / m_eff);
     return 2.0 / omega * (std::sqrt(1.0 + 4.0 * z * z) - 2.0 * z);
   }

@@ -114,10 +114,11 @@ namespace
   }
 } // namespace
 
-// Measured: dissipated / closed form − 1 = 6.4e-4 at t_c/50 and 3.9e-5 at t_c/200 (the restitution
-// error of the scheme), the largest balance error during the impact 1.0e-3 and 6.3e-5 of the
+// Measured: dissipated / closed form − 1 = 2.9e-4 at t_c/50 and 1.8e-5 at t_c/200 (the restitution
+// error of the scheme; 6.4e-4 and 3.9e-5 before the dashpot solved its own velocity and the
+// onset's lag was taken out), the largest balance error during the impact 9.9e-4 and 6.3e-5 of the
 // impact energy (the trapezoidal booking runs half a step behind the kinetic energy while the
-// dashpot acts), and after the impact, the contact open, 2.0e-5 at t_c/50 (3.5e-7 at t_c/200) —
+// dashpot acts), and after the impact, the contact open, 1.9e-5 at t_c/50 (3.5e-7 at t_c/200) —
 // the same for the plane and the pair. Before the dissipation was booked again with the velocity of t^{n+1}
 // (StepperImpl::rebook_dissipation, energy.h) the balance drifted by the O(Δt²) error of booking
 // it with the predicted velocity the dashpot reads, all of one sign: 1.9e-3 and 1.1e-4 at the
@@ -128,8 +129,9 @@ namespace
 //
 // The same with the tensile convention (the dashpot acts until the overlap is back to zero, and
 // the first step out of contact applies its tail, ContactLaw::separation_tail_force(), booked
-// like the dashpot): dissipated / closed form − 1 = 6.8e-4 at t_c/50 (4.4e-5 at t_c/200), the
-// balance after the impact 2.2e-5 of the impact energy, under the same tolerances.
+// like the dashpot): dissipated / closed form − 1 = 1.1e-4 at t_c/50 (5.2e-6 at t_c/200; before
+// this pass 6.8e-4, 4.4e-5), the balance after the impact 2.1e-5 of the impact energy, under the
+// same tolerances.
 TEST(EnergyBalance, DampedNormalImpact)
 {
   for (const auto sign : {dem::NormalForceSign::repulsive_only, dem::NormalForceSign::tensile_allowed})

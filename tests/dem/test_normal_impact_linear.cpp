@@ -342,7 +342,7 @@ namespace
 {
   /// Restitution of the stepper's in-contact map alone (no onset, no separation): the map on
   /// (x, v, a) of one step for ω = 1 (stepper_impl.h: v^{n+1/2} = vⁿ + ½Δt aⁿ, x' = x + Δt v^{n+1/2},
-  /// predicted v' = v^{n+1/2} + ½Δt aⁿ, a' = −x' − 2ζ v', v^{n+1} = v^{n+1/2} + ½Δt a') has the
+  /// the dashpot's v' = v^{n+1/2} + ½Δt a' solved with a' = −x' − 2ζ v', v^{n+1} = v') has the
   /// complex pair ρe^{±iθ}; the overlap x_n ∝ ρⁿ sin(nθ + φ) returns to zero after π/θ steps with
   /// its velocity scaled by ρ^{π/θ}, so e_interior = exp(π ln ρ / θ), against the exact
   /// exp(−πζ/√(1−ζ²)).
@@ -354,7 +354,9 @@ namespace
       {
         Eigen::Vector3d s = Eigen::Vector3d::Zero();
         s[c] = 1.0;
-        const double vh = s[1] + h * s[2], x = s[0] + omega_dt * vh, vp = vh + h * s[2];
+        // the dashpot's velocity solved with its own force: v' = v^{n+1/2} + ½Δt a'
+        const double vh = s[1] + h * s[2], x = s[0] + omega_dt * vh;
+        const double vp = (vh - h * x) / (1.0 + 2.0 * z * h);
         const double a = -x - 2.0 * z * vp;
         m.col(c) << x, vh + h * a, a;
       }
@@ -367,26 +369,22 @@ namespace
   }
 } // namespace
 
-// Issue 11 §4, the tensile convention at t_c/50 (target ≤ 0.2 % for NDAMP ≤ 0.5). The error is
+// Issue 11 §4, the tensile convention at t_c/50 (target ≤ 0.2 % for NDAMP ≤ 0.5), here for
+// every one of 64 phases of touch, for a wall and for equal and unequal pairs. The error is
 // second order (the order printed from t_c/50, /100, /200 is 2.0) and splits into the in-contact
-// map's own error — the dashpot reads the predicted velocity vⁿ + Δt aⁿ, whose O(Δt²) error
-// shifts the decay rate and the frequency of the discrete oscillator, computed above from its
-// eigenvalues, no simulation — and what the onset and the separation add. At t_c/50: NDAMP 0.1
-// 6.0e-4 of which the map 5.8e-4; 0.3: 2.2e-3, map 1.86e-3; 0.5: 4.7e-3, map 3.40e-3. So the
-// 0.2 % target is below the floor of the scheme for NDAMP ≳ 0.32 whatever the separation does;
-// reaching it needs a better predictor of v^{n+1} in the dashpot (solving the contact's own
-// dashpot implicitly with its last dashpot rate as state takes the map's error to 1.3e-4 / 1.4e-7
-// at NDAMP 0.3 / 0.5, t_c/50), which changes the stability limit and the error map (not done).
-// Checked: the order ≥ 1.8 over both halvings, the map's error matches its eigenvalue form to
-// 0.2 of itself at NDAMP 0.1 (the boundary part is small there), and the boundary part
-// (measured − map) stays below 1.5e-3 at t_c/50 and shrinks at second order.
-// The worst error over 64 phases of touch, for a wall and for equal and unequal pairs, is second
-// order too (order ≥ 1.8, and ≤ 1.3 × the 0.37 phase's error at t_c/50). It was first order
-// (NDAMP 0.3: 2.2e-2, 1.0e-2 at t_c/50, /100): the separation weight ½ + g, up to 3/2, relied on
-// the predicted end of the contact, and in a band of phases where the contact did not end the
-// next step added its own. Now the last touching step weights its dashpot up to t^{n+1/2} at most
-// and the first step out of contact applies the rest, from the overlaps actually reached
-// (ContactLaw::separation_tail_force()): 2.6e-3, 6.5e-4, 1.6e-4.
+// map's own error — computed above from its eigenvalues, no simulation — and what the onset and
+// the separation add. Three steps took it there (worst phase at t_c/50, NDAMP 0.5):
+//  - the separation weight ½ + g, up to 3/2, relied on the predicted end of the contact; in a
+//    band of phases where the contact did not end the next step added its own, a first-order
+//    error (4.3e-2). The last touching step now weights its dashpot up to t^{n+1/2} at most and
+//    the first step out of contact applies the rest, from the overlaps actually reached
+//    (ContactLaw::separation_tail_force()): 5.9e-3, second order.
+//  - the dashpot read the predicted velocity vⁿ + Δt aⁿ, half a step behind its own force: the
+//    map alone lost 3.4e-3 (1.9e-3 at NDAMP 0.3). It now reads the velocity the kick will give,
+//    solved with its own force from the contact's last one (ContactInput::self_kick): the map's
+//    error is 1.4e-7 (1.3e-4 at NDAMP 0.3, 5.1e-5 at 0.1): 2.6e-3.
+//  - the onset's position lag (ContactLaw::onset_lag_force()): the overlap of a contact's first
+//    step is deeper than its own by ½(D/m*)v(fΔt)², worth up to +3.1e-3 of e as f → 1: 6.4e-4.
 TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
 {
   const std::vector<double> steps = {50.0, 100.0, 200.0};
@@ -425,12 +423,45 @@ TEST(LinearImpactTensile, SecondOrderAndTheSchemesFloor)
                   std::log2(worst_phase[1] / worst_phase[2]));
       EXPECT_GT(std::log2(err[0] / err[1]), 1.8);
       EXPECT_GT(std::log2(err[1] / err[2]), 1.8);
-      if (z == 0.1)
-        EXPECT_NEAR(err[0], interior[0], 0.2 * std::abs(interior[0]));
-      EXPECT_LT(std::abs(err[0] - interior[0]), 1.5e-3);
+      // the map is no longer the floor, and the boundary part shrinks at second order
+      EXPECT_LT(std::abs(interior[0]), 2e-4);
       EXPECT_LT(std::abs(err[2] - interior[2]), std::abs(err[0] - interior[0]) / 8.0);
       EXPECT_GT(std::log2(worst_phase[0] / worst_phase[1]), 1.8);
       EXPECT_GT(std::log2(worst_phase[1] / worst_phase[2]), 1.8);
-      EXPECT_LT(worst_phase[0], 1.3 * std::abs(err[0]));
+      // the target, for every phase of touch: ≤ 0.2 % at t_c/50 (measured ≤ 6.4e-4)
+      EXPECT_LT(worst_phase[0], 2e-3);
+    }
+}
+
+// The repulsive-only default over every phase of touch: the worst over 64 phases, for a wall and
+// for equal and unequal pairs, at t_c/50, /100, /200, NDAMP 0.1 to 0.7, converges at second
+// order and stays within 0.2 % at t_c/50 (the closed form: restitution_linear()). At NDAMP 0.5
+// the onset's position lag alone was worth 3.0e-3 of the worst phase before
+// ContactLaw::onset_lag_force().
+TEST(LinearImpactRepulsive, EveryPhaseOfTouchIsSecondOrder)
+{
+  for (const double z : {0.1, 0.3, 0.5, 0.7})
+    {
+      std::vector<double> worst;
+      for (const double n : {50.0, 100.0, 200.0})
+        {
+          double w = 0.0;
+          for (const Partner partner :
+               {Partner::wall, Partner::equal_sphere, Partner::unequal_sphere})
+            for (int k = 0; k < 64; ++k)
+              {
+                const Case c{partner, z, NormalForceSign::repulsive_only, -1000.0};
+                const Impact p = run(c, n, (k + 0.5) / 64.0, true);
+                w = std::max(w, std::abs(p.e / p.e_ref - 1.0));
+              }
+          worst.push_back(w);
+        }
+      std::printf("repulsive NDAMP %.1f: worst over 64 phases of touch, wall and pairs, at t_c/50, "
+                  "/100, /200: %.3e %.3e %.3e, order %.2f %.2f\n",
+                  z, worst[0], worst[1], worst[2], std::log2(worst[0] / worst[1]),
+                  std::log2(worst[1] / worst[2]));
+      EXPECT_LT(worst[0], 2e-3) << "NDAMP " << z;
+      EXPECT_GT(std::log2(worst[0] / worst[1]), 1.7) << "NDAMP " << z;
+      EXPECT_GT(std::log2(worst[1] / worst[2]), 1.7) << "NDAMP " << z;
     }
 }

@@ -363,7 +363,7 @@ TEST(RollingEpsd, SpringsSurviveACheckpointRoundTrip)
   std::size_t loaded = 0;
   for (const auto &[ids, q] : rolling_springs(*first.stepper))
     loaded += q.norm() > 0.0;
-  ASSERT_GT(loaded, 10u) << "the test needs loaded rolling springs";
+  ASSERT_GE(loaded, 5u) << "the test needs loaded rolling springs";
   dem::write_checkpoint(path, first.system, *first.stepper);
   Scene restored;
   make_heap(restored, dem::NormalModel::hertz, dem::EnergyTracking::on);

@@ -1,13 +1,15 @@
 // The critical step and the accuracy of impacts at the accepted fractions (README "Time step").
 //
 // 1. Stability. The stepper's in-contact map for a linear oscillator of damping ratio ζ (velocity
-//    Verlet; the dashpot reads vⁿ⁺¹ predicted as v^{n+1/2} + ½Δt Fⁿ/m) is rebuilt here as a 3×3
-//    matrix on (x, v, a); its spectral radius must be ≤ 1 just below dem::critical_omega_dt(ζ)
-//    and > 1 just above (±0.1 %), and the central-difference form (2/ω)(√(1+ζ²) − ζ) the critical
-//    step used before must be unstable for ζ > 0. Then the stepper itself: a sphere pressed into a
-//    floor by gravity, perturbed by 1 % of its static overlap, stays in contact; at 0.98 of the
-//    critical step the perturbation must decay (ζ = 0.3; the old critical step was 1.31 × the
-//    true limit, where it grows).
+//    Verlet) is rebuilt here as a 3×3 matrix on (x, v, a), for two dashpot velocities. Read as
+//    vⁿ⁺¹ predicted from the last force, v^{n+1/2} + ½Δt Fⁿ/m (the stepper before; the limit the
+//    critical step keeps as a margin): the spectral radius must be ≤ 1 just below
+//    dem::critical_omega_dt(ζ) and > 1 just above (±0.1 %), and the central-difference form
+//    (2/ω)(√(1+ζ²) − ζ) the critical step used before must be unstable for ζ > 0. Solved with the
+//    contact's own force, as the stepper does now: stable up to ωΔt = 2 for every ζ.
+//    Then the stepper itself: a sphere pressed into a floor by gravity, perturbed by 1 % of its
+//    static overlap, stays in contact; at 0.98 of the critical step the perturbation must decay
+//    (ζ = 0.3; the old critical step was 1.31 × the mesh-wall limit).
 // 2. Accuracy. A sphere pair (not the wall of the error map: the linear law is scale-free, so the
 //    map, measured on a sphere against a plane, applies to any K, m* and speed) collides with the
 //    moment of touch swept over 16 phases of a step; the worst relative restitution error must
@@ -33,7 +35,9 @@ namespace
 {
   using dem::Vec3;
 
-  double spectral_radius(const double dt, const double z)
+  /// `solved`: the dashpot's v^{n+1} solved with its own force (the stepper), else predicted from
+  /// the last force (the critical step's margin).
+  double spectral_radius(const double dt, const double z, const bool solved = false)
   {
     Eigen::Matrix3d m;
     const double h = 0.5 * dt;
@@ -43,7 +47,8 @@ namespace
         s[c] = 1.0;
         const double vh = s[1] + h * s[2];      // v^{n+1/2}
         const double x = s[0] + dt * vh;        // x^{n+1}
-        const double vp = vh + h * s[2];        // predicted v^{n+1}
+        const double vp = solved ? (vh - h * x) / (1.0 + 2.0 * z * h) // v' = vh + h a'
+                                 : vh + h * s[2];                     // predicted v^{n+1}
         const double a = -x - 2.0 * z * vp;     // ω = 1
         m.col(c) << x, vh + h * a, a;
       }
@@ -102,6 +107,11 @@ TEST(TimeStep, CriticalStepIsTheStabilityLimitOfTheScheme)
           EXPECT_GT(spectral_radius(2.0 * (std::sqrt(1.0 + z * z) - z), z), 1.0 + 1e-3)
               << "the central-difference limit is stable at NDAMP " << z;
         }
+      // the solved dashpot: stable up to ωΔt = 2 whatever the damping, unstable beyond
+      for (const double omega_dt : {0.5 * limit, 0.999 * limit, 1.5, 1.999})
+        EXPECT_LE(spectral_radius(omega_dt, z, true), 1.0 + 1e-12)
+            << "NDAMP " << z << ", omega dt " << omega_dt;
+      EXPECT_GT(spectral_radius(2.001, z, true), 1.0) << "NDAMP " << z;
     }
 }
 

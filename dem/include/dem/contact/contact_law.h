@@ -45,6 +45,15 @@ namespace dem::contact
     /// tensile contact opens (pairs, analytic walls), so the separation weight stops at 1;
     /// false where it does not (mesh walls): the weight then reaches up to 3/2.
     bool separation_tail = true;
+    /// This contact's normal force f_n at the last evaluation [N] (0 when it did not touch then),
+    /// for the dashpot's implicit velocity (`self_kick`).
+    double normal_force_before = 0.0;
+    /// s = ½Δt/m* [s/kg]: how much this contact's own force changes the normal velocity it will
+    /// have after the kick, v_n^{n+1} = v_pred + s (f_n^{n+1} − f_n^n) (+ the other forces'
+    /// change). With s > 0 the normal dashpot reads that velocity, solved with its own force
+    /// (evaluate()); with 0 (a caller that keeps no `normal_force_before`) it reads the predicted
+    /// v_rel, a map stable only up to critical_omega_dt() (time_step.h).
+    double self_kick = 0.0;
   };
 
   /// What a law with a rolling history (rolling::Epsd) knows besides: its own type, so that every
@@ -204,8 +213,18 @@ namespace dem::contact
             f_el *= boundary_spring_weight(in.overlap, rate, rate_pred, dt,
                                            r.normal_stiffness / in.m_eff);
         }
+      // The dashpot's velocity. v_n is predicted from the last force, which holds this contact's
+      // own last force f_n^n; the kick will give v_n + s (f_n^{n+1} − f_n^n) (velocity Verlet,
+      // the other forces taken as they were), and f_n^{n+1} = f_el − d_n v_d itself depends on
+      // it: solved, v_d = (v_n + s (f_el − f_n^n)) / (1 + s d_n). The dashpot then no longer
+      // lags its own force by half a step, the lag that cost 0.34 % of e at t_c/50 for NDAMP 0.5
+      // under the tensile convention (0.1 % repulsive only).
+      const double s = in.self_kick;
+      const double f_lag = onset_lag_force(c, in, r.normal_stiffness, f, -v_n);
+      const double v_d =
+        (v_n + s * (f_el + f_lag - in.normal_force_before)) / (1.0 + s * d_n);
       // eqs. (5) + (6): spring plus dashpot; the floor is 0 (repulsive only) or −∞
-      const double f_n = std::max(f_el - d_n * v_n, c.normal_force_floor);
+      const double f_n = std::max(f_el + f_lag - d_n * v_d, c.normal_force_floor);
       out.normal_force = f_n;
       out.force = f_n * in.normal;
       if constexpr (tally)
@@ -329,21 +348,51 @@ namespace dem::contact
     }
 
     /**
+     * The onset's position lag [N], a repulsive force added in a contact's first step (f < 1) of
+     * the linear law. The contact began at t* = t^{n+1} − fΔt, but no force acted on the motion
+     * before t^{n+1}: the onset weight gives the dashpot's momentum of the window its due, not
+     * the displacement, so the overlap x^{n+1} is deeper than the contact's own by
+     * δx = ½ (D/m*) v (fΔt)² (v the closing rate; D = eq. (6)'s coefficient), and the state stays
+     * that much ahead on its trajectory without the matching loss of speed: the rebound then
+     * carries ≈ (D/m*) δx too much speed, an O(Δt²) error of e that grows with f (at t_c/50,
+     * NDAMP 0.5: +0.06 % for f → 0 to +0.31 % for f → 1, the spread over the phases of touch).
+     * The impulse D δx in this step puts the state back on the trajectory (shifted by δx/v in
+     * time, which e does not see). Hertz's Tsuji dashpot, D ∝ d^{1/4}, vanishes at touch and is
+     * left as it was.
+     */
+    static double onset_lag_force(const InteractionCoefficients &c, const ContactInput &in,
+                                  const double stiffness, const double f, const double closing)
+    {
+      if constexpr (!Normal::constant_stiffness)
+        return 0.0;
+      else
+        {
+          if (!(f < 1.0) || !(closing > 0.0))
+            return 0.0;
+          const double d = Damping::normal(c, in.m_eff, stiffness);
+          return 0.5 * d * d * closing * f * f * in.dt / in.m_eff; // D δx / Δt
+        }
+    }
+
+    /**
      * Tensile convention (floor −∞), the first evaluation after separation: the normal force [N]
      * (≤ 0, pulling together) of the dashpot's last part, or 0. The overlap went from
      * `overlap_before` = dⁿ > 0 at the last evaluation to `overlap` = dⁿ⁺¹ ≤ 0 now, so the contact
      * ended at t_end = t^{n+1} − hΔt, h = −dⁿ⁺¹/(dⁿ − dⁿ⁺¹) (linear in between: the end time to
      * O(Δt²)). The last evaluation weighted its dashpot up to t^{n+1/2} at most (evaluate(), the
      * separation weight); the part [t^{n+1/2}, t_end], (1/2 − h)Δt when positive, acts now with
-     * the eq. (6) dashpot at the predicted opening rate `v_n` (= −ḋ > 0). Stateless: it reads only
-     * the two overlaps. Laws whose damping vanishes at zero overlap (Hertz, Tsuji: D ∝ d^{1/4})
+     * the eq. (6) dashpot at the opening rate the kick will give (`v_n` = −ḋ > 0 predicted, then
+     * solved with its own force and the contact's last one, `normal_force_before`, as in
+     * evaluate(); `self_kick` = ½Δt/m*). Laws whose damping vanishes at zero overlap (Hertz, Tsuji: D ∝ d^{1/4})
      * have no jump at separation and return 0. Only the normal dashpot is continued; the
      * tangential one keeps the predicted separation weight (TDAMP with the tensile convention
      * keeps the band there).
      */
     static double separation_tail_force(const InteractionCoefficients &c, const double m_eff,
                                         const double parameter, const double overlap,
-                                        const double overlap_before, const double v_n)
+                                        const double overlap_before, const double v_n,
+                                        const double normal_force_before = 0.0,
+                                        const double self_kick = 0.0)
     {
       if constexpr (!Normal::constant_stiffness)
         return 0.0;
@@ -353,7 +402,10 @@ namespace dem::contact
           if (!(w > 0.0) || !(c.normal_force_floor < 0.0))
             return 0.0;
           const double k = Normal::response(c, parameter, 0.0).normal_stiffness;
-          return -w * Damping::normal(c, m_eff, k) * v_n; // eq. (6) over (1/2 − h)Δt
+          const double d = w * Damping::normal(c, m_eff, k);
+          // the dashpot's velocity solved with its own force, as in evaluate()
+          const double v_d = (v_n - self_kick * normal_force_before) / (1.0 + self_kick * d);
+          return -d * v_d; // eq. (6) over (1/2 − h)Δt
         }
     }
 

@@ -13,7 +13,7 @@
 /// tally. Restoring into a fresh System + Stepper built from the same scene and stepping on gives
 /// the same bits as never having stopped, for any thread count.
 ///
-/// <h3>Format (version 5; the header has not changed since version 2)</h3>
+/// <h3>Format (version 6; the header has not changed since version 2)</h3>
 /// Little-endian, fixed-width fields:
 ///
 ///     offset  size  field
@@ -72,9 +72,10 @@ namespace dem
   /// 2: EnergyTally::capillary; 3: and tangential_stiffness_work; 4: the EPSD rolling springs
   /// (written only by EPSD laws) and their instantaneous energy terms in the stepper's power
   /// sums, and lever arm, rolling radius, rolling model and rolling damping in the fingerprint;
-  /// 5: the scene entries section, and the fingerprint computed from it.
+  /// 5: the scene entries section, and the fingerprint computed from it; 6: the contacts' last
+  /// normal forces (pairs and analytic walls), which the normal dashpot reads.
   /// Older versions are refused (unsupported_version), as before.
-  inline constexpr std::uint32_t checkpoint_format_version = 5;
+  inline constexpr std::uint32_t checkpoint_format_version = 6;
 
   /**
    * 64-bit fingerprint of the scene's static data: particle count and, independent of the slot

@@ -53,6 +53,7 @@ namespace dem
                  std::any_of(wall_table_.begin(), wall_table_.end(), pulls);
       if constexpr (Law::has_tangential)
         wall_history_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
+      wall_normal_force_.assign(std::size_t(n_walls) * p_.n_particles(), 0.0);
       if constexpr (Law::has_rolling_history)
         wall_roll_.assign(std::size_t(n_walls) * p_.n_particles(), Vec3::Zero());
       const std::size_t n_mesh_slots =
@@ -61,6 +62,7 @@ namespace dem
       mesh_history_xi_.assign(Law::has_tangential ? n_mesh_slots : 0, Vec3::Zero());
       mesh_history_roll_.assign(Law::has_rolling_history ? n_mesh_slots : 0, Vec3::Zero());
       mesh_history_weight_.assign(n_mesh_slots, 0);
+      mesh_history_normal_force_.assign(n_mesh_slots, 0.0);
       mesh_history_count_.assign(std::size_t(p_.n_particles()) * system.walls.meshes.size(), 0);
       max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
       min_radius_ = *std::min_element(p_.radius.begin(), p_.radius.end());
@@ -225,6 +227,7 @@ namespace dem
       // per-particle state, laid out by slot: the new slots come last, with empty histories
       if constexpr (Law::has_tangential)
         wall_history_.resize(std::size_t(n) * system_.walls.n_walls(), Vec3::Zero());
+      wall_normal_force_.resize(std::size_t(n) * system_.walls.n_walls(), 0.0);
       if constexpr (Law::has_rolling_history)
         wall_roll_.resize(std::size_t(n) * system_.walls.n_walls(), Vec3::Zero());
       if constexpr (Law::has_cohesion)
@@ -239,6 +242,7 @@ namespace dem
       if constexpr (Law::has_rolling_history)
         mesh_history_roll_.resize(mesh_history_point_.size(), Vec3::Zero());
       mesh_history_weight_.resize(mesh_history_point_.size(), 0);
+      mesh_history_normal_force_.resize(mesh_history_point_.size(), 0.0);
       mesh_history_count_.resize(std::size_t(n) * n_meshes, 0);
       if (initialized_)
         {
@@ -284,6 +288,7 @@ namespace dem
       };
       if constexpr (Law::has_tangential)
         select_blocks(wall_history_, system_.walls.n_walls());
+      select_blocks(wall_normal_force_, system_.walls.n_walls());
       if constexpr (Law::has_rolling_history)
         select_blocks(wall_roll_, system_.walls.n_walls());
       if constexpr (Law::has_cohesion)
@@ -295,6 +300,7 @@ namespace dem
       if constexpr (Law::has_rolling_history)
         select_blocks(mesh_history_roll_, n_meshes * mesh_history_slots);
       select_blocks(mesh_history_weight_, n_meshes * mesh_history_slots);
+      select_blocks(mesh_history_normal_force_, n_meshes * mesh_history_slots);
       select_blocks(mesh_history_count_, n_meshes);
       if (initialized_)
         {
@@ -429,6 +435,9 @@ namespace dem
       write_array(out, v_pred_);
       write_array(out, w_pred_);
       write_array(out, pair_force_);
+      write_array(out, normal_force_); // format version 6
+      write_array(out, wall_normal_force_);
+      write_array(out, mesh_history_normal_force_);
       write_array(out, plane_reach_);
       if constexpr (Law::has_cohesion)
         {
@@ -477,9 +486,12 @@ namespace dem
           list_ = NeighborList{};
           history_.clear();
           std::fill(wall_history_.begin(), wall_history_.end(), Vec3::Zero());
+          normal_force_.clear();
+          std::fill(wall_normal_force_.begin(), wall_normal_force_.end(), 0.0);
           std::fill(mesh_history_point_.begin(), mesh_history_point_.end(), Vec3::Zero());
           std::fill(mesh_history_xi_.begin(), mesh_history_xi_.end(), Vec3::Zero());
           std::fill(mesh_history_weight_.begin(), mesh_history_weight_.end(), 0);
+          std::fill(mesh_history_normal_force_.begin(), mesh_history_normal_force_.end(), 0.0);
           std::fill(mesh_history_count_.begin(), mesh_history_count_.end(), 0);
           roll_.clear();
           std::fill(wall_roll_.begin(), wall_roll_.end(), Vec3::Zero());
@@ -514,6 +526,9 @@ namespace dem
       read_array(in, v_pred_, "predicted velocities", n);
       read_array(in, w_pred_, "predicted angular velocities", n);
       read_array(in, pair_force_, "pair forces", std::int64_t(n_entries));
+      read_array(in, normal_force_, "pair normal forces", std::int64_t(n_entries));
+      read_array(in, wall_normal_force_, "wall normal forces", n * n_walls);
+      read_array(in, mesh_history_normal_force_, "mesh contact normal forces", n_mesh_slots);
       read_array(in, plane_reach_, "plane reach", n);
       if constexpr (Law::has_cohesion)
         {
@@ -681,6 +696,7 @@ namespace dem
           list_.column_start = {0};
           history_.clear();
           roll_.clear();
+          normal_force_.clear();
           bridge_.clear();
           column_pos_.clear();
           pair_force_.clear();
@@ -708,9 +724,9 @@ namespace dem
               h[std::size_t(k) * n_walls + w] = wall_bridge_[std::size_t(order[k]) * n_walls + w];
           wall_bridge_.swap(h);
         }
-      auto permute_walls = [&](std::vector<Vec3> &a) {
+      auto permute_walls = [&](auto &a) {
         const unsigned int n_walls = system_.walls.n_walls();
-        std::vector<Vec3> h(a.size());
+        std::remove_reference_t<decltype(a)> h(a.size());
         for (Index k = 0; k < n; ++k)
           for (unsigned int w = 0; w < n_walls; ++w)
             h[std::size_t(k) * n_walls + w] = a[std::size_t(order[k]) * n_walls + w];
@@ -718,6 +734,7 @@ namespace dem
       };
       if constexpr (Law::has_tangential)
         permute_walls(wall_history_);
+      permute_walls(wall_normal_force_);
       if constexpr (Law::has_rolling_history)
         permute_walls(wall_roll_);
       if (const std::size_t n_meshes = system_.walls.meshes.size(); n_meshes > 0)
@@ -732,6 +749,7 @@ namespace dem
           };
           permute_blocks(mesh_history_point_, k_slots);
           permute_blocks(mesh_history_weight_, k_slots);
+          permute_blocks(mesh_history_normal_force_, k_slots);
           if constexpr (Law::has_tangential)
             permute_blocks(mesh_history_xi_, k_slots);
           if constexpr (Law::has_rolling_history)
@@ -740,8 +758,7 @@ namespace dem
         }
       NeighborList fresh;
       fresh.build(p_, list_skin(), n_threads_);
-      if constexpr (Law::has_tangential || Law::has_rolling_history || Law::has_cohesion)
-        {
+      {
           std::vector<Index> to_list = order;
           if (list_slot)
             for (Index &k : to_list)
@@ -770,7 +787,13 @@ namespace dem
             carry(history_);
           if constexpr (Law::has_rolling_history)
             carry(roll_);
-        }
+          // the normal force is symmetric in (i, j)
+          std::vector<double> h(fresh.n_entries(), 0.0);
+          for (std::size_t k = 0; k < h.size(); ++k)
+            if (match[k] != NeighborList::no_match)
+              h[k] = normal_force_[match[k] >= 0 ? match[k] : -match[k] - 1];
+          normal_force_.swap(h);
+      }
       list_ = std::move(fresh);
       // entry k's results are stored at its position in the transpose, column_pos_[k], so that
       // the gather reads each particle's column contiguously (the pair loop's stores scatter
@@ -992,9 +1015,11 @@ namespace dem
       const double dist = std::sqrt(dist2);
       const Vec3 normal = d / dist;
       const double v_n = (vi - v_pred_[j]).dot(normal); // spin has no normal part
-      const double f_n = Law::separation_tail_force(c, 1.0 / (inv_mi + p_.inverse_mass[j]),
+      const double inv_m_sum = inv_mi + p_.inverse_mass[j];
+      const double f_n = Law::separation_tail_force(c, 1.0 / inv_m_sum,
                                                     Law::Normal::pair_parameter(c, ri, rj),
-                                                    rsum - dist, before, v_n);
+                                                    rsum - dist, before, v_n, normal_force_[k],
+                                                    0.5 * dt_ * inv_m_sum);
       if (f_n == 0.0)
         return;
       const Vec3 force = f_n * normal;
@@ -1198,6 +1223,7 @@ namespace dem
                           c.normal_force_floor < 0.0)
                         separation_tail<tally>(i, k, c, d, dist2, ri, rj, inv_mi, vi, f_row,
                                                p_row, d_row);
+                  normal_force_[k] = 0.0;
                   continue;
                 }
               const double dist = std::sqrt(dist2);
@@ -1207,9 +1233,12 @@ namespace dem
               in.overlap = rsum - dist; // eq. (1)
               if (in.overlap > overlap_guard * std::min(ri, rj)) // divide only near the limit
                 worst = std::max(worst, in.overlap / std::min(ri, rj));
-              in.m_eff = 1.0 / (inv_mi + p_.inverse_mass[j]); // m* = m₁m₂/(m₁+m₂)
+              const double inv_m_sum = inv_mi + p_.inverse_mass[j];
+              in.m_eff = 1.0 / inv_m_sum; // m* = m₁m₂/(m₁+m₂)
               in.parameter = Law::Normal::pair_parameter(c, ri, rj);
               in.dt = dt_;
+              in.normal_force_before = normal_force_[k];
+              in.self_kick = 0.5 * dt_ * inv_m_sum; // ½Δt/m*
               in.v_rel = vi - v_pred_[j];
               double a_i = 0.0, a_j = 0.0;
               if constexpr (Law::rotational)
@@ -1264,6 +1293,7 @@ namespace dem
                 }
               else
                 Law::evaluate(c, in, history_slot(k), roll_slot(k), out);
+              normal_force_[k] = out.normal_force;
               if constexpr (Law::has_cohesion) // the bridge forms at touch and pulls with F₀
                 {
                   bridge_[k] = 1;
@@ -1485,6 +1515,7 @@ namespace dem
               {
                 if constexpr (Law::has_tangential)
                   clear(wall_history_[wall_slot(static_cast<unsigned int>(w), i)]);
+                wall_normal_force_[wall_slot(static_cast<unsigned int>(w), i)] = 0.0;
                 if constexpr (Law::has_rolling_history)
                   clear(wall_roll_[wall_slot(static_cast<unsigned int>(w), i)]);
                 if constexpr (Law::has_cohesion) // beyond reach: ruptured already
@@ -1550,9 +1581,11 @@ namespace dem
       // one contact with wall w moving at v_wall at the contact point; `weight` is the mesh
       // contact's Euler weight (1 for analytic walls). Returns the force on the particle.
       // (always inlined: as a call it costs ~3 % of a frictionless step)
+      // `normal_force` is the contact's normal force of the last evaluation, which the dashpot
+      // reads and which is overwritten with this one's
       auto one = [&](const unsigned int w, const WallCommon &wall, const WallContact &wc,
-                     const Vec3 &v_wall, Vec3 &xi, Vec3 &roll, const double weight)
-                   __attribute__((always_inline)) -> Vec3 {
+                     const Vec3 &v_wall, Vec3 &xi, Vec3 &roll, const double weight,
+                     double &normal_force) __attribute__((always_inline)) -> Vec3 {
         const InteractionCoefficients &c = wall_table_[w * n_mat + p_.material[i]];
         typename Law::Input in;
         in.normal = wc.normal;
@@ -1563,7 +1596,12 @@ namespace dem
         in.parameter = Law::Normal::wall_parameter(c, r, wc.effective_radius);
         in.dt = dt_;
         // analytic walls continue a tensile dashpot after separation, mesh walls do not
-        in.separation_tail = w < system_.walls.planes.size() + system_.walls.cylinders.size();
+        const bool analytic = w < system_.walls.planes.size() + system_.walls.cylinders.size();
+        in.separation_tail = analytic;
+        // ½Δt/m whatever the Euler weight: the terms of one contact over an edge or a vertex
+        // coincide, and each then solves the dashpot of the one physical contact
+        in.normal_force_before = normal_force;
+        in.self_kick = 0.5 * dt_ * p_.inverse_mass[i];
         in.v_rel = v_pred_[i] - v_wall;
         const double a = r - lever_overlap_share_ * wc.overlap; // lever arm (LeverArm)
         if constexpr (Law::rotational)
@@ -1603,6 +1641,7 @@ namespace dem
           }
         else
           Law::evaluate(c, in, xi, roll, out);
+        normal_force = out.normal_force;
         if (weight != 1.0)
           {
             out.force *= weight;
@@ -1618,8 +1657,6 @@ namespace dem
             double p_wall = out.force.dot(v_wall);
             if constexpr (Law::has_rolling)
               p_wall += out.rolling_torque.dot(wall.angular_velocity);
-            const bool analytic =
-              w < system_.walls.planes.size() + system_.walls.cylinders.size();
             (analytic ? block_power_[b].wall : block_power_[b].mesh_wall) += p_wall;
           }
         f += out.force;
@@ -1755,7 +1792,7 @@ namespace dem
         const double v_n = (v_pred_[i] - v_wall).dot(now.normal);
         const double f_n = Law::separation_tail_force(
           c, p_.mass[i], Law::Normal::wall_parameter(c, r, now.effective_radius), now.overlap,
-          before.overlap, v_n);
+          before.overlap, v_n, wall_normal_force_[wall_slot(w, i)], 0.5 * dt_ * p_.inverse_mass[i]);
         if (f_n == 0.0)
           return;
         const Vec3 force = f_n * now.normal; // central: no torque on the sphere
@@ -1789,7 +1826,8 @@ namespace dem
             const bool out_of_reach = !wall.bounded && (x - wall.origin).dot(wall.normal) >= r;
             if (!out_of_reach && wall.contact(x, r, wc))
               {
-                one(w, wall, wc, surface(wall, wc), history(w), roll_history(w), 1.0);
+                one(w, wall, wc, surface(wall, wc), history(w), roll_history(w), 1.0,
+                    wall_normal_force_[wall_slot(w, i)]);
                 if constexpr (Law::has_cohesion)
                   touch_bridge(w, wall, wc);
               }
@@ -1802,6 +1840,7 @@ namespace dem
                   if (tensile_)
                     separation_tail(w, wall,
                                     [&](const WallContact &c) { return surface(wall, c); });
+                wall_normal_force_[wall_slot(w, i)] = 0.0;
               }
             ++w;
           }
@@ -1809,7 +1848,8 @@ namespace dem
         {
           if (wall.contact(x, r, wc))
             {
-              one(w, wall, wc, wall.velocity_at(wc.point), history(w), roll_history(w), 1.0);
+              one(w, wall, wc, wall.velocity_at(wc.point), history(w), roll_history(w), 1.0,
+                  wall_normal_force_[wall_slot(w, i)]);
               if constexpr (Law::has_cohesion)
                 touch_bridge(w, wall, wc);
             }
@@ -1822,15 +1862,17 @@ namespace dem
                 if (tensile_)
                   separation_tail(w, wall,
                                   [&](const WallContact &c) { return wall.velocity_at(c.point); });
+              wall_normal_force_[wall_slot(w, i)] = 0.0;
             }
           ++w;
         }
       if (system_.walls.meshes.empty())
         return;
-      // Mesh walls: several contacts per particle. The tangential history of a contact is found
-      // again next step as the previous contact of the same particle nearest to it (within r/2),
-      // with the same Euler weight, so it goes with the contact when the closest point moves on to
-      // the next face (the face index switches, the point moves continuously).
+      // Mesh walls: several contacts per particle. The history of a contact (tangential and EPSD
+      // springs, last normal force) is found again next step as the previous contact of the same
+      // particle nearest to it (within r/2), with the same Euler weight, so it goes with the
+      // contact when the closest point moves on to the next face (the face index switches, the
+      // point moves continuously).
       thread_local std::vector<MeshContact> found;
       const std::size_t n_meshes = system_.walls.meshes.size();
       for (std::size_t m = 0; m < n_meshes; ++m, ++w)
@@ -1843,14 +1885,15 @@ namespace dem
           mesh.contacts(x, r, found);
           const std::size_t base = (std::size_t(i) * n_meshes + m) * mesh_history_slots;
           std::array<Vec3, mesh_history_slots> new_point, new_xi, new_roll;
+          std::array<double, mesh_history_slots> new_normal_force;
           std::array<signed char, mesh_history_slots> new_weight;
           unsigned int taken = 0; // bit q: old slot q already inherited
           std::size_t n_new = 0;
           for (const MeshContact &mc : found)
             {
               Vec3 xi = Vec3::Zero(), roll = Vec3::Zero();
-              if constexpr (Law::has_tangential || Law::has_rolling_history)
-                {
+              double normal_force = 0.0;
+              {
                   double best = 0.25 * r * r;
                   int from = -1;
                   for (unsigned int q = 0; q < count; ++q)
@@ -1869,12 +1912,14 @@ namespace dem
                         xi = mesh_history_xi_[base + from];
                       if constexpr (Law::has_rolling_history)
                         roll = mesh_history_roll_[base + from];
+                      normal_force = mesh_history_normal_force_[base + from];
                       taken |= 1u << from;
                     }
-                }
+              }
               const WallContact wc{mc.normal, mc.point, mc.overlap, mc.effective_radius};
               const Vec3 f_on_particle =
-                one(w, mesh, wc, mesh.velocity_at(mc), xi, roll, static_cast<double>(mc.weight));
+                one(w, mesh, wc, mesh.velocity_at(mc), xi, roll, static_cast<double>(mc.weight),
+                    normal_force);
               block_mesh_loads_[b].push_back({static_cast<unsigned int>(m), mc.face, mc.shape,
                                               Vec3(-f_on_particle)});
               if (n_new < mesh_history_slots)
@@ -1882,6 +1927,7 @@ namespace dem
                   new_point[n_new] = mc.point;
                   new_xi[n_new] = xi;
                   new_roll[n_new] = roll;
+                  new_normal_force[n_new] = normal_force;
                   new_weight[n_new] = static_cast<signed char>(mc.weight);
                   ++n_new;
                 }
@@ -1907,6 +1953,7 @@ namespace dem
           for (std::size_t q = 0; q < n_new; ++q)
             {
               mesh_history_point_[base + q] = new_point[q];
+              mesh_history_normal_force_[base + q] = new_normal_force[q];
               mesh_history_weight_[base + q] = new_weight[q];
               if constexpr (Law::has_tangential)
                 mesh_history_xi_[base + q] = new_xi[q];
@@ -2294,6 +2341,10 @@ namespace dem
     /// EPSD rolling spring q (rolling/epsd.h) per entry and per [slot · n_walls + wall]; empty
     /// for every other rolling model
     std::vector<Vec3> roll_, wall_roll_;
+    /// Normal force f_n of the last evaluation, per entry and per [slot · n_walls + wall] of
+    /// analytic walls (0: not touching then), that the normal dashpot's implicit velocity reads
+    /// (ContactInput::normal_force_before); mesh contacts keep theirs per history slot.
+    std::vector<double> normal_force_, wall_normal_force_;
     std::vector<unsigned char> bridge_;      ///< liquid bridge exists, per entry (cohesion)
     std::vector<unsigned char> wall_bridge_; ///< the same per [slot · n_walls + wall]
     double bridge_reach_ = 0.0;              ///< largest rupture distance [m] (cohesion)
@@ -2322,6 +2373,7 @@ namespace dem
     std::vector<Vec3> mesh_history_point_, mesh_history_xi_; ///< [(slot·n_meshes + m)·K + q]
     std::vector<Vec3> mesh_history_roll_;                    ///< EPSD q, the same layout
     std::vector<signed char> mesh_history_weight_;           ///< Euler weight of each slot
+    std::vector<double> mesh_history_normal_force_;          ///< its last normal force [N]
     std::vector<unsigned char> mesh_history_count_;          ///< [slot·n_meshes + m]
     double max_radius_ = 0.0;
     double min_radius_ = 0.0;

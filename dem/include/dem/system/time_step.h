@@ -27,11 +27,15 @@ namespace dem
   };
 
   /**
-   * Largest stable ωΔt of the stepper's scheme (velocity Verlet whose dashpot reads the predicted
-   * velocity vⁿ⁺¹ ≈ vⁿ⁺¹ᐟ² + ½Δt Fⁿ/m) for a linear oscillator of damping ratio ζ in permanent
-   * contact: 2(√(1+4ζ²) − 2ζ), where the in-contact map gets the eigenvalue −1. It is the
+   * Largest stable ωΔt of the stepper's scheme for a linear oscillator of damping ratio ζ in
+   * permanent contact, where the dashpot reads the predicted velocity vⁿ⁺¹ ≈ vⁿ⁺¹ᐟ² + ½Δt Fⁿ/m:
+   * 2(√(1+4ζ²) − 2ζ), where the in-contact map gets the eigenvalue −1. It is the
    * central-difference limit (2/ω)(√(1+ζ²) − ζ) with ζ replaced by 2ζ: the predicted velocity
    * lags a whole step, not half of one (0.761× that limit at ζ = 0.3, 0.670× at ζ = 0.5).
+   * The stepper's contacts now solve their dashpot's velocity with their own force
+   * (ContactInput::self_kick), a map stable up to ωΔt = 2 for every ζ; the critical step keeps
+   * this smaller limit, the one of the predicted velocity (ContactInput::self_kick = 0), as a
+   * margin: the measured error map, and every scene's step, are stated against it.
    */
   double critical_omega_dt(double ndamp);
 
