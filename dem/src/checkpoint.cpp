@@ -552,7 +552,7 @@ namespace dem
     class HashingFileBuffer : public std::streambuf
     {
     public:
-      HashingFileBuffer(std::FILE *file, const std::uint64_t hash) : file_(file), hash(hash)
+      HashingFileBuffer(std::FILE *file, const std::uint64_t hash) : hash(hash), file_(file)
       {
         setp(block_.data(), block_.data() + block_.size());
       }

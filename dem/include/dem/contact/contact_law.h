@@ -218,7 +218,7 @@ namespace dem::contact
       // the other forces taken as they were), and f_n^{n+1} = f_el − d_n v_d itself depends on
       // it: solved, v_d = (v_n + s (f_el − f_n^n)) / (1 + s d_n). The dashpot then no longer
       // lags its own force by half a step, the lag that cost 0.34 % of e at t_c/50 for NDAMP 0.5
-      // under the tensile convention (0.1 % repulsive only).
+      // under the tensile convention (tests/dem/test_normal_impact_linear.cpp).
       const double s = in.self_kick;
       const double f_lag = onset_lag_force(c, in, r.normal_stiffness, f, -v_n);
       const double v_d =
@@ -383,10 +383,10 @@ namespace dem::contact
      * separation weight); the part [t^{n+1/2}, t_end], (1/2 − h)Δt when positive, acts now with
      * the eq. (6) dashpot at the opening rate the kick will give (`v_n` = −ḋ > 0 predicted, then
      * solved with its own force and the contact's last one, `normal_force_before`, as in
-     * evaluate(); `self_kick` = ½Δt/m*). Laws whose damping vanishes at zero overlap (Hertz, Tsuji: D ∝ d^{1/4})
-     * have no jump at separation and return 0. Only the normal dashpot is continued; the
-     * tangential one keeps the predicted separation weight (TDAMP with the tensile convention
-     * keeps the band there).
+     * evaluate(); `self_kick` = ½Δt/m*). Laws whose damping vanishes at zero overlap (Hertz,
+     * Tsuji: D ∝ d^{1/4}) have no jump at separation and return 0. Only the normal dashpot is
+     * continued; the tangential one keeps the predicted separation weight (TDAMP with the
+     * tensile convention keeps the band there).
      */
     static double separation_tail_force(const InteractionCoefficients &c, const double m_eff,
                                         const double parameter, const double overlap,

@@ -758,42 +758,37 @@ namespace dem
         }
       NeighborList fresh;
       fresh.build(p_, list_skin(), n_threads_);
-      {
-          std::vector<Index> to_list = order;
-          if (list_slot)
-            for (Index &k : to_list)
-              k = (*list_slot)[k];
-          const std::vector<std::int64_t> match =
-            fresh.match_entries(list_, to_list, n_threads_);
-          if constexpr (Law::has_cohesion) // a bridge goes with its pair, either orientation
-            {
-              std::vector<unsigned char> h(fresh.n_entries(), 0);
-              for (std::size_t k = 0; k < h.size(); ++k)
-                if (match[k] != NeighborList::no_match)
-                  h[k] = bridge_[match[k] >= 0 ? match[k] : -match[k] - 1];
-              bridge_.swap(h);
-            }
-          // a spring goes with its pair; both ξ and q are antisymmetric in (i, j)
-          auto carry = [&](std::vector<Vec3> &a) {
-            std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
-            for (std::size_t k = 0; k < h.size(); ++k)
-              if (match[k] >= 0)
-                h[k] = a[match[k]];
-              else if (match[k] != NeighborList::no_match)
-                h[k] = -a[-match[k] - 1]; // the pair's orientation flipped
-            a.swap(h);
-          };
-          if constexpr (Law::has_tangential)
-            carry(history_);
-          if constexpr (Law::has_rolling_history)
-            carry(roll_);
-          // the normal force is symmetric in (i, j)
-          std::vector<double> h(fresh.n_entries(), 0.0);
-          for (std::size_t k = 0; k < h.size(); ++k)
-            if (match[k] != NeighborList::no_match)
-              h[k] = normal_force_[match[k] >= 0 ? match[k] : -match[k] - 1];
-          normal_force_.swap(h);
-      }
+      std::vector<Index> to_list = order;
+      if (list_slot)
+        for (Index &k : to_list)
+          k = (*list_slot)[k];
+      const std::vector<std::int64_t> match = fresh.match_entries(list_, to_list, n_threads_);
+      // what is symmetric in (i, j) goes with its pair in either orientation: the last normal
+      // force, a liquid bridge
+      auto carry_symmetric = [&](auto &a) {
+        std::remove_reference_t<decltype(a)> h(fresh.n_entries()); // zeros
+        for (std::size_t k = 0; k < h.size(); ++k)
+          if (match[k] != NeighborList::no_match)
+            h[k] = a[match[k] >= 0 ? match[k] : -match[k] - 1];
+        a.swap(h);
+      };
+      carry_symmetric(normal_force_);
+      if constexpr (Law::has_cohesion)
+        carry_symmetric(bridge_);
+      // a spring goes with its pair; both ξ and q are antisymmetric in (i, j)
+      auto carry = [&](std::vector<Vec3> &a) {
+        std::vector<Vec3> h(fresh.n_entries(), Vec3::Zero());
+        for (std::size_t k = 0; k < h.size(); ++k)
+          if (match[k] >= 0)
+            h[k] = a[match[k]];
+          else if (match[k] != NeighborList::no_match)
+            h[k] = -a[-match[k] - 1]; // the pair's orientation flipped
+        a.swap(h);
+      };
+      if constexpr (Law::has_tangential)
+        carry(history_);
+      if constexpr (Law::has_rolling_history)
+        carry(roll_);
       list_ = std::move(fresh);
       // entry k's results are stored at its position in the transpose, column_pos_[k], so that
       // the gather reads each particle's column contiguously (the pair loop's stores scatter
@@ -1792,7 +1787,8 @@ namespace dem
         const double v_n = (v_pred_[i] - v_wall).dot(now.normal);
         const double f_n = Law::separation_tail_force(
           c, p_.mass[i], Law::Normal::wall_parameter(c, r, now.effective_radius), now.overlap,
-          before.overlap, v_n, wall_normal_force_[wall_slot(w, i)], 0.5 * dt_ * p_.inverse_mass[i]);
+          before.overlap, v_n, wall_normal_force_[wall_slot(w, i)],
+          0.5 * dt_ * p_.inverse_mass[i]);
         if (f_n == 0.0)
           return;
         const Vec3 force = f_n * now.normal; // central: no torque on the sphere
@@ -1893,29 +1889,28 @@ namespace dem
             {
               Vec3 xi = Vec3::Zero(), roll = Vec3::Zero();
               double normal_force = 0.0;
-              {
-                  double best = 0.25 * r * r;
-                  int from = -1;
-                  for (unsigned int q = 0; q < count; ++q)
+              // the previous contact nearest to it, with the same Euler weight, if any
+              double best = 0.25 * r * r;
+              int from = -1;
+              for (unsigned int q = 0; q < count; ++q)
+                {
+                  const double d2 = (mesh_history_point_[base + q] - mc.point).squaredNorm();
+                  if (!((taken >> q) & 1) && d2 < best &&
+                      mesh_history_weight_[base + q] == mc.weight)
                     {
-                      const double d2 = (mesh_history_point_[base + q] - mc.point).squaredNorm();
-                      if (!((taken >> q) & 1) && d2 < best &&
-                          mesh_history_weight_[base + q] == mc.weight)
-                        {
-                          best = d2;
-                          from = static_cast<int>(q);
-                        }
+                      best = d2;
+                      from = static_cast<int>(q);
                     }
-                  if (from >= 0)
-                    {
-                      if constexpr (Law::has_tangential)
-                        xi = mesh_history_xi_[base + from];
-                      if constexpr (Law::has_rolling_history)
-                        roll = mesh_history_roll_[base + from];
-                      normal_force = mesh_history_normal_force_[base + from];
-                      taken |= 1u << from;
-                    }
-              }
+                }
+              if (from >= 0)
+                {
+                  if constexpr (Law::has_tangential)
+                    xi = mesh_history_xi_[base + from];
+                  if constexpr (Law::has_rolling_history)
+                    roll = mesh_history_roll_[base + from];
+                  normal_force = mesh_history_normal_force_[base + from];
+                  taken |= 1u << from;
+                }
               const WallContact wc{mc.normal, mc.point, mc.overlap, mc.effective_radius};
               const Vec3 f_on_particle =
                 one(w, mesh, wc, mesh.velocity_at(mc), xi, roll, static_cast<double>(mc.weight),
