@@ -626,6 +626,7 @@ namespace dem
       {
         face_plane_.clear();
         face_flat_.clear();
+        edge_other_face_.clear();
       }
     else
       build_flat_regions();
@@ -755,7 +756,8 @@ namespace dem
       }
 
     // interior edges (two faces) whose faces are coplanar, on either side of the edge
-    std::vector<std::uint32_t> other(edges_.size(), std::numeric_limits<std::uint32_t>::max());
+    std::vector<std::uint32_t> &other = edge_other_face_;
+    other.assign(edges_.size(), std::numeric_limits<std::uint32_t>::max());
     for (std::uint32_t f = 0; f < n_faces; ++f)
       for (unsigned int k = 0; k < faces[f].n_nodes; ++k)
         if (edges_[face_edges_[f][k]].face != f)
@@ -901,6 +903,171 @@ namespace dem
     c.normal = (x - fp.point).dot(nf) >= 0.0 ? nf : Vec3(-nf);
     out.push_back(c);
     return true;
+  }
+
+  namespace
+  {
+    /// c_k = (e_k × (p − x_k))·n for the edges e_k = x_{k+1} − x_k of a planar face with unit
+    /// normal n: twice the signed area of (x_k, x_{k+1}, p), positive when p is on the inner
+    /// side of edge k; c_k / |e_k| is p's distance to the edge's line.
+    std::array<double, 4> edge_sides(const MeshFace &face, const std::vector<Vec3> &x,
+                                     const Vec3 &n, const Vec3 &p)
+    {
+      std::array<double, 4> c = {0.0, 0.0, 0.0, 0.0};
+      for (unsigned int k = 0; k < face.n_nodes; ++k)
+        {
+          const Vec3 &a = x[face.nodes[k]];
+          c[k] = (x[face.nodes[k + 1 < face.n_nodes ? k + 1 : 0]] - a).cross(p - a).dot(n);
+        }
+      return c;
+    }
+  } // namespace
+
+  bool MeshWall::certify_flat_region(const Vec3 &x, const double reach, FlatRegion &out) const
+  {
+    if (!broad_phase_valid_ || face_flat_.empty() || !x.allFinite() || !(reach > 0.0))
+      return false;
+    thread_local std::vector<std::uint32_t> candidates, near;
+    const double box_reach = reach + drift_;
+    near.clear();
+    for (const std::uint32_t f : candidate_faces(x, box_reach, candidates))
+      if (box_distance2(face_box_[f], x) < box_reach * box_reach)
+        near.push_back(f);
+    if (near.empty())
+      return false;
+
+    // one plane: every face flat and interior, its plane within 1e-12 reach of the first's
+    const std::array<double, 4> &p0 = face_plane_[near[0]];
+    const Vec3 n0(p0[0], p0[1], p0[2]);
+    const double plane_tol = 1e-12 * reach;
+    for (const std::uint32_t g : near)
+      {
+        if (!face_flat_[g])
+          return false;
+        const std::array<double, 4> &pg = face_plane_[g];
+        const double sign = Vec3(pg[0], pg[1], pg[2]).dot(n0) >= 0.0 ? 1.0 : -1.0;
+        for (unsigned int k = 0; k < 3; ++k)
+          if (!(std::abs(pg[k] - sign * p0[k]) * reach <= plane_tol))
+            return false;
+        if (!(std::abs(pg[3] - sign * p0[3]) <= plane_tol))
+          return false;
+      }
+    const double h = n0.dot(x) - p0[3];
+    if (!(std::abs(h) < reach))
+      return false;
+
+    // the foot on a face (to 1e-12 reach); no face that shares no node with that one covers
+    // it (a second sheet in the same plane: the full sum would count both)
+    const Vec3 foot = x - h * n0;
+    auto covers = [&](const std::uint32_t g) {
+      const MeshFace &face = faces[g];
+      const Vec3 ng(face_plane_[g][0], face_plane_[g][1], face_plane_[g][2]);
+      const std::array<double, 4> c = edge_sides(face, node_position, ng, foot);
+      for (unsigned int k = 0; k < face.n_nodes; ++k)
+        {
+          const Vec3 e = node_position[face.nodes[k + 1 < face.n_nodes ? k + 1 : 0]] -
+                         node_position[face.nodes[k]];
+          if (!(c[k] >= -plane_tol * e.lpNorm<1>()))
+            return false;
+        }
+      return true;
+    };
+    long home = -1;
+    for (const std::uint32_t g : near)
+      if (covers(g))
+        {
+          home = g;
+          break;
+        }
+    if (home < 0)
+      return false;
+    const MeshFace &f0 = faces[home];
+    for (const std::uint32_t g : near)
+      {
+        if (g == std::uint32_t(home))
+          continue;
+        bool shares = false;
+        for (unsigned int a = 0; a < faces[g].n_nodes && !shares; ++a)
+          for (unsigned int b = 0; b < f0.n_nodes; ++b)
+            shares = shares || faces[g].nodes[a] == f0.nodes[b];
+        if (!shares && covers(g))
+          return false;
+      }
+    out.normal = n0;
+    out.offset = p0[3];
+    out.face = static_cast<std::uint32_t>(home);
+    return true;
+  }
+
+  FlatContact MeshWall::contact_on_flat_region(const FlatRegion &region, const Vec3 &x,
+                                               const double r, MeshContact &out) const
+  {
+    const double h = region.normal.dot(x) - region.offset;
+    if (!(std::abs(h) < r))
+      return FlatContact::none; // the closest point is at least |h| away
+    const Vec3 foot = x - h * region.normal;
+    // walk across the edge whose line the foot is furthest outside of, to the face holding it
+    std::uint32_t f = region.face;
+    constexpr unsigned int max_walk = 64;
+    for (unsigned int walked = 0; walked < max_walk; ++walked)
+      {
+        const MeshFace &face = faces[f];
+        const Vec3 nf(face_plane_[f][0], face_plane_[f][1], face_plane_[f][2]);
+        const std::array<double, 4> c = edge_sides(face, node_position, nf, foot);
+        int exit = -1;
+        double furthest = 0.0;
+        for (unsigned int k = 0; k < face.n_nodes; ++k)
+          if (c[k] < 0.0)
+            {
+              const Vec3 e = node_position[face.nodes[k + 1 < face.n_nodes ? k + 1 : 0]] -
+                             node_position[face.nodes[k]];
+              // a foot within 1e-12 |e| of the edge's line is on the edge, in both faces
+              const double e2 = e.squaredNorm();
+              if (!(c[k] < -1e-12 * e2))
+                continue;
+              const double outside = c[k] / std::sqrt(e2); // −(distance beyond the edge's line)
+              if (outside < furthest)
+                {
+                  furthest = outside;
+                  exit = static_cast<int>(k);
+                }
+            }
+        if (exit >= 0)
+          {
+            const std::uint32_t e = face_edges_[f][exit];
+            const std::uint32_t next = edges_[e].face != f ? edges_[e].face : edge_other_face_[e];
+            if (next == std::numeric_limits<std::uint32_t>::max())
+              return FlatContact::unresolved; // not in the certified region after all
+            f = next;
+            continue;
+          }
+        // the foot is in face f: its local coordinates and shape functions
+        out.face = f;
+        if (face.n_nodes == 3)
+          {
+            // c_k is the weight of the node opposite edge k, times their sum
+            const double sum = c[0] + c[1] + c[2];
+            out.xi = c[2] / sum;
+            out.eta = c[0] / sum;
+            out.shape = {c[1] / sum, out.xi, out.eta, 0.0};
+          }
+        else
+          {
+            const FacePoint fp =
+              closest_point_on_quad(foot, {node_position[face.nodes[0]], node_position[face.nodes[1]],
+                                           node_position[face.nodes[2]], node_position[face.nodes[3]]});
+            out.xi = fp.xi;
+            out.eta = fp.eta;
+            out.shape = fp.shape;
+          }
+        out.point = foot;
+        out.normal = h >= 0.0 ? region.normal : Vec3(-region.normal);
+        out.overlap = r - std::abs(h);
+        out.effective_radius = r;
+        out.weight = 1;
+        return FlatContact::touching;
+      }
+    return FlatContact::unresolved;
   }
 
   std::span<const std::uint32_t> MeshWall::candidate_faces(const Vec3 &x, const double box_reach,

@@ -894,6 +894,119 @@ TEST(MeshWall, FlatShortcutEqualsFullEulerSum)
   EXPECT_GT(n_two, 100u); // the overlapping sheets do count twice (225 of 1800 queries there)
 }
 
+// A flat region certified about a point stands for the wall within its reach: for spheres
+// anywhere in the certified ball (over faces, edges and vertices, touching or not), the plane's
+// contact located by the walk is the full Euler sum's one, to 1e-12 (point, normal, overlap; its
+// shape functions interpolate the point). The certificate is refused wherever the sum is not one
+// plane: near holes and the mesh boundary, at a bend of 1e-7, where a second coplanar sheet
+// overlaps, at a warped quad, and for a wall that moves.
+TEST(MeshWall, FlatRegionCertificateGivesTheFullSumsContact)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Frame frame;
+  unsigned int n_certified = 0, n_refused = 0, n_touching = 0, n_compared = 0;
+  for (const Pattern pattern : {Pattern::diagonal, Pattern::union_jack, Pattern::quads})
+    for (unsigned int variant = 0; variant < 4; ++variant)
+      {
+        FlatMesh m = flat_mesh(10, pattern, 0.2, rng);
+        if (variant == 1) // holes: two cells removed
+          {
+            m.faces.erase(m.faces.begin() + 44);
+            m.faces.erase(m.faces.begin() + 61);
+          }
+        dem::MeshWall w = wall_of(m, frame);
+        if (variant == 2) // a bend of 1e-7 along the node line u = 0.45
+          for (std::size_t v = 0; v < m.uv.size(); ++v)
+            if (m.uv[v].x() > 0.45)
+              w.node_position[v] += 1e-7 * (m.uv[v].x() - 0.45) * frame.normal();
+        if (variant == 3) // a second sheet over the half u > 0.5, own nodes, shifted in plane
+          {
+            const std::uint32_t n0 = static_cast<std::uint32_t>(w.node_position.size());
+            for (const Eigen::Vector2d &p : m.uv)
+              w.node_position.push_back(
+                frame.map(Eigen::Vector2d(0.5 + 0.5 * p.x() + 0.013, p.y() + 0.007), 0.0));
+            for (dem::MeshFace f : m.faces)
+              {
+                for (unsigned int k = 0; k < f.n_nodes; ++k)
+                  f.nodes[k] += n0;
+                w.faces.push_back(f);
+              }
+          }
+        if (pattern == Pattern::quads && variant == 0) // one warped quad
+          w.node_position[5 * 11 + 5] += 0.01 * frame.normal();
+        w.update_broad_phase(0.12);
+        for (unsigned int k = 0; k < 400; ++k)
+          {
+            const double r = 0.02 + 0.08 * u01(rng), room = 0.03 * u01(rng);
+            const double reach = r + room;
+            const Eigen::Vector2d p(-0.05 + 1.1 * u01(rng), -0.05 + 1.1 * u01(rng));
+            const Vec3 x0 = frame.map(p, (2.0 * u01(rng) - 1.0) * 1.2 * reach);
+            dem::FlatRegion region;
+            if (!w.certify_flat_region(x0, reach, region))
+              {
+                ++n_refused;
+                continue;
+              }
+            ++n_certified;
+            for (unsigned int q = 0; q < 8; ++q)
+              {
+                // a point of the ball |y − x0| <= room (q = 0: its centre; q = 1: its rim)
+                Vec3 d(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5);
+                d *= (q == 0 ? 0.0 : q == 1 ? room : room * u01(rng)) / d.norm();
+                const Vec3 y = x0 + d;
+                std::vector<dem::MeshContact> full;
+                w.contacts(y, r, full, dem::ContactSearch::full_euler_sum);
+                dem::MeshContact c;
+                const dem::FlatContact found = w.contact_on_flat_region(region, y, r, c);
+                ASSERT_NE(found, dem::FlatContact::unresolved) << "y " << y.transpose();
+                ++n_compared;
+                if (found == dem::FlatContact::none)
+                  {
+                    EXPECT_TRUE(full.empty()) << "y " << y.transpose() << " r " << r;
+                    continue;
+                  }
+                ++n_touching;
+                ASSERT_EQ(full.size(), 1u) << "y " << y.transpose() << " r " << r;
+                EXPECT_EQ(full[0].weight, 1);
+                EXPECT_EQ(c.weight, 1);
+                expect_vec_near(c.point, full[0].point, 1e-12);
+                expect_vec_near(c.normal, full[0].normal, 1e-12);
+                EXPECT_NEAR(c.overlap, full[0].overlap, 1e-12 * r);
+                EXPECT_EQ(c.effective_radius, r);
+                expect_vec_near(interpolate(w, c), c.point, 1e-12);
+                EXPECT_NEAR(shape_sum(c), 1.0, 1e-12);
+              }
+          }
+        // the certificate holds nowhere near the second sheet, the bend or the warped quad
+        std::vector<Eigen::Vector2d> refused_at;
+        if (variant == 3)
+          refused_at.emplace_back(0.75, 0.5);
+        if (variant == 2)
+          refused_at.emplace_back(0.46, 0.5);
+        if (pattern == Pattern::quads && variant == 0)
+          refused_at.emplace_back(0.5, 0.5);
+        for (const Eigen::Vector2d &p : refused_at)
+          {
+            dem::FlatRegion region;
+            EXPECT_FALSE(w.certify_flat_region(frame.map(p, 0.01), 0.05, region))
+              << "variant " << variant << " at " << p.transpose();
+          }
+      }
+  EXPECT_GT(n_certified, 400u); // 683 of 4800 (heights up to 1.2 reach, the boundary)
+  EXPECT_GT(n_refused, 1000u);
+  EXPECT_GT(n_touching, 2000u); // 4014 of 5464 compared
+  EXPECT_EQ(n_compared, 8u * n_certified);
+
+  // a wall that moves has no flat regions
+  FlatMesh m = flat_mesh(4, Pattern::diagonal, 0.0, rng);
+  dem::MeshWall moving = wall_of(m, frame);
+  moving.velocity = Vec3(0.0, 0.0, 1e-3);
+  moving.update_broad_phase(0.12);
+  dem::FlatRegion region;
+  EXPECT_FALSE(moving.certify_flat_region(frame.map(Eigen::Vector2d(0.5, 0.5), 0.01), 0.05, region));
+}
+
 TEST(MeshWall, BroadPhaseMatchesAllFaces)
 {
   for (const bool quads : {false, true})

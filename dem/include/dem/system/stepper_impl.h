@@ -1458,10 +1458,13 @@ namespace dem
     {
       const std::vector<MeshWall> &meshes = system_.walls.meshes;
       const Index n = p_.n_particles();
+      const std::size_t n_culled = std::min<std::size_t>(meshes.size(), 64);
       mesh_reach_.assign(meshes.empty() ? 0 : n, 0);
+      mesh_flat_.assign(meshes.empty() ? 0 : n, 0);
+      mesh_flat_region_.resize(std::size_t(n) * n_culled);
       meshes_always_ = 0;
       const std::vector<Vec3> &x = x_at_build_.size() == std::size_t(n) ? x_at_build_ : p_.position;
-      for (std::size_t m = 0; m < meshes.size() && m < 64; ++m)
+      for (std::size_t m = 0; m < n_culled; ++m)
         {
           const std::uint64_t bit = std::uint64_t(1) << m;
           if (meshes[m].broad_phase_needs_update(max_radius_))
@@ -1474,8 +1477,20 @@ namespace dem
               // the contact tolerance of MeshWall::contacts() (1e-9 r + 1e-13 |x|), with room
               const double margin =
                 0.5 * skin_ + 1e-6 * p_.radius[i] + 1e-11 * x[i].cwiseAbs().maxCoeff();
-              if (meshes[m].may_reach(x[i], p_.radius[i] + margin))
-                mesh_reach_[i] |= bit;
+              if (!meshes[m].may_reach(x[i], p_.radius[i] + margin))
+                {
+                  // a contact of the last evaluation (now out of reach) is evaluated once
+                  // more, which ends it and books its spring
+                  if (mesh_history_count_[std::size_t(i) * meshes.size() + m] != 0)
+                    mesh_reach_[i] |= bit;
+                  continue;
+                }
+              mesh_reach_[i] |= bit;
+              // a sphere that stays within skin/2 of x[i] reaches no further than this: over a
+              // flat region its contact is the plane's until the next rebuild
+              if (meshes[m].certify_flat_region(x[i], p_.radius[i] + margin,
+                                                mesh_flat_region_[std::size_t(i) * n_culled + m]))
+                mesh_flat_[i] |= bit;
             }
         }
     }
@@ -1864,6 +1879,11 @@ namespace dem
         }
       if (system_.walls.meshes.empty())
         return;
+      // no mesh in reach until the next rebuild, and (update_mesh_reach()) no mesh contact
+      // left from the last evaluation: nothing to do
+      if (system_.walls.meshes.size() <= 64 && std::size_t(i) < mesh_reach_.size() &&
+          (mesh_reach_[i] | meshes_always_) == 0)
+        return;
       // Mesh walls: several contacts per particle. The history of a contact (tangential and EPSD
       // springs, last normal force) is found again next step as the previous contact of the same
       // particle nearest to it (within r/2), with the same Euler weight, so it goes with the
@@ -1878,7 +1898,27 @@ namespace dem
           if (count == 0 && m < 64 && std::size_t(i) < mesh_reach_.size() &&
               !(((mesh_reach_[i] | meshes_always_) >> m) & 1))
             continue; // out of reach until the next rebuild (update_mesh_reach())
-          mesh.contacts(x, r, found);
+          if (m < 64 && std::size_t(i) < mesh_flat_.size() &&
+              ((mesh_flat_[i] & ~meshes_always_) >> m) & 1)
+            {
+              // over a flat region of a static mesh (update_mesh_reach()): the plane's contact
+              MeshContact mc;
+              const std::size_t slot = std::size_t(i) * std::min<std::size_t>(n_meshes, 64) + m;
+              switch (mesh.contact_on_flat_region(mesh_flat_region_[slot], x, r, mc))
+                {
+                  case FlatContact::none:
+                    found.clear();
+                    break;
+                  case FlatContact::touching:
+                    found.assign(1, mc);
+                    break;
+                  case FlatContact::unresolved:
+                    mesh.contacts(x, r, found);
+                    break;
+                }
+            }
+          else
+            mesh.contacts(x, r, found);
           const std::size_t base = (std::size_t(i) * n_meshes + m) * mesh_history_slots;
           std::array<Vec3, mesh_history_slots> new_point, new_xi, new_roll;
           std::array<double, mesh_history_slots> new_normal_force;
@@ -2352,6 +2392,10 @@ namespace dem
     std::uint64_t planes_always_ = 0;        ///< planes moved or changed since: always checked
     std::vector<std::uint64_t> mesh_reach_;  ///< per particle: bit m = mesh m in reach
     std::uint64_t meshes_always_ = 0;        ///< meshes moved or changed since: always checked
+    /// per particle: bit m = static mesh m is one plane within reach (mesh_flat_region_)
+    std::vector<std::uint64_t> mesh_flat_;
+    /// per [particle · min(n_meshes, 64) + m]: the plane certified at the rebuild
+    std::vector<FlatRegion> mesh_flat_region_;
     std::vector<Vec3> x_at_build_;
     std::vector<Vec3> v_pred_, w_pred_; ///< predicted v^{n+1}, ω^{n+1} (dashpots, rolling)
     std::vector<Vec3> block_wall_force_, block_wall_torque_;

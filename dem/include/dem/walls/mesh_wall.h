@@ -135,6 +135,26 @@ namespace dem
   };
 
   /**
+   * A plane standing for a static mesh wall around a point, as certified by
+   * MeshWall::certify_flat_region(): the contacts of spheres near that point are those of the
+   * plane, located on the faces by a walk from `face`.
+   */
+  struct FlatRegion
+  {
+    Vec3 normal = Vec3::UnitZ(); ///< unit normal of the plane (that of its first face)
+    double offset = 0.0;         ///< normal·y of the points y of the plane [m]
+    std::uint32_t face = 0;      ///< the face holding the foot of the certified point
+  };
+
+  /// What MeshWall::contact_on_flat_region() found.
+  enum class FlatContact
+  {
+    none,      ///< the sphere does not touch the surface
+    touching,  ///< one contact, the plane's
+    unresolved ///< the walk to the face under the sphere did not end: ask contacts()
+  };
+
+  /**
    * A wall made of triangles and bilinear quads. Touched from both sides: the normal of every
    * contact points towards the sphere centre.
    *
@@ -218,6 +238,32 @@ namespace dem
      */
     void contacts(const Vec3 &x, const double r, std::vector<MeshContact> &out,
                   const ContactSearch search = ContactSearch::shortcuts) const;
+
+    /**
+     * Certifies that a static wall is one plane around x: true (with the plane in `out`) when
+     * every face whose box lies within `reach` of x is flat and interior (ContactSearch), all
+     * lie in one plane (to 1e-12 reach), the foot of x on that plane lies on one of them, and no
+     * face of another sheet covers that foot. Then the faces cover the whole disc where the ball
+     * of radius `reach` about x meets the plane (no boundary edge is within reach, so the covered
+     * part of the disc has no edge inside it), exactly once, and for every sphere (y, r) with
+     * |y − x| + r ≤ reach the Euler sum of contacts() has the one term of that plane. False for
+     * a wall that moves (no flat regions), far from the wall, or anywhere else. Thread-safe.
+     *
+     * A neighbour list certifies each particle at its rebuild, with reach r + skin/2 + room,
+     * and then calls contact_on_flat_region() each step instead of contacts().
+     */
+    bool certify_flat_region(const Vec3 &x, const double reach, FlatRegion &out) const;
+
+    /**
+     * The contact of the sphere (x, r) with a region certified for a ball that holds the
+     * sphere: that of the plane, r − |h| deep at the foot x − h n (h = n·x − offset), with the
+     * normal ±n towards x, on the face under the foot (a walk across flat edges from
+     * region.face; its shape functions give the nodal loads). It agrees with contacts() to the
+     * round-off of the closest point on that face. `unresolved` when the walk does not reach
+     * the face in a few dozen steps (the caller then asks contacts()). Thread-safe, no state.
+     */
+    FlatContact contact_on_flat_region(const FlatRegion &region, const Vec3 &x, const double r,
+                                       MeshContact &out) const;
 
     /**
      * Whether a face may lie within `distance` of x: false only if none does (the grid and the
@@ -319,6 +365,9 @@ namespace dem
     std::vector<std::array<double, 4>> face_plane_;
     /// 1: the face is planar, and all its edges and vertices are interior and flat.
     std::vector<std::uint8_t> face_flat_;
+    /// The face across each edge from Edge::face (an interior edge), or none (UINT32_MAX); built
+    /// with the flat regions.
+    std::vector<std::uint32_t> edge_other_face_;
   };
 
   /// What merge_coincident_nodes() did.
