@@ -35,6 +35,7 @@ endif()
 
 add_subdirectory(dem)
 add_subdirectory(coupling)
+add_subdirectory(calibration)
 
 # deal.II is for fem_plugin/ and app/ only (arrows: app -> fem_plugin -> coupling -> dem).
 include(cmake/demfem_dealii.cmake)

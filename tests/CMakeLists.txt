@@ -19,6 +19,7 @@ endfunction()
 
 demfem_add_tests(dem demfem::dem)
 demfem_add_tests(coupling demfem::coupling)
+demfem_add_tests(calibration demfem::calibration)
 add_subdirectory(fem_plugin)
 demfem_add_tests(app demfem::app)
 add_subdirectory(app_coupled)
