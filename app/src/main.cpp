@@ -1,6 +1,7 @@
 /// @file
 /// The `demfem` command: a thin dispatcher over the app library.
 
+#include <app/calibrate.h>
 #include <app/input_error.h>
 #include <app/keyword_deck.h>
 #include <app/output.h>
@@ -27,6 +28,7 @@ namespace
       "                  [--output-dir <directory>] [--end-time <seconds>]\n"
       "       demfem check <scene.prm|scene.json|deck.k>\n"
       "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
+      "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
       "       demfem --print-parameters\n"
       "       demfem --help\n"
       "exit status: 0 success, 1 bad input or failed output, 2 bad command line, 3 blow-up,\n"
@@ -239,6 +241,15 @@ int dispatch(int argc, char **argv)
         return check(rest);
       if (command == "import")
         return import(rest);
+      if (command == "calibrate")
+        {
+          if (rest.size() != 1)
+            throw UsageError("calibrate needs exactly one configuration file");
+          // each run is this executable's `run`, started as a process of its own
+          std::error_code ec;
+          const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+          return app::calibrate(rest[0], ec ? std::filesystem::path(argv[0]) : self, std::cerr);
+        }
       throw UsageError("unknown command '" + command + "'");
     }
   catch (const UsageError &e)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <numbers>
@@ -247,5 +248,82 @@ namespace app
         << "\"/>\n";
     o << "  </Collection>\n</VTKFile>\n";
     return o.str();
+  }
+
+  namespace
+  {
+    std::string read_whole(const std::filesystem::path &file)
+    {
+      std::ifstream in(file, std::ios::binary);
+      if (!in)
+        throw std::runtime_error(file.string() + ": cannot be read");
+      std::ostringstream s;
+      s << in.rdbuf();
+      return s.str();
+    }
+
+    /// The text of the DataArray named `name` (between its opening tag and </DataArray>).
+    std::string data_array(const std::string &xml, const std::string &name,
+                           const std::filesystem::path &file)
+    {
+      const std::size_t at = xml.find("Name=\"" + name + "\"");
+      const std::size_t open_end = at == std::string::npos ? at : xml.find('>', at);
+      const std::size_t close = open_end == std::string::npos ? open_end : xml.find("</DataArray>", open_end);
+      if (close == std::string::npos)
+        throw std::runtime_error(file.string() + ": no DataArray '" + name +
+                                 "' (not a particle snapshot of demfem?)");
+      return xml.substr(open_end + 1, close - open_end - 1);
+    }
+
+    std::vector<double> numbers(const std::string &text)
+    {
+      std::vector<double> v;
+      const char *p = text.c_str();
+      char *end = nullptr;
+      for (double x = std::strtod(p, &end); end != p; x = std::strtod(p, &end))
+        {
+          v.push_back(x);
+          p = end;
+        }
+      return v;
+    }
+  } // namespace
+
+  ParticleSnapshot read_particles_vtu(const std::filesystem::path &file)
+  {
+    const std::string xml = read_whole(file);
+    const std::vector<double> x = numbers(data_array(xml, "position", file));
+    ParticleSnapshot s;
+    s.radius = numbers(data_array(xml, "radius", file));
+    if (x.size() != 3 * s.radius.size())
+      throw std::runtime_error(file.string() + ": " + std::to_string(x.size()) +
+                               " position coordinates for " + std::to_string(s.radius.size()) +
+                               " radii (a torn or foreign file?)");
+    s.position.resize(s.radius.size());
+    for (std::size_t i = 0; i < s.radius.size(); ++i)
+      s.position[i] = Vec3(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+    return s;
+  }
+
+  std::vector<std::pair<double, std::filesystem::path>> read_pvd(const std::filesystem::path &file)
+  {
+    const std::string xml = read_whole(file);
+    std::vector<std::pair<double, std::filesystem::path>> out;
+    for (std::size_t at = xml.find("<DataSet"); at != std::string::npos;
+         at = xml.find("<DataSet", at + 1))
+      {
+        auto attribute = [&](const char *name) -> std::string {
+          const std::string key = std::string(name) + "=\"";
+          const std::size_t b = xml.find(key, at);
+          const std::size_t e = b == std::string::npos ? b : xml.find('"', b + key.size());
+          if (e == std::string::npos)
+            throw std::runtime_error(file.string() + ": a DataSet without '" + name + "'");
+          return xml.substr(b + key.size(), e - b - key.size());
+        };
+        out.emplace_back(std::stod(attribute("timestep")), file.parent_path() / attribute("file"));
+      }
+    if (out.empty())
+      throw std::runtime_error(file.string() + ": no DataSet (an empty or foreign .pvd)");
+    return out;
   }
 } // namespace app

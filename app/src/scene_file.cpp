@@ -18,6 +18,7 @@
 /// walk the same tables, so they cannot disagree.
 
 #include <app/input_error.h>
+#include <app/prm_text.h>
 #include <app/scene_file.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -1213,108 +1214,12 @@ namespace app
 
     // ---------------------------------------------------------------- the pre-scan
 
-    struct Located
-    {
-      std::size_t line = 0;
-      std::string value;
-    };
+    using Located = PrmEntry;
+    using Prescan = PrmText;
 
-    /// What the file says, before ParameterHandler reads it.
-    struct Prescan
-    {
-      std::map<std::string, Located> entries;      ///< "Contact/NDAMP" → line, value
-      std::map<std::string, std::size_t> sections; ///< "Material 1/…" → line it opens
-    };
-
-    /// The grammar of ParameterHandler's text format: `subsection NAME`, `end`,
-    /// `set NAME = VALUE`, `#` comments, `\` at the end of a line continues it.
     Prescan prescan_prm(const std::string &text, const std::string &file)
     {
-      Prescan scan;
-      std::vector<std::pair<std::string, std::size_t>> open; // section, line
-      std::istringstream in(text);
-      std::string raw;
-      std::size_t line_no = 0;
-      auto path_of = [&](const std::string &name) {
-        std::string p;
-        for (const auto &s : open)
-          p += s.first + "/";
-        return p + name;
-      };
-      while (std::getline(in, raw))
-        {
-          ++line_no;
-          const std::size_t first_line = line_no;
-          std::string line = raw;
-          if (const auto hash = line.find('#'); hash != std::string::npos)
-            line.erase(hash);
-          while (!trim(line).empty() && trim(line).back() == '\\' && std::getline(in, raw))
-            {
-              ++line_no;
-              line = trim(line);
-              line.pop_back();
-              std::string next = raw;
-              if (const auto hash = next.find('#'); hash != std::string::npos)
-                next.erase(hash);
-              line += ' ';
-              line += trim(next);
-            }
-          line = trim(line);
-          if (line.empty())
-            continue;
-          auto starts = [&](const char *lower, const char *upper) {
-            const std::size_t n = std::char_traits<char>::length(lower);
-            return line.size() > n &&
-                   (line.compare(0, n, lower) == 0 || line.compare(0, n, upper) == 0) &&
-                   (line[n] == ' ' || line[n] == '\t');
-          };
-          if (starts("subsection", "SUBSECTION"))
-            {
-              const std::string name = trim(line.substr(10));
-              const std::string path = path_of(name);
-              if (scan.sections.count(path))
-                throw InputError(file, first_line, path, "",
-                                 "section opened a second time (first on line " +
-                                     std::to_string(scan.sections[path]) + ")",
-                                 "each section once");
-              scan.sections[path] = first_line;
-              open.emplace_back(name, first_line);
-            }
-          else if (line == "end" || line == "END")
-            {
-              if (open.empty())
-                throw InputError(file, first_line, "", "", "'end' without an open subsection");
-              open.pop_back();
-            }
-          else if (starts("set", "SET"))
-            {
-              const auto eq = line.find('=');
-              if (eq == std::string::npos)
-                throw InputError(file, first_line, "", "",
-                                 "syntax error: '" + line + "' has no '='",
-                                 "set <entry> = <value>");
-              const std::string name = trim(line.substr(3, eq - 3));
-              if (name.empty())
-                throw InputError(file, first_line, "", "",
-                                 "syntax error: 'set' without an entry name",
-                                 "set <entry> = <value>");
-              const std::string path = path_of(name);
-              if (const auto it = scan.entries.find(path); it != scan.entries.end())
-                throw InputError(file, first_line, path, trim(line.substr(eq + 1)),
-                                 "set a second time (first on line " +
-                                     std::to_string(it->second.line) + ")",
-                                 "each entry once");
-              scan.entries[path] = {first_line, trim(line.substr(eq + 1))};
-            }
-          else
-            throw InputError(file, first_line, "", "",
-                             "syntax error: '" + line + "' is not a statement",
-                             "'set <entry> = <value>', 'subsection <name>', 'end', or a # comment");
-        }
-      if (!open.empty())
-        throw InputError(file, open.back().second, open.back().first, "",
-                         "subsection is never closed with 'end'");
-      return scan;
+      return scan_prm_text(text, file);
     }
 
     /// The subset of JSON ParameterHandler reads: nested objects of string, number or literal
@@ -2031,6 +1936,95 @@ namespace app
       return scene;
     }
   } // namespace
+
+  PrmText scan_prm_text(const std::string &text, const std::string &file)
+  {
+    PrmText scan;
+    std::vector<std::pair<std::string, std::size_t>> open; // section, line
+    std::istringstream in(text);
+    std::string raw;
+    std::size_t line_no = 0;
+    auto path_of = [&](const std::string &name) {
+      std::string p;
+      for (const auto &s : open)
+        p += s.first + "/";
+      return p + name;
+    };
+    while (std::getline(in, raw))
+      {
+        ++line_no;
+        const std::size_t first_line = line_no;
+        std::string line = raw;
+        if (const auto hash = line.find('#'); hash != std::string::npos)
+          line.erase(hash);
+        while (!trim(line).empty() && trim(line).back() == '\\' && std::getline(in, raw))
+          {
+            ++line_no;
+            line = trim(line);
+            line.pop_back();
+            std::string next = raw;
+            if (const auto hash = next.find('#'); hash != std::string::npos)
+              next.erase(hash);
+            line += ' ';
+            line += trim(next);
+          }
+        line = trim(line);
+        if (line.empty())
+          continue;
+        auto starts = [&](const char *lower, const char *upper) {
+          const std::size_t n = std::char_traits<char>::length(lower);
+          return line.size() > n &&
+                 (line.compare(0, n, lower) == 0 || line.compare(0, n, upper) == 0) &&
+                 (line[n] == ' ' || line[n] == '\t');
+        };
+        if (starts("subsection", "SUBSECTION"))
+          {
+            const std::string name = trim(line.substr(10));
+            const std::string path = path_of(name);
+            if (scan.sections.count(path))
+              throw InputError(file, first_line, path, "",
+                               "section opened a second time (first on line " +
+                                   std::to_string(scan.sections[path]) + ")",
+                               "each section once");
+            scan.sections[path] = first_line;
+            open.emplace_back(name, first_line);
+          }
+        else if (line == "end" || line == "END")
+          {
+            if (open.empty())
+              throw InputError(file, first_line, "", "", "'end' without an open subsection");
+            open.pop_back();
+          }
+        else if (starts("set", "SET"))
+          {
+            const auto eq = line.find('=');
+            if (eq == std::string::npos)
+              throw InputError(file, first_line, "", "",
+                               "syntax error: '" + line + "' has no '='",
+                               "set <entry> = <value>");
+            const std::string name = trim(line.substr(3, eq - 3));
+            if (name.empty())
+              throw InputError(file, first_line, "", "",
+                               "syntax error: 'set' without an entry name",
+                               "set <entry> = <value>");
+            const std::string path = path_of(name);
+            if (const auto it = scan.entries.find(path); it != scan.entries.end())
+              throw InputError(file, first_line, path, trim(line.substr(eq + 1)),
+                               "set a second time (first on line " +
+                                   std::to_string(it->second.line) + ")",
+                               "each entry once");
+            scan.entries[path] = {first_line, trim(line.substr(eq + 1))};
+          }
+        else
+          throw InputError(file, first_line, "", "",
+                           "syntax error: '" + line + "' is not a statement",
+                           "'set <entry> = <value>', 'subsection <name>', 'end', or a # comment");
+      }
+    if (!open.empty())
+      throw InputError(file, open.back().second, open.back().first, "",
+                       "subsection is never closed with 'end'");
+    return scan;
+  }
 
   std::size_t SourceMap::line_of(const std::string &path) const
   {

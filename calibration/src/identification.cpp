@@ -124,8 +124,14 @@ namespace calibration
   } // namespace
 
   Identification identify(std::span<const ResponseSurface> surfaces,
-                          std::span<const Target> targets, const IdentificationSettings &settings)
+                          std::span<const Target> given, const IdentificationSettings &settings)
   {
+    // the targets as judged: tolerances widened by the surfaces' own error
+    std::vector<Target> judged(given.begin(), given.end());
+    if (settings.include_surface_error && surfaces.size() == judged.size())
+      for (std::size_t k = 0; k < judged.size(); ++k)
+        judged[k].tolerance = std::hypot(judged[k].tolerance, surfaces[k].loo_rms());
+    const std::span<const Target> targets(judged);
     if (surfaces.empty() || surfaces.size() != targets.size())
       throw dem::InvalidParameter("identification: targets", double(targets.size()),
                                   "one target per response surface (" +
@@ -133,10 +139,10 @@ namespace calibration
     const ParameterBox &box = surfaces[0].box();
     for (std::size_t k = 0; k < targets.size(); ++k)
       {
-        if (!(targets[k].tolerance > 0.0) || !std::isfinite(targets[k].tolerance))
+        if (!(given[k].tolerance > 0.0) || !std::isfinite(given[k].tolerance))
           throw dem::InvalidParameter("identification: tolerance of target " +
-                                        targets[k].quantity,
-                                      targets[k].tolerance, "> 0, finite");
+                                        given[k].quantity,
+                                      given[k].tolerance, "> 0, finite");
         if (!std::isfinite(targets[k].value))
           throw dem::InvalidParameter("identification: target " + targets[k].quantity,
                                       targets[k].value, "a finite number");
@@ -147,6 +153,8 @@ namespace calibration
       }
 
     Identification id;
+    for (const Target &t : targets)
+      id.effective_tolerance.push_back(t.tolerance);
     const unsigned int n = std::max(settings.resolution, 2u);
     id.single_valleys.resize(targets.size());
     const Misfit misfit{surfaces, targets, box};

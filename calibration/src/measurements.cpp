@@ -111,6 +111,8 @@ namespace calibration
         const double r = radii[q];
         if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !(r > 0.0))
           continue;
+        radius_sum_ += r;
+        ++n_spheres_;
         // pixel centres (−R + (i + ½)h) within the disc
         const int i0 = std::max(0, int(std::ceil((c[0] - r + R) / h - 0.5)));
         const int i1 = std::min(int(pixels_) - 1, int(std::floor((c[0] + r + R) / h - 0.5)));
@@ -191,6 +193,7 @@ namespace calibration
                                   central_fraction, "0 < fraction <= 1");
     DrumMeasurement m;
     m.frames = image.n_frames();
+    m.mean_radius = image.mean_radius();
     const DrumGeometry &g = image.geometry();
     m.froude = g.angular_speed * g.angular_speed * g.radius / g.gravity.norm();
 
@@ -242,7 +245,8 @@ namespace calibration
       m.regime = DrumRegime::centrifuging;
     else if (m.froude >= 0.1)
       m.regime = DrumRegime::cataracting;
-    else if (m.froude >= 1e-2 || m.shape_index > 0.02)
+    else if (m.froude >= 1e-2 ||
+             (m.shape_index > 0.02 && m.shape_index * g.radius > 2.0 * m.mean_radius))
       m.regime = DrumRegime::cascading;
     else if (m.froude < 1e-4 && swing > 2.0)
       m.regime = DrumRegime::slumping;

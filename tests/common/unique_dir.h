@@ -33,7 +33,10 @@ namespace demfem_test
       if (const auto *info = testing::UnitTest::GetInstance()->current_test_info())
         name += std::string(info->test_suite_name()) + "_" + info->name();
       if (!tag.empty())
-        name += "_" + std::string(tag);
+        {
+          name += '_'; // appended in two steps: "_" + string trips GCC 12's -Wrestrict (a false
+          name += tag; // positive, GCC bug 105329)
+        }
       for (char &c : name)
         if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
           c = '_';

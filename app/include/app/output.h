@@ -41,4 +41,21 @@ namespace app
 
   /// A PVD collection: (time, file name relative to the .pvd) per snapshot.
   std::string pvd(const std::vector<std::pair<double, std::string>> &snapshots);
+
+  /// Positions and radii of a particle snapshot read back (read_particles_vtu()).
+  struct ParticleSnapshot
+  {
+    std::vector<dem::Vec3> position;
+    std::vector<double> radius;
+  };
+
+  /// Reads the positions and radii of a VTU that write_particles_vtu() wrote (the exact
+  /// doubles: it writes 17 digits). Throws std::runtime_error naming the file for a missing
+  /// file or one without those arrays or with mismatched counts.
+  ParticleSnapshot read_particles_vtu(const std::filesystem::path &file);
+
+  /// Reads a PVD collection that pvd() wrote: (time, file) per snapshot, each file as the path
+  /// of the snapshot (the .pvd's directory joined with its name). Throws std::runtime_error
+  /// naming the file when it cannot be read or holds no data set.
+  std::vector<std::pair<double, std::filesystem::path>> read_pvd(const std::filesystem::path &file);
 } // namespace app

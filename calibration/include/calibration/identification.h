@@ -57,6 +57,8 @@ namespace calibration
     std::vector<std::vector<Point>> single_valleys;
     /// The valley's extent per parameter (min, max); the pair's ranges of indifference.
     std::array<std::array<double, 2>, 2> valley_range = {};
+    /// The tolerance each target was judged with: √(tol² + loo²) with the surface's error.
+    std::vector<double> effective_tolerance;
     std::vector<std::string> warnings;
   };
 
@@ -65,6 +67,10 @@ namespace calibration
   {
     unsigned int resolution = 101;      ///< grid points per parameter for the valley and start
     double min_crossing_angle_deg = 15.0; ///< below it: ill-conditioned
+    /// Judge each target with √(tol² + loo²), its tolerance and its surface's leave-one-out
+    /// error: pairs whose surfaces differ by less than what the runs can resolve are equally
+    /// good (the valley), and a misfit counts in those units.
+    bool include_surface_error = true;
   };
 
   /**

@@ -48,6 +48,8 @@ namespace calibration
     /// One snapshot of the bed. Throws dem::InvalidParameter if the spans differ in length.
     void add_frame(std::span<const dem::Vec3> positions, std::span<const double> radii);
     std::size_t n_frames() const { return frames_.size(); }
+    /// Mean radius of the spheres of all frames [m] (0 before the first).
+    double mean_radius() const { return n_spheres_ > 0 ? radius_sum_ / double(n_spheres_) : 0.0; }
     unsigned int pixels() const { return pixels_; }
     double pixel_size() const { return 2.0 * geometry_.radius / pixels_; }
     const DrumGeometry &geometry() const { return geometry_; }
@@ -62,6 +64,8 @@ namespace calibration
     unsigned int pixels_;
     dem::Vec3 ex_, ey_;
     std::vector<std::vector<std::uint8_t>> frames_;
+    double radius_sum_ = 0.0;
+    std::size_t n_spheres_ = 0;
   };
 
   /// What measure_drum() read off the averaged image.
@@ -72,6 +76,7 @@ namespace calibration
     std::vector<double> block_angles_deg;
     double froude = 0.0;           ///< ω²R/g
     double shape_index = 0.0;      ///< RMS distance of the surface from its line, / R
+    double mean_radius = 0.0;      ///< of the spheres imaged [m]
     DrumRegime regime = DrumRegime::rolling;
     std::vector<std::array<double, 2>> interface; ///< free surface y(x) [m], per pixel column
     std::array<double, 2> line = {0.0, 0.0};       ///< fit y = line[0] + line[1] x
@@ -87,7 +92,8 @@ namespace calibration
    * on `blocks` consecutive blocks of frames. The regime: by the Froude number (Mellmann's
    * limits: slumping below 1e-4 when the block angles swing by more than 2°, rolling up to
    * 1e-2 with a straight surface, cascading to 0.1 or with a curved surface (shape index above
-   * 0.02), cataracting to 1, centrifuging beyond); a warning for every regime but rolling,
+   * 0.02 and the surface more than two mean sphere radii from its line, RMS: a coarse bed's
+   * own roughness is not a curvature), cataracting to 1, centrifuging beyond); a warning for every regime but rolling,
    * where the paper (Fig. 7) warns that the angle of repose cannot be measured reliably.
    * Throws dem::InvalidParameter with no frames, a threshold outside (0, 1], a fraction outside
    * (0, 1], or no surface in the image.

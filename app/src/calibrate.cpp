@@ -1,0 +1,764 @@
+#include <app/calibrate.h>
+#include <app/input_error.h>
+#include <app/output.h>
+#include <app/prm_text.h>
+#include <app/scene_file.h>
+
+#include <calibration/identification.h>
+#include <calibration/measurements.h>
+#include <calibration/response_surface.h>
+
+#include <dem/core/error.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+extern char **environ;
+
+namespace app
+{
+  namespace
+  {
+    namespace fs = std::filesystem;
+
+    enum class MeasureKind
+    {
+      pile_angle,
+      drum_angle
+    };
+
+    struct ParameterSpec
+    {
+      std::string entry;
+      double lower = 0.0, upper = 0.0;
+    };
+
+    struct ExperimentSpec
+    {
+      std::string name;
+      fs::path scene;
+      MeasureKind measure = MeasureKind::pile_angle;
+      double target = 0.0, tolerance = 1.0, measure_from = 0.0;
+      double bin_width = 0.0; ///< pile angle: radial bin [m]; 0: two mean diameters
+    };
+
+    struct Config
+    {
+      fs::path output = "output/calibration";
+      unsigned int jobs = 2;
+      bool latin_hypercube = false;
+      unsigned int grid_points = 4, runs = 16, max_degree = 2;
+      std::uint64_t seed = 1;
+      std::array<ParameterSpec, 2> parameters;
+      std::vector<ExperimentSpec> experiments;
+      /// A twin experiment: the targets are the runs' own measurements at this pair.
+      std::optional<calibration::Point> twin;
+    };
+
+    /// The contact entries a sweep may vary, with their valid ranges.
+    struct EntryRule
+    {
+      double InteractionSpec::*field;
+      double lower, upper;
+      bool lower_open;
+      const char *range;
+    };
+    const std::map<std::string, EntryRule> &entry_rules()
+    {
+      static const std::map<std::string, EntryRule> rules = {
+        {"Contact/FRIC", {&InteractionSpec::fric, 0.0, 1e3, false, "0 <= FRIC"}},
+        {"Contact/FRICR", {&InteractionSpec::fricr, 0.0, 1e3, false, "0 <= FRICR"}},
+        {"Contact/NDAMP", {&InteractionSpec::ndamp, 0.0, 1.0, false, "0 <= NDAMP <= 1"}},
+        {"Contact/TDAMP", {&InteractionSpec::tdamp, 0.0, 1.0, false, "0 <= TDAMP <= 1"}},
+        {"Contact/NORMK", {&InteractionSpec::normk, 0.0, 1e6, true, "0 < NORMK (a scale)"}},
+        {"Contact/SHEARK", {&InteractionSpec::sheark, 0.0, 1.0, true, "0 < SHEARK <= 1"}}};
+      return rules;
+    }
+
+    std::string join_keys(const std::set<std::string> &keys)
+    {
+      std::string s;
+      for (const std::string &k : keys)
+        s += (s.empty() ? "" : ", ") + k;
+      return s;
+    }
+
+    /// Reads and checks the configuration: every entry known, every value in range.
+    Config read_config(const fs::path &file)
+    {
+      const std::string name = file.string();
+      std::ifstream in(file);
+      if (!in)
+        throw InputError(name, 0, "", "", "no such file, or it cannot be read");
+      std::ostringstream text;
+      text << in.rdbuf();
+      const PrmText t = scan_prm_text(text.str(), name);
+
+      const std::string c = "Calibration/";
+      std::set<std::string> known_sections = {"Calibration", c + "Parameter 1", c + "Parameter 2"};
+      std::set<std::string> known = {c + "Output directory", c + "Jobs",  c + "Design",
+                                     c + "Grid points",      c + "Runs",  c + "Seed",
+                                     c + "Max degree",       c + "Twin pair"};
+      for (int k = 1; k <= 2; ++k)
+        for (const char *e : {"Entry", "Lower", "Upper"})
+          known.insert(c + "Parameter " + std::to_string(k) + "/" + e);
+      for (int k = 1; k <= 4; ++k)
+        {
+          known_sections.insert(c + "Experiment " + std::to_string(k));
+          for (const char *e : {"Name", "Scene", "Measure", "Target", "Tolerance", "Measure from",
+                               "Bin width"})
+            known.insert(c + "Experiment " + std::to_string(k) + "/" + e);
+        }
+      for (const auto &[path, line] : t.sections)
+        if (!known_sections.count(path))
+          throw InputError(name, line, path, "", "unknown section",
+                           "Calibration, Calibration/Parameter 1|2, Calibration/Experiment 1..4");
+      for (const auto &[path, e] : t.entries)
+        if (!known.count(path))
+          {
+            std::set<std::string> siblings;
+            const std::string parent = path.substr(0, path.rfind('/') + 1);
+            for (const std::string &k : known)
+              if (k.rfind(parent, 0) == 0 && k.find('/', parent.size()) == std::string::npos)
+                siblings.insert(k.substr(parent.size()));
+            throw InputError(name, e.line, path, e.value, "unknown entry", join_keys(siblings));
+          }
+
+      auto line_of = [&](const std::string &path) -> std::size_t {
+        if (const auto it = t.entries.find(path); it != t.entries.end())
+          return it->second.line;
+        const std::string section = path.substr(0, path.rfind('/'));
+        const auto s = t.sections.find(section);
+        return s == t.sections.end() ? 0 : s->second;
+      };
+      auto text_of = [&](const std::string &path, const std::string &fallback) {
+        const auto it = t.entries.find(path);
+        return it == t.entries.end() ? fallback : it->second.value;
+      };
+      auto number = [&](const std::string &path, const double fallback, const double lo,
+                        const double hi, const std::string &range) {
+        const auto it = t.entries.find(path);
+        if (it == t.entries.end())
+          return fallback;
+        const std::string &v = it->second.value;
+        char *end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || *end != '\0' || !std::isfinite(x))
+          throw InputError(name, it->second.line, path, v, "not a finite number", range);
+        if (!(x >= lo && x <= hi))
+          throw InputError(name, it->second.line, path, v, "out of range", range);
+        return x;
+      };
+      auto integer = [&](const std::string &path, const double fallback, const double lo,
+                         const double hi, const std::string &range) {
+        const double x = number(path, fallback, lo, hi, range);
+        if (x != std::floor(x))
+          throw InputError(name, line_of(path), path, text_of(path, ""), "not a whole number",
+                           range);
+        return x;
+      };
+
+      Config cfg;
+      cfg.output = text_of(c + "Output directory", "output/calibration");
+      if (cfg.output.empty())
+        throw InputError(name, line_of(c + "Output directory"), c + "Output directory", "",
+                         "empty", "a directory, relative to the working directory");
+      cfg.jobs = unsigned(integer(c + "Jobs", 2, 1, 64, "1 <= Jobs <= 64"));
+      const std::string design = text_of(c + "Design", "grid");
+      if (design != "grid" && design != "latin hypercube")
+        throw InputError(name, line_of(c + "Design"), c + "Design", design, "unknown design",
+                         "grid, latin hypercube");
+      cfg.latin_hypercube = design == "latin hypercube";
+      cfg.grid_points = unsigned(integer(c + "Grid points", 4, 3, 20, "3 <= Grid points <= 20"));
+      cfg.runs = unsigned(integer(c + "Runs", 16, 5, 400, "5 <= Runs <= 400"));
+      cfg.seed = std::uint64_t(integer(c + "Seed", 1, 0, 4294967295.0, "0 <= Seed <= 2^32 - 1"));
+      cfg.max_degree = unsigned(integer(c + "Max degree", 2, 1, 3, "1 <= Max degree <= 3"));
+      if (const auto it = t.entries.find(c + "Twin pair"); it != t.entries.end() && !it->second.value.empty())
+        {
+          double a = 0.0, b = 0.0;
+          char tail = 0;
+          if (std::sscanf(it->second.value.c_str(), "%lf , %lf %c", &a, &b, &tail) != 2 ||
+              !std::isfinite(a) || !std::isfinite(b))
+            throw InputError(name, it->second.line, c + "Twin pair", it->second.value,
+                             "not two numbers", "p1, p2 inside the box (empty: no twin)");
+          cfg.twin = calibration::Point{a, b};
+        }
+      for (int k = 0; k < 2; ++k)
+        {
+          const std::string s = c + "Parameter " + std::to_string(k + 1) + "/";
+          ParameterSpec &p = cfg.parameters[k];
+          p.entry = text_of(s + "Entry", "");
+          std::set<std::string> entries;
+          for (const auto &[e, rule] : entry_rules())
+            entries.insert(e);
+          const auto rule = entry_rules().find(p.entry);
+          if (rule == entry_rules().end())
+            throw InputError(name, line_of(s + "Entry"), s + "Entry", p.entry,
+                             p.entry.empty() ? "not set: a sweep varies two entries"
+                                             : "not an entry a sweep can vary",
+                             join_keys(entries));
+          const EntryRule &r = rule->second;
+          p.lower = number(s + "Lower", std::nan(""), r.lower, r.upper, r.range);
+          p.upper = number(s + "Upper", std::nan(""), r.lower, r.upper, r.range);
+          if (std::isnan(p.lower) || std::isnan(p.upper))
+            throw InputError(name, line_of(s + "Lower"), s + (std::isnan(p.lower) ? "Lower" : "Upper"),
+                             "", "not set", r.range);
+          if (r.lower_open && !(p.lower > r.lower))
+            throw InputError(name, line_of(s + "Lower"), s + "Lower", text_of(s + "Lower", ""),
+                             "out of range", r.range);
+          if (!(p.upper > p.lower))
+            throw InputError(name, line_of(s + "Upper"), s + "Upper", text_of(s + "Upper", ""),
+                             "not above Lower", "Upper > Lower = " + text_of(s + "Lower", ""));
+        }
+      if (cfg.twin)
+        for (unsigned int d = 0; d < 2; ++d)
+          if (!((*cfg.twin)[d] >= cfg.parameters[d].lower && (*cfg.twin)[d] <= cfg.parameters[d].upper))
+            throw InputError(name, line_of(c + "Twin pair"), c + "Twin pair",
+                             text_of(c + "Twin pair", ""), "outside the box",
+                             "Lower <= value <= Upper of both parameters");
+      if (cfg.parameters[0].entry == cfg.parameters[1].entry)
+        throw InputError(name, line_of(c + "Parameter 2/Entry"), c + "Parameter 2/Entry",
+                         cfg.parameters[1].entry, "the same entry as Parameter 1",
+                         "two different entries");
+      for (int k = 1; k <= 4; ++k)
+        {
+          const std::string s = c + "Experiment " + std::to_string(k) + "/";
+          if (!t.sections.count(c + "Experiment " + std::to_string(k)))
+            continue;
+          ExperimentSpec e;
+          e.name = text_of(s + "Name", "experiment " + std::to_string(k));
+          if (e.name.empty() || e.name.find_first_of("/\\\"'") != std::string::npos)
+            throw InputError(name, line_of(s + "Name"), s + "Name", e.name,
+                             "not a usable name (it names run folders and plots)",
+                             "a non-empty name without / \\ \" '");
+          for (const ExperimentSpec &other : cfg.experiments)
+            if (other.name == e.name)
+              throw InputError(name, line_of(s + "Name"), s + "Name", e.name,
+                               "used by another experiment", "unique names");
+          const std::string scene = text_of(s + "Scene", "");
+          if (scene.empty())
+            throw InputError(name, line_of(s + "Scene"), s + "Scene", "", "not set",
+                             "a scene file (.prm or .json), relative to this file");
+          e.scene = fs::path(scene).is_absolute() ? fs::path(scene) : file.parent_path() / scene;
+          const std::string measure = text_of(s + "Measure", "");
+          if (measure == "pile angle")
+            e.measure = MeasureKind::pile_angle;
+          else if (measure == "drum angle")
+            e.measure = MeasureKind::drum_angle;
+          else
+            throw InputError(name, line_of(s + "Measure"), s + "Measure", measure,
+                             measure.empty() ? "not set" : "unknown measurement",
+                             "pile angle, drum angle");
+          e.target = number(s + "Target", std::nan(""), -1e300, 1e300, "a finite number");
+          if (std::isnan(e.target))
+            throw InputError(name, line_of(s + "Target"), s + "Target", "", "not set",
+                             "the measured value to match");
+          e.tolerance = number(s + "Tolerance", 1.0, 0.0, 1e300, "0 < Tolerance");
+          if (!(e.tolerance > 0.0))
+            throw InputError(name, line_of(s + "Tolerance"), s + "Tolerance",
+                             text_of(s + "Tolerance", ""), "out of range", "0 < Tolerance");
+          e.measure_from = number(s + "Measure from", 0.0, 0.0, 1e300, "0 <= Measure from [s]");
+          e.bin_width = number(s + "Bin width", 0.0, 0.0, 1e300, "0 <= Bin width [m]");
+          cfg.experiments.push_back(e);
+        }
+      if (cfg.experiments.empty())
+        throw InputError(name, line_of("Calibration"), c + "Experiment 1", "", "no experiment",
+                         "subsection Experiment 1 .. Experiment 4");
+      return cfg;
+    }
+
+    /// FNV-1a, 64 bits: the cache key of a run's scene text.
+    std::uint64_t fnv1a(const std::string &s)
+    {
+      std::uint64_t h = 1469598103934665603ull;
+      for (const unsigned char ch : s)
+        {
+          h ^= ch;
+          h *= 1099511628211ull;
+        }
+      return h;
+    }
+
+    /// The design's points in the box.
+    std::vector<calibration::Point> design_points(const Config &cfg)
+    {
+      std::vector<calibration::Point> pts;
+      const auto &p = cfg.parameters;
+      if (!cfg.latin_hypercube)
+        {
+          const unsigned int n = cfg.grid_points;
+          for (unsigned int j = 0; j < n; ++j)
+            for (unsigned int i = 0; i < n; ++i)
+              pts.push_back({p[0].lower + (p[0].upper - p[0].lower) * i / (n - 1),
+                             p[1].lower + (p[1].upper - p[1].lower) * j / (n - 1)});
+          return pts;
+        }
+      std::mt19937_64 rng(cfg.seed);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      std::array<std::vector<unsigned int>, 2> strata;
+      for (auto &s : strata)
+        {
+          s.resize(cfg.runs);
+          std::iota(s.begin(), s.end(), 0u);
+          std::shuffle(s.begin(), s.end(), rng);
+        }
+      for (unsigned int k = 0; k < cfg.runs; ++k)
+        {
+          calibration::Point q;
+          for (unsigned int d = 0; d < 2; ++d)
+            q[d] = p[d].lower + (p[d].upper - p[d].lower) * (strata[d][k] + u(rng)) / cfg.runs;
+          pts.push_back(q);
+        }
+      return pts;
+    }
+
+    /// One run of the sweep.
+    struct Run
+    {
+      std::size_t experiment = 0;
+      calibration::Point p;
+      bool twin = false; ///< the run at the twin pair, whose measurement is the target
+      fs::path directory;
+      bool cached = false;
+      enum class State
+      {
+        pending,
+        done,
+        failed
+      } state = State::pending;
+      std::string failure;
+      double value = 0.0, uncertainty = 0.0;
+      std::vector<std::string> warnings;
+    };
+
+    std::string format(const double x)
+    {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.6g", x);
+      return b;
+    }
+
+    /// Starts `exe run scene --quiet [--restart checkpoint]` with stdout and stderr in log.
+    pid_t start_run(const fs::path &exe, const Run &run)
+    {
+      std::vector<std::string> args = {exe.string(), "run", (run.directory / "scene.prm").string(),
+                                       "--quiet"};
+      if (fs::exists(run.directory / "checkpoint.bin") && !fs::exists(run.directory / "finished"))
+        {
+          args.push_back("--restart");
+          args.push_back((run.directory / "checkpoint.bin").string());
+        }
+      std::vector<char *> argv;
+      for (std::string &a : args)
+        argv.push_back(a.data());
+      argv.push_back(nullptr);
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      const std::string log = (run.directory / "run.log").string();
+      posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      posix_spawn_file_actions_adddup2(&actions, 1, 2);
+      pid_t pid = -1;
+      const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      if (rc != 0)
+        throw std::runtime_error("cannot start " + exe.string() + ": " + std::strerror(rc));
+      return pid;
+    }
+
+    /// Measures a finished run from its particle snapshots.
+    void measure(const ExperimentSpec &e, const Scene &scene, Run &run)
+    {
+      const auto snapshots = read_pvd(run.directory / "particles.pvd");
+      if (e.measure == MeasureKind::pile_angle)
+        {
+          const ParticleSnapshot s = read_particles_vtu(snapshots.back().second);
+          calibration::PileSettings settings;
+          // the heap's axis: its centroid on the floor
+          dem::Vec3 c = dem::Vec3::Zero();
+          for (const dem::Vec3 &x : s.position)
+            c += x;
+          c /= double(std::max<std::size_t>(s.position.size(), 1));
+          double floor = 1e300;
+          for (std::size_t i = 0; i < s.position.size(); ++i)
+            floor = std::min(floor, s.position[i].z() - s.radius[i]);
+          settings.base = dem::Vec3(c.x(), c.y(), floor);
+          settings.bin_width = e.bin_width;
+          const calibration::PileMeasurement m = calibration::measure_pile(s.position, s.radius, settings);
+          run.value = m.angle_deg;
+          run.uncertainty = m.uncertainty_deg;
+          return;
+        }
+      if (scene.cylinders.empty())
+        throw std::runtime_error("a drum angle needs the scene's first cylinder wall (the drum)");
+      const CylinderSpec &cyl = scene.cylinders.front();
+      calibration::DrumGeometry g;
+      g.centre = dem::Vec3(cyl.axis_point.x, cyl.axis_point.y, cyl.axis_point.z);
+      g.axis = dem::Vec3(cyl.axis.x, cyl.axis.y, cyl.axis.z);
+      g.gravity = dem::Vec3(scene.gravity.x, scene.gravity.y, scene.gravity.z);
+      g.radius = cyl.radius;
+      const Vector3 &w = cyl.common.angular_velocity;
+      g.angular_speed = std::sqrt(w.x * w.x + w.y * w.y + w.z * w.z);
+      calibration::DrumImage image(g);
+      for (const auto &[time, file] : snapshots)
+        if (time >= e.measure_from * (1.0 - 1e-9))
+          {
+            const ParticleSnapshot s = read_particles_vtu(file);
+            image.add_frame(s.position, s.radius);
+          }
+      if (image.n_frames() < 2)
+        throw std::runtime_error("fewer than 2 snapshots after Measure from = " +
+                                 format(e.measure_from) + " s (VTU interval of the scene?)");
+      const calibration::DrumMeasurement m = calibration::measure_drum(image);
+      run.value = m.angle_deg;
+      run.uncertainty = m.uncertainty_deg;
+      run.warnings = m.warnings;
+    }
+
+    /// The report's plots: per experiment the surface as a map with its target's iso-line and
+    /// the runs; all iso-lines (target ± tolerance dashed) with the pair and the valley.
+    void write_plots(const fs::path &dir, const Config &cfg,
+                     const std::vector<calibration::ResponseSurface> &surfaces,
+                     const std::vector<calibration::Target> &targets, const std::vector<Run> &runs,
+                     const calibration::Identification &id, std::ostream &log)
+    {
+      const std::string x = cfg.parameters[0].entry.substr(cfg.parameters[0].entry.find('/') + 1);
+      const std::string y = cfg.parameters[1].entry.substr(cfg.parameters[1].entry.find('/') + 1);
+      std::ofstream gp(dir / "plots.gp");
+      gp << "set terminal pngcairo size 900,700\nset xlabel '" << x << "'\nset ylabel '" << y
+         << "'\nset xrange [" << cfg.parameters[0].lower << ":" << cfg.parameters[0].upper
+         << "]\nset yrange [" << cfg.parameters[1].lower << ":" << cfg.parameters[1].upper << "]\n";
+      for (std::size_t k = 0; k < surfaces.size(); ++k)
+        {
+          const std::string stem = "surface_" + std::to_string(k + 1);
+          std::ofstream grid(dir / (stem + ".dat"));
+          const calibration::ParameterBox &b = surfaces[k].box();
+          const unsigned int n = 60;
+          for (unsigned int j = 0; j <= n; ++j)
+            {
+              for (unsigned int i = 0; i <= n; ++i)
+                {
+                  const calibration::Point p = {b.lower[0] + (b.upper[0] - b.lower[0]) * i / n,
+                                                b.lower[1] + (b.upper[1] - b.lower[1]) * j / n};
+                  grid << p[0] << ' ' << p[1] << ' ' << surfaces[k](p) << '\n';
+                }
+              grid << '\n';
+            }
+          for (int s = -1; s <= 1; ++s)
+            {
+              std::ofstream iso(dir / (stem + "_iso" + std::to_string(s + 1) + ".dat"));
+              for (const calibration::Segment &g :
+                   calibration::iso_line(surfaces[k], targets[k].value + s * id.effective_tolerance[k], 200))
+                iso << g.a[0] << ' ' << g.a[1] << '\n' << g.b[0] << ' ' << g.b[1] << "\n\n";
+            }
+          std::ofstream pts(dir / (stem + "_runs.dat"));
+          for (const Run &r : runs)
+            if (r.experiment == k && r.state == Run::State::done && !r.twin)
+              pts << r.p[0] << ' ' << r.p[1] << ' ' << r.value << '\n';
+          gp << "set output '" << stem << ".png'\nset title '" << targets[k].quantity
+             << ": runs (white), fitted surface, target " << format(targets[k].value)
+             << " (black)'\nplot '" << stem << ".dat' using 1:2:3 with image notitle, '" << stem
+             << "_iso1.dat' with lines lw 3 lc 'black' title 'target', '" << stem
+             << "_runs.dat' using 1:2 with points pt 7 ps 1.5 lc 'white' title 'runs'\n";
+        }
+      {
+        std::ofstream pair(dir / "pair.dat");
+        pair << id.pair[0] << ' ' << id.pair[1] << '\n';
+        std::ofstream valley(dir / "valley.dat");
+        for (const calibration::Point &p : id.valley)
+          valley << p[0] << ' ' << p[1] << '\n';
+      }
+      gp << "set output 'identification.png'\nset title 'iso-lines of the targets (thin: +- "
+            "tolerance and surface error), the joint valley and the identified pair'\nset key "
+            "outside\nplot ";
+      const char *colours[] = {"'#1f77b4'", "'#d62728'", "'#2ca02c'", "'#9467bd'"};
+      for (std::size_t k = 0; k < surfaces.size(); ++k)
+        gp << "'surface_" << k + 1 << "_iso1.dat' with lines lw 2 lc rgb " << colours[k]
+           << " title '" << cfg.experiments[k].name << "', 'surface_" << k + 1
+           << "_iso0.dat' with lines lw 1 lc rgb " << colours[k] << " notitle, 'surface_" << k + 1
+           << "_iso2.dat' with lines lw 1 lc rgb " << colours[k] << " notitle, ";
+      gp << "'valley.dat' with points pt 7 ps 0.3 lc 'gray' title 'valley', 'pair.dat' with "
+            "points pt 9 ps 3 lc 'black' title 'identified pair'\n";
+      gp.close();
+      const std::string cmd = "cd '" + dir.string() + "' && gnuplot plots.gp > gnuplot.log 2>&1";
+      if (std::system(cmd.c_str()) != 0)
+        log << "demfem calibrate: warning: gnuplot did not make the PNGs (see " << (dir / "gnuplot.log").string()
+            << "); the data and plots.gp are in " << dir.string() << "\n";
+    }
+  } // namespace
+
+  int calibrate(const fs::path &config_file, const fs::path &exe, std::ostream &log)
+  {
+    const Config cfg = read_config(config_file);
+    const std::vector<calibration::Point> points = design_points(cfg);
+
+    // every run's scene, checked before anything starts
+    std::vector<Scene> scenes;
+    std::vector<Run> runs;
+    std::vector<std::string> run_texts;
+    for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
+      {
+        const ExperimentSpec &e = cfg.experiments[k];
+        Scene base = read_scene_file(e.scene);
+        // files the scene names, made absolute: the run's copy lives in another folder
+        const fs::path dir = fs::absolute(e.scene).parent_path();
+        auto absolute = [&](std::string &f) {
+          if (!f.empty() && fs::path(f).is_relative())
+            f = (dir / f).lexically_normal().string();
+        };
+        for (MeshWallSpec &m : base.meshes)
+          absolute(m.stl_file);
+        for (InsertionSpec &i : base.insertions)
+          absolute(i.csv_file);
+        for (StructureSpec &s : base.structures)
+          absolute(s.mesh_file);
+        scenes.push_back(base);
+        std::vector<calibration::Point> at = points;
+        if (cfg.twin)
+          at.push_back(*cfg.twin);
+        for (std::size_t q = 0; q < at.size(); ++q)
+          {
+            const calibration::Point &p = at[q];
+            Scene s = base;
+            for (unsigned int d = 0; d < 2; ++d)
+              s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) = p[d];
+            s.output.directory = "";
+            std::ostringstream text;
+            write_scene_file(s, text);
+            char hash[17];
+            std::snprintf(hash, sizeof hash, "%016llx",
+                          static_cast<unsigned long long>(fnv1a(text.str())));
+            Run run;
+            run.experiment = k;
+            run.p = p;
+            run.twin = cfg.twin && q + 1 == at.size();
+            run.directory = fs::absolute(cfg.output / "runs" / (e.name + "-" + hash));
+            s.output.directory = run.directory.string();
+            std::ostringstream final_text;
+            write_scene_file(s, final_text);
+            read_scene_text(final_text.str(), (run.directory / "scene.prm").string()); // valid?
+            run_texts.push_back(final_text.str());
+            run.cached = fs::exists(run.directory / "finished");
+            runs.push_back(run);
+          }
+      }
+
+    // the runs: Jobs at once, each a process of its own
+    const std::size_t to_do = std::count_if(runs.begin(), runs.end(), [](const Run &r) { return !r.cached; });
+    log << "demfem calibrate: " << runs.size() << " runs (" << cfg.experiments.size()
+        << " experiment(s) x " << points.size() << " points" << (cfg.twin ? " + the twin pair" : "")
+        << "), " << runs.size() - to_do
+        << " cached, " << to_do << " to run, " << cfg.jobs << " at once\n";
+    std::map<pid_t, std::size_t> active;
+    std::size_t next = 0, finished = 0;
+    auto describe = [&](const Run &r) {
+      return cfg.experiments[r.experiment].name + " " +
+             cfg.parameters[0].entry.substr(8) + " = " + format(r.p[0]) + ", " +
+             cfg.parameters[1].entry.substr(8) + " = " + format(r.p[1]);
+    };
+    while (next < runs.size() || !active.empty())
+      {
+        while (next < runs.size() && active.size() < cfg.jobs)
+          {
+            Run &r = runs[next];
+            if (!r.cached)
+              {
+                fs::create_directories(r.directory);
+                write_file_atomically(r.directory / "scene.prm", run_texts[next]);
+                active[start_run(exe, r)] = next;
+              }
+            ++next;
+          }
+        if (active.empty())
+          continue;
+        int status = 0;
+        const pid_t pid = ::waitpid(-1, &status, 0);
+        if (pid < 0)
+          break;
+        const auto it = active.find(pid);
+        if (it == active.end())
+          continue;
+        Run &r = runs[it->second];
+        active.erase(it);
+        ++finished;
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+          {
+            write_file_atomically(r.directory / "finished", "0\n");
+            log << "  [" << finished << "/" << to_do << "] " << describe(r) << ": finished\n";
+          }
+        else
+          {
+            const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            r.state = Run::State::failed;
+            r.failure = "exit status " + std::to_string(code) + ", see " +
+                        (r.directory / "run.log").string();
+            log << "  [" << finished << "/" << to_do << "] " << describe(r) << ": FAILED ("
+                << r.failure << ")\n";
+            if (code == 130)
+              {
+                log << "demfem calibrate: interrupted; run it again to continue (finished runs "
+                       "are kept, interrupted ones restart from their checkpoint)\n";
+                for (const auto &[p, i] : active)
+                  ::waitpid(p, &status, 0);
+                return 130;
+              }
+          }
+      }
+
+    // measurements
+    for (Run &r : runs)
+      if (r.state != Run::State::failed)
+        try
+          {
+            measure(cfg.experiments[r.experiment], scenes[r.experiment], r);
+            r.state = Run::State::done;
+          }
+        catch (const std::exception &e)
+          {
+            r.state = Run::State::failed;
+            r.failure = std::string("measurement: ") + e.what();
+            log << "demfem calibrate: warning: " << describe(r) << ": " << r.failure << "\n";
+          }
+
+    // surfaces and identification
+    calibration::ParameterBox box;
+    for (unsigned int d = 0; d < 2; ++d)
+      {
+        box.lower[d] = cfg.parameters[d].lower;
+        box.upper[d] = cfg.parameters[d].upper;
+        box.names[d] = cfg.parameters[d].entry.substr(8);
+      }
+    std::vector<calibration::ResponseSurface> surfaces;
+    std::vector<calibration::Target> targets;
+    for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
+      {
+        const ExperimentSpec &e = cfg.experiments[k];
+        std::vector<calibration::Sample> samples;
+        double target = e.target;
+        for (const Run &r : runs)
+          if (r.experiment == k && r.state == Run::State::done)
+            {
+              if (r.twin)
+                target = r.value;
+              else
+                samples.push_back({r.p, r.value, r.uncertainty});
+            }
+        if (cfg.twin && std::none_of(runs.begin(), runs.end(), [&](const Run &r) {
+              return r.experiment == k && r.twin && r.state == Run::State::done;
+            }))
+          {
+            log << "demfem calibrate: " << e.name << ": the run at the twin pair failed: no target\n";
+            return 1;
+          }
+        if (samples.size() < 5)
+          {
+            log << "demfem calibrate: " << e.name << ": only " << samples.size()
+                << " successful runs, at least 5 are needed for a response surface; see the "
+                   "failures above\n";
+            return 1;
+          }
+        const std::string quantity = e.measure == MeasureKind::pile_angle ? "pile angle [deg]"
+                                                                          : "drum angle [deg]";
+        surfaces.emplace_back(samples, box, cfg.max_degree, e.name + ": " + quantity);
+        targets.push_back({e.name + ": " + quantity, target, e.tolerance});
+      }
+    const calibration::Identification id = calibration::identify(surfaces, targets);
+
+    // the report
+    fs::create_directories(cfg.output);
+    std::ostringstream md;
+    md << "# Calibration report\n\nConfiguration: `" << config_file.string() << "`; design "
+       << (cfg.latin_hypercube ? "latin hypercube" : "grid") << ", " << points.size()
+       << " points per experiment over " << box.names[0] << " in [" << format(box.lower[0])
+       << ", " << format(box.upper[0]) << "] and " << box.names[1] << " in ["
+       << format(box.lower[1]) << ", " << format(box.upper[1]) << "].\n\n";
+    if (cfg.twin)
+      {
+        const calibration::Point &tw = *cfg.twin;
+        bool inside = !id.valley.empty();
+        for (unsigned int d = 0; d < 2 && inside; ++d)
+          inside = tw[d] >= id.valley_range[d][0] && tw[d] <= id.valley_range[d][1];
+        md << "**Twin experiment**: the targets are this library's own measurements at "
+           << box.names[0] << " = " << format(tw[0]) << ", " << box.names[1] << " = "
+           << format(tw[1]) << ". The identified pair differs from it by "
+           << format(id.pair[0] - tw[0]) << " in " << box.names[0] << " and "
+           << format(id.pair[1] - tw[1]) << " in " << box.names[1] << "; the twin pair lies "
+           << (inside ? "inside" : "OUTSIDE") << " the valley's range.\n\n";
+      }
+    md << "## Identified pair\n\n";
+    if (cfg.experiments.size() >= 2)
+      md << "**" << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
+         << format(id.pair[1]) << "** (targets " << (id.targets_met ? "met" : "NOT met")
+         << "; iso-lines cross at " << format(id.crossing_angle_deg) << " deg).\n\n";
+    else
+      md << "One experiment determines no pair; the best point of its iso-line is "
+         << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
+         << format(id.pair[1]) << ".\n\n";
+    md << "| target | value | tolerance | judged with (tolerance and surface error) | surface at "
+          "the pair | misfit / judged |\n|---|---|---|---|---|---|\n";
+    for (std::size_t k = 0; k < targets.size(); ++k)
+      md << "| " << targets[k].quantity << " | " << format(targets[k].value) << " | "
+         << format(targets[k].tolerance) << " | " << format(id.effective_tolerance[k]) << " | "
+         << format(surfaces[k](id.pair)) << " | " << format(id.misfit[k]) << " |\n";
+    if (!id.valley.empty())
+      md << "\nValley of pairs meeting every target (" << id.valley.size() << " of "
+         << 101 * 101 << " grid points): " << box.names[0] << " " << format(id.valley_range[0][0])
+         << " .. " << format(id.valley_range[0][1]) << ", " << box.names[1] << " "
+         << format(id.valley_range[1][0]) << " .. " << format(id.valley_range[1][1]) << ".\n";
+    for (std::size_t k = 0; k < id.single_valleys.size(); ++k)
+      md << "\n" << cfg.experiments[k].name << " alone: " << id.single_valleys[k].size()
+         << " grid points meet its target (the one-experiment valley).\n";
+    std::vector<std::string> warnings = id.warnings;
+    for (const Run &r : runs)
+      for (const std::string &w : r.warnings)
+        warnings.push_back(describe(r) + ": " + w);
+    if (!warnings.empty())
+      {
+        md << "\n## Warnings\n\n";
+        for (const std::string &w : warnings)
+          {
+            md << "- " << w << "\n";
+            log << "demfem calibrate: warning: " << w << "\n";
+          }
+      }
+    md << "\n## Response surfaces\n\n| experiment | degree | RMS residual | leave-one-out RMS | runs |\n|---|---|---|---|---|\n";
+    for (std::size_t k = 0; k < surfaces.size(); ++k)
+      md << "| " << cfg.experiments[k].name << " | " << surfaces[k].degree() << " | "
+         << format(surfaces[k].residual_rms()) << " | " << format(surfaces[k].loo_rms()) << " | "
+         << surfaces[k].n_samples() << " |\n";
+    md << "\n![identification](identification.png)\n";
+    for (std::size_t k = 0; k < surfaces.size(); ++k)
+      md << "\n![" << cfg.experiments[k].name << "](surface_" << k + 1 << ".png)\n";
+    md << "\n## Runs\n\n| experiment | " << box.names[0] << " | " << box.names[1]
+       << " | measured | +- | status | folder |\n|---|---|---|---|---|---|---|\n";
+    for (const Run &r : runs)
+      md << "| " << cfg.experiments[r.experiment].name << " | " << format(r.p[0]) << " | "
+         << format(r.p[1]) << " | " << (r.state == Run::State::done ? format(r.value) : "-")
+         << " | " << (r.state == Run::State::done ? format(r.uncertainty) : "-") << " | "
+         << (r.state == Run::State::done ? std::string(r.cached ? "cached" : "run") + (r.twin ? " (twin pair: the target)" : "")
+                                         : "failed: " + r.failure)
+         << " | `" << r.directory.filename().string() << "` |\n";
+    write_file_atomically(cfg.output / "report.md", md.str());
+    write_plots(fs::absolute(cfg.output), cfg, surfaces, targets, runs, id, log);
+    log << "demfem calibrate: " << (cfg.experiments.size() >= 2 ? "identified " : "best point ")
+        << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
+        << format(id.pair[1]) << "; report: " << (cfg.output / "report.md").string() << "\n";
+    return 0;
+  }
+} // namespace app
