@@ -539,6 +539,8 @@ namespace app
             for (unsigned int d = 0; d < 2; ++d)
               s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) = p[d];
             s.output.directory = "";
+            if (!(s.output.vtu_interval > 0.0))
+              s.output.vtu_interval = s.time.end_time; // the measurement reads the last snapshot
             std::ostringstream text;
             write_scene_file(s, text);
             char hash[17];
@@ -628,6 +630,8 @@ namespace app
           {
             measure(cfg.experiments[r.experiment], scenes[r.experiment], r);
             r.state = Run::State::done;
+            log << "  " << describe(r) << (r.twin ? " (twin pair)" : "") << ": measured "
+                << format(r.value) << " +- " << format(r.uncertainty) << " deg\n";
           }
         catch (const std::exception &e)
           {
