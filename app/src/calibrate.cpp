@@ -104,6 +104,8 @@ namespace app
     Config read_config(const fs::path &file)
     {
       const std::string name = file.string();
+      if (file.extension() != ".prm")
+        throw InputError(name, 0, "", "", "a calibration configuration is a .prm file", ".prm");
       std::ifstream in(file);
       if (!in)
         throw InputError(name, 0, "", "", "no such file, or it cannot be read");

@@ -802,6 +802,40 @@ TEST(MeshWall, ConvexPolyhedronOneContactAtTheClosestPoint)
 // for random spheres up to the reach and beyond it.
 namespace
 {
+  /// The mesh variants the flat-region tests run on, built from `m` (variant 1 removes two of its
+  /// cells): 0 as it is (a quad mesh with one warped quad), 1 with two holes, 2 bent by 1e-7 along
+  /// the node line u = 0.45, 3 with a second coplanar sheet of its own nodes at `sheet(uv)`.
+  template <typename Sheet>
+  dem::MeshWall flat_variant(FlatMesh &m, const Pattern pattern, const unsigned int variant,
+                             const Frame &frame, Sheet sheet)
+  {
+    if (variant == 1) // holes: two cells removed
+      {
+        m.faces.erase(m.faces.begin() + 44);
+        m.faces.erase(m.faces.begin() + 61);
+      }
+    dem::MeshWall w = wall_of(m, frame);
+    if (variant == 2) // a bend of 1e-7 along the node line u = 0.45 (and beyond it)
+      for (std::size_t v = 0; v < m.uv.size(); ++v)
+        if (m.uv[v].x() > 0.45)
+          w.node_position[v] += 1e-7 * (m.uv[v].x() - 0.45) * frame.normal();
+    if (variant == 3) // a second sheet: the same mesh, own nodes, moved in its plane
+      {
+        const std::uint32_t n0 = static_cast<std::uint32_t>(w.node_position.size());
+        for (const Eigen::Vector2d &p : m.uv)
+          w.node_position.push_back(frame.map(sheet(p), 0.0));
+        for (dem::MeshFace f : m.faces)
+          {
+            for (unsigned int k = 0; k < f.n_nodes; ++k)
+              f.nodes[k] += n0;
+            w.faces.push_back(f);
+          }
+      }
+    if (pattern == Pattern::quads && variant == 0) // one warped quad
+      w.node_position[5 * 11 + 5] += 0.01 * frame.normal();
+    return w;
+  }
+
   /// The contacts of ContactSearch::shortcuts and ContactSearch::full_euler_sum, field for
   /// field (the shortcut is documented to give the full sum's result, not an approximation).
   void expect_same_as_full_sum(const dem::MeshWall &w, const Vec3 &x, const double r)
@@ -844,30 +878,9 @@ TEST(MeshWall, FlatShortcutEqualsFullEulerSum)
     for (unsigned int variant = 0; variant < 4; ++variant)
       {
         FlatMesh m = flat_mesh(10, pattern, 0.2, rng);
-        if (variant == 1) // holes: two cells removed
-          {
-            m.faces.erase(m.faces.begin() + 44);
-            m.faces.erase(m.faces.begin() + 61);
-          }
-        dem::MeshWall w = wall_of(m, frame);
-        if (variant == 2) // a bend of 1e-7 along the node line u = 0.5 (and beyond it)
-          for (std::size_t v = 0; v < m.uv.size(); ++v)
-            if (m.uv[v].x() > 0.45)
-              w.node_position[v] += 1e-7 * (m.uv[v].x() - 0.45) * frame.normal();
-        if (variant == 3) // a second sheet: the same mesh, own nodes, shifted in its plane
-          {
-            const std::uint32_t n0 = static_cast<std::uint32_t>(w.node_position.size());
-            for (const Eigen::Vector2d &p : m.uv)
-              w.node_position.push_back(frame.map(p + Eigen::Vector2d(0.013, 0.007), 0.0));
-            for (dem::MeshFace f : m.faces)
-              {
-                for (unsigned int k = 0; k < f.n_nodes; ++k)
-                  f.nodes[k] += n0;
-                w.faces.push_back(f);
-              }
-          }
-        if (pattern == Pattern::quads && variant == 0) // one warped quad
-          w.node_position[5 * 11 + 5] += 0.01 * frame.normal();
+        dem::MeshWall w = flat_variant(m, pattern, variant, frame, [](const Eigen::Vector2d &p) {
+          return Eigen::Vector2d(p + Eigen::Vector2d(0.013, 0.007)); // shifted whole
+        });
         w.update_broad_phase(0.12);
         for (unsigned int k = 0; k < 600; ++k)
           {
@@ -910,31 +923,9 @@ TEST(MeshWall, FlatRegionCertificateGivesTheFullSumsContact)
     for (unsigned int variant = 0; variant < 4; ++variant)
       {
         FlatMesh m = flat_mesh(10, pattern, 0.2, rng);
-        if (variant == 1) // holes: two cells removed
-          {
-            m.faces.erase(m.faces.begin() + 44);
-            m.faces.erase(m.faces.begin() + 61);
-          }
-        dem::MeshWall w = wall_of(m, frame);
-        if (variant == 2) // a bend of 1e-7 along the node line u = 0.45
-          for (std::size_t v = 0; v < m.uv.size(); ++v)
-            if (m.uv[v].x() > 0.45)
-              w.node_position[v] += 1e-7 * (m.uv[v].x() - 0.45) * frame.normal();
-        if (variant == 3) // a second sheet over the half u > 0.5, own nodes, shifted in plane
-          {
-            const std::uint32_t n0 = static_cast<std::uint32_t>(w.node_position.size());
-            for (const Eigen::Vector2d &p : m.uv)
-              w.node_position.push_back(
-                frame.map(Eigen::Vector2d(0.5 + 0.5 * p.x() + 0.013, p.y() + 0.007), 0.0));
-            for (dem::MeshFace f : m.faces)
-              {
-                for (unsigned int k = 0; k < f.n_nodes; ++k)
-                  f.nodes[k] += n0;
-                w.faces.push_back(f);
-              }
-          }
-        if (pattern == Pattern::quads && variant == 0) // one warped quad
-          w.node_position[5 * 11 + 5] += 0.01 * frame.normal();
+        dem::MeshWall w = flat_variant(m, pattern, variant, frame, [](const Eigen::Vector2d &p) {
+          return Eigen::Vector2d(0.5 + 0.5 * p.x() + 0.013, p.y() + 0.007); // over u > 0.5
+        });
         w.update_broad_phase(0.12);
         for (unsigned int k = 0; k < 400; ++k)
           {
