@@ -20,6 +20,29 @@ namespace dem
 {
   namespace
   {
+    /// An input stream over bytes held elsewhere: the checkpoint's sections are read in place,
+    /// never copied (a restart holds the file once, not once per section).
+    class MemoryStream : private std::streambuf, public std::istream
+    {
+    public:
+      explicit MemoryStream(const std::string_view bytes) : std::istream(this)
+      {
+        char *b = const_cast<char *>(bytes.data()); // read only: the get area is never written
+        setg(b, b, b + bytes.size());
+      }
+
+      /// The next section written by write_string(): its bytes in place, skipped here.
+      std::string_view section(const char *what)
+      {
+        const auto n = checkpoint_io::read<std::uint64_t>(*this, what);
+        if (n > std::uint64_t(egptr() - gptr()))
+          throw checkpoint_io::FormatError(std::string("the data ends inside ") + what);
+        const std::string_view view(gptr(), n);
+        setg(eback(), gptr() + n, egptr());
+        return view;
+      }
+    };
+
     using namespace checkpoint_io;
 
     constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'F', 'E', 'M', 'C', 'P'};
@@ -274,7 +297,7 @@ namespace dem
     /// What differs between a checkpoint's scene and `s`: its entries (scene_entries()), then,
     /// with the same particle count, the static data of each particle by stable id, as
     /// "<entry>: checkpoint <value>, scene <value>", at most four, and how many more.
-    std::string scene_differences(const SceneEntries &stored, const std::string &system_section,
+    std::string scene_differences(const SceneEntries &stored, const std::string_view system_section,
                                   const System &s)
     {
       std::vector<std::string> found;
@@ -298,7 +321,7 @@ namespace dem
           found.push_back(e.label + ": not in the checkpoint, scene " + e.value);
 
       const ParticleStore &p = s.particles;
-      std::istringstream in(system_section, std::ios::binary);
+      MemoryStream in(system_section);
       const auto summary = read<SceneSummary>(in, "the scene summary");
       if (found.empty() && summary.n_particles == p.n_particles())
         {
@@ -430,16 +453,22 @@ namespace dem
                       fnv1a_64(header.data(), checksummed_header, fnv1a_offset));
     }
 
-    /// Reads the whole file and checks magic, version, size and checksum; returns the header and
-    /// leaves the payload in `payload`.
-    Header read_verified(const std::string &path, std::string &payload)
+    /// Reads the whole file into `bytes` and checks magic, version, size and checksum; returns
+    /// the header and the payload as a view into `bytes`.
+    Header read_verified(const std::string &path, std::string &bytes, std::string_view &payload)
     {
       using Reason = CheckpointError::Reason;
       std::ifstream file(path, std::ios::binary);
       if (!file)
         throw CheckpointError(Reason::io_error, path,
                               std::string("cannot open it for reading: ") + std::strerror(errno));
-      std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+      {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(path, ec);
+        if (!ec)
+          bytes.reserve(size);
+      }
+      bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
       if (file.bad())
         throw CheckpointError(Reason::io_error, path, "reading it failed");
       const std::size_t n_magic = std::min(bytes.size(), magic.size());
@@ -480,7 +509,7 @@ namespace dem
             << actual << "): the file was altered or damaged";
           throw CheckpointError(Reason::corrupt, path, s.str());
         }
-      payload.assign(body);
+      payload = body;
       return h;
     }
   } // namespace
@@ -666,21 +695,22 @@ namespace dem
 
   CheckpointInfo read_checkpoint_info(const std::string &path)
   {
-    std::string payload;
-    const Header h = read_verified(path, payload);
-    std::istringstream in(payload, std::ios::binary);
+    std::string bytes;
+    std::string_view payload;
+    const Header h = read_verified(path, bytes, payload);
+    MemoryStream in(payload);
     CheckpointInfo info;
     info.format_version = h.version;
     info.scene_fingerprint = h.fingerprint;
     info.payload_size = h.payload_size;
     try
       {
-        std::istringstream system_section(read_string(in, "the system state"));
+        MemoryStream system_section(in.section("the system state"));
         const auto summary = read<SceneSummary>(system_section, "the scene summary");
         info.time = summary.time;
         info.n_particles = summary.n_particles;
-        read_string(in, "the stepper state");
-        info.user_data = read_string(in, "the user data");
+        in.section("the stepper state");
+        info.user_data = std::string(in.section("the user data"));
       }
     catch (const FormatError &e)
       {
@@ -692,18 +722,19 @@ namespace dem
   std::string read_checkpoint(const std::string &path, System &system, Stepper &stepper)
   {
     using Reason = CheckpointError::Reason;
-    std::string payload;
-    const Header h = read_verified(path, payload);
-    std::istringstream in(payload, std::ios::binary);
+    std::string bytes;
+    std::string_view payload;
+    const Header h = read_verified(path, bytes, payload);
+    MemoryStream in(payload);
     if (h.fingerprint != scene_fingerprint(system))
       {
         std::string detail;
         try
           {
-            const std::string system_section = read_string(in, "the system state");
-            read_string(in, "the stepper state");
-            read_string(in, "the user data");
-            std::istringstream entries(read_string(in, "the scene entries"), std::ios::binary);
+            const std::string_view system_section = in.section("the system state");
+            in.section("the stepper state");
+            in.section("the user data");
+            MemoryStream entries(in.section("the scene entries"));
             detail = scene_differences(read_entries(entries), system_section, system);
           }
         catch (const FormatError &e)
@@ -718,16 +749,16 @@ namespace dem
     System backup = system;
     try
       {
-        std::istringstream system_section(read_string(in, "the system state"));
+        MemoryStream system_section(in.section("the system state"));
         read_system_state(system_section, system);
         if (system_section.peek() != std::char_traits<char>::eof())
           throw FormatError("bytes follow the system state");
-        std::istringstream stepper_section(read_string(in, "the stepper state"));
+        MemoryStream stepper_section(in.section("the stepper state"));
         stepper.read_state(stepper_section);
         if (stepper_section.peek() != std::char_traits<char>::eof())
           throw FormatError("bytes follow the stepper state");
-        std::string user_data = read_string(in, "the user data");
-        read_string(in, "the scene entries"); // matched: the fingerprint covers them
+        std::string user_data(in.section("the user data"));
+        in.section("the scene entries"); // matched: the fingerprint covers them
         if (in.peek() != std::char_traits<char>::eof())
           throw FormatError("bytes follow the scene entries");
         return user_data;
