@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -157,6 +159,40 @@ TEST(Calibrate, SweepSurvivesFailedRunsCachesAndReports)
   ASSERT_EQ(calibrate(dir, "sweep.prm", err), 0) << err;
   EXPECT_NE(err.find("6 cached, 3 to run"), std::string::npos) << err;
   EXPECT_EQ(slurp(dir / "out" / "report.md").find("| cached |") != std::string::npos, true);
+}
+
+// A Latin hypercube of 6 runs: one run in each sixth of each parameter's range.
+TEST(Calibrate, LatinHypercubeStratifiesBothParameters)
+{
+  const demfem_test::UniqueDir dir;
+  write(dir / "column.prm", column_scene);
+  std::string c = config("  set Design = latin hypercube\n  set Runs = 6\n  set Seed = 4\n");
+  c.replace(c.find("Contact/NORMK"), 13, "Contact/FRICR");
+  c.replace(c.find("set Lower = 1e-6"), 16, "set Lower = 0.05");
+  c.replace(c.find("set Upper = 0.02"), 16, "set Upper = 0.35");
+  write(dir / "lhs.prm", c);
+  std::string err;
+  ASSERT_EQ(calibrate(dir, "lhs.prm", err), 0) << err;
+  const std::string report = slurp(dir / "out" / "report.md");
+  EXPECT_NE(report.find("design latin hypercube, 6 points"), std::string::npos) << report;
+  // the runs' table: | column | FRIC | FRICR | ...
+  std::array<std::array<int, 6>, 2> hits{};
+  std::istringstream rows(report.substr(report.find("## Runs")));
+  std::string line;
+  int n = 0;
+  while (std::getline(rows, line))
+    if (line.rfind("| column | ", 0) == 0)
+      {
+        double fric = 0.0, fricr = 0.0;
+        ASSERT_EQ(std::sscanf(line.c_str(), "| column | %lf | %lf |", &fric, &fricr), 2) << line;
+        ++hits[0][std::min(5, int((fric - 0.2) / 0.4 * 6.0))];
+        ++hits[1][std::min(5, int((fricr - 0.05) / 0.3 * 6.0))];
+        ++n;
+      }
+  EXPECT_EQ(n, 6);
+  for (const auto &h : hits)
+    for (const int k : h)
+      EXPECT_EQ(k, 1) << report;
 }
 
 TEST(Calibrate, BadConfigurationsNameFileLineAndRange)
