@@ -4,16 +4,13 @@
 #include <app/prm_text.h>
 #include <app/scene_file.h>
 
+#include "run_jobs.h"
+
 #include <calibration/identification.h>
 #include <calibration/measurements.h>
 #include <calibration/response_surface.h>
 
 #include <dem/core/error.h>
-
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,8 +26,6 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-
-extern char **environ;
 
 namespace app
 {
@@ -286,18 +281,6 @@ namespace app
       return cfg;
     }
 
-    /// FNV-1a, 64 bits: the cache key of a run's scene text.
-    std::uint64_t fnv1a(const std::string &s)
-    {
-      std::uint64_t h = 1469598103934665603ull;
-      for (const unsigned char ch : s)
-        {
-          h ^= ch;
-          h *= 1099511628211ull;
-        }
-      return h;
-    }
-
     /// The design's points in the box.
     std::vector<calibration::Point> design_points(const Config &cfg)
     {
@@ -337,8 +320,7 @@ namespace app
       std::size_t experiment = 0;
       calibration::Point p;
       bool twin = false; ///< the run at the twin pair, whose measurement is the target
-      fs::path directory;
-      bool cached = false;
+      runs::Job job;
       enum class State
       {
         pending,
@@ -357,37 +339,10 @@ namespace app
       return b;
     }
 
-    /// Starts `exe run scene --quiet [--restart checkpoint]` with stdout and stderr in log.
-    pid_t start_run(const fs::path &exe, const Run &run)
-    {
-      std::vector<std::string> args = {exe.string(), "run", (run.directory / "scene.prm").string(),
-                                       "--quiet"};
-      if (fs::exists(run.directory / "checkpoint.bin") && !fs::exists(run.directory / "finished"))
-        {
-          args.push_back("--restart");
-          args.push_back((run.directory / "checkpoint.bin").string());
-        }
-      std::vector<char *> argv;
-      for (std::string &a : args)
-        argv.push_back(a.data());
-      argv.push_back(nullptr);
-      posix_spawn_file_actions_t actions;
-      posix_spawn_file_actions_init(&actions);
-      const std::string log = (run.directory / "run.log").string();
-      posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      posix_spawn_file_actions_adddup2(&actions, 1, 2);
-      pid_t pid = -1;
-      const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-      posix_spawn_file_actions_destroy(&actions);
-      if (rc != 0)
-        throw std::runtime_error("cannot start " + exe.string() + ": " + std::strerror(rc));
-      return pid;
-    }
-
     /// Measures a finished run from its particle snapshots.
     void measure(const ExperimentSpec &e, const Scene &scene, Run &run)
     {
-      const auto snapshots = read_pvd(run.directory / "particles.pvd");
+      const auto snapshots = read_pvd(run.job.directory / "particles.pvd");
       if (e.measure == MeasureKind::pile_angle)
         {
           const ParticleSnapshot s = read_particles_vtu(snapshots.back().second);
@@ -513,115 +468,53 @@ namespace app
     // every run's scene, checked before anything starts
     std::vector<Scene> scenes;
     std::vector<Run> runs;
-    std::vector<std::string> run_texts;
+    auto describe = [&](const Run &r) {
+      return cfg.experiments[r.experiment].name + " " + cfg.parameters[0].entry.substr(8) +
+             " = " + format(r.p[0]) + ", " + cfg.parameters[1].entry.substr(8) + " = " +
+             format(r.p[1]);
+    };
     for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
       {
         const ExperimentSpec &e = cfg.experiments[k];
         Scene base = read_scene_file(e.scene);
-        // files the scene names, made absolute: the run's copy lives in another folder
-        const fs::path dir = fs::absolute(e.scene).parent_path();
-        auto absolute = [&](std::string &f) {
-          if (!f.empty() && fs::path(f).is_relative())
-            f = (dir / f).lexically_normal().string();
-        };
-        for (MeshWallSpec &m : base.meshes)
-          absolute(m.stl_file);
-        for (InsertionSpec &i : base.insertions)
-          absolute(i.csv_file);
-        for (StructureSpec &s : base.structures)
-          absolute(s.mesh_file);
+        runs::absolutize_files(base, e.scene);
         scenes.push_back(base);
         std::vector<calibration::Point> at = points;
         if (cfg.twin)
           at.push_back(*cfg.twin);
         for (std::size_t q = 0; q < at.size(); ++q)
           {
-            const calibration::Point &p = at[q];
-            Scene s = base;
-            for (unsigned int d = 0; d < 2; ++d)
-              s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) = p[d];
-            s.output.directory = "";
-            if (!(s.output.vtu_interval > 0.0))
-              s.output.vtu_interval = s.time.end_time; // the measurement reads the last snapshot
-            std::ostringstream text;
-            write_scene_file(s, text);
-            char hash[17];
-            std::snprintf(hash, sizeof hash, "%016llx",
-                          static_cast<unsigned long long>(fnv1a(text.str())));
             Run run;
             run.experiment = k;
-            run.p = p;
+            run.p = at[q];
             run.twin = cfg.twin && q + 1 == at.size();
-            run.directory = fs::absolute(cfg.output / "runs" / (e.name + "-" + hash));
-            s.output.directory = run.directory.string();
-            std::ostringstream final_text;
-            write_scene_file(s, final_text);
-            read_scene_text(final_text.str(), (run.directory / "scene.prm").string()); // valid?
-            run_texts.push_back(final_text.str());
-            run.cached = fs::exists(run.directory / "finished");
+            Scene s = base;
+            for (unsigned int d = 0; d < 2; ++d)
+              s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) =
+                run.p[d];
+            run.job = runs::make_job(s, cfg.output / "runs", e.name, describe(run));
             runs.push_back(run);
           }
       }
 
     // the runs: Jobs at once, each a process of its own
-    const std::size_t to_do = std::count_if(runs.begin(), runs.end(), [](const Run &r) { return !r.cached; });
+    std::vector<runs::Job> jobs;
+    for (const Run &r : runs)
+      jobs.push_back(r.job);
+    const std::size_t cached = std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
     log << "demfem calibrate: " << runs.size() << " runs (" << cfg.experiments.size()
         << " experiment(s) x " << points.size() << " points" << (cfg.twin ? " + the twin pair" : "")
-        << "), " << runs.size() - to_do
-        << " cached, " << to_do << " to run, " << cfg.jobs << " at once\n";
-    std::map<pid_t, std::size_t> active;
-    std::size_t next = 0, finished = 0;
-    auto describe = [&](const Run &r) {
-      return cfg.experiments[r.experiment].name + " " +
-             cfg.parameters[0].entry.substr(8) + " = " + format(r.p[0]) + ", " +
-             cfg.parameters[1].entry.substr(8) + " = " + format(r.p[1]);
-    };
-    while (next < runs.size() || !active.empty())
+        << "), " << cached << " cached, " << runs.size() - cached << " to run, " << cfg.jobs
+        << " at once\n";
+    if (runs::run_jobs(jobs, exe, cfg.jobs, "calibrate", log) == 130)
+      return 130;
+    for (std::size_t i = 0; i < runs.size(); ++i)
       {
-        while (next < runs.size() && active.size() < cfg.jobs)
+        runs[i].job = jobs[i];
+        if (jobs[i].failed)
           {
-            Run &r = runs[next];
-            if (!r.cached)
-              {
-                fs::create_directories(r.directory);
-                write_file_atomically(r.directory / "scene.prm", run_texts[next]);
-                active[start_run(exe, r)] = next;
-              }
-            ++next;
-          }
-        if (active.empty())
-          continue;
-        int status = 0;
-        const pid_t pid = ::waitpid(-1, &status, 0);
-        if (pid < 0)
-          break;
-        const auto it = active.find(pid);
-        if (it == active.end())
-          continue;
-        Run &r = runs[it->second];
-        active.erase(it);
-        ++finished;
-        if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
-          {
-            write_file_atomically(r.directory / "finished", "0\n");
-            log << "  [" << finished << "/" << to_do << "] " << describe(r) << ": finished\n";
-          }
-        else
-          {
-            const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            r.state = Run::State::failed;
-            r.failure = "exit status " + std::to_string(code) + ", see " +
-                        (r.directory / "run.log").string();
-            log << "  [" << finished << "/" << to_do << "] " << describe(r) << ": FAILED ("
-                << r.failure << ")\n";
-            if (code == 130)
-              {
-                log << "demfem calibrate: interrupted; run it again to continue (finished runs "
-                       "are kept, interrupted ones restart from their checkpoint)\n";
-                for (const auto &[p, i] : active)
-                  ::waitpid(p, &status, 0);
-                return 130;
-              }
+            runs[i].state = Run::State::failed;
+            runs[i].failure = jobs[i].failure;
           }
       }
 
@@ -757,9 +650,9 @@ namespace app
       md << "| " << cfg.experiments[r.experiment].name << " | " << format(r.p[0]) << " | "
          << format(r.p[1]) << " | " << (r.state == Run::State::done ? format(r.value) : "-")
          << " | " << (r.state == Run::State::done ? format(r.uncertainty) : "-") << " | "
-         << (r.state == Run::State::done ? std::string(r.cached ? "cached" : "run") + (r.twin ? " (twin pair: the target)" : "")
+         << (r.state == Run::State::done ? std::string(r.job.cached ? "cached" : "run") + (r.twin ? " (twin pair: the target)" : "")
                                          : "failed: " + r.failure)
-         << " | `" << r.directory.filename().string() << "` |\n";
+         << " | `" << r.job.directory.filename().string() << "` |\n";
     write_file_atomically(cfg.output / "report.md", md.str());
     write_plots(fs::absolute(cfg.output), cfg, surfaces, targets, runs, id, log);
     log << "demfem calibrate: " << (cfg.experiments.size() >= 2 ? "identified " : "best point ")

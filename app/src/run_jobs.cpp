@@ -1,0 +1,175 @@
+#include "run_jobs.h"
+
+#include <app/output.h>
+#include <app/scene_file.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+extern char **environ;
+
+namespace app::runs
+{
+  namespace
+  {
+    namespace fs = std::filesystem;
+
+    /// FNV-1a, 64 bits: the cache key of a run's scene text.
+    std::uint64_t fnv1a(const std::string &s)
+    {
+      std::uint64_t h = 1469598103934665603ull;
+      for (const unsigned char ch : s)
+        {
+          h ^= ch;
+          h *= 1099511628211ull;
+        }
+      return h;
+    }
+
+    /// Starts `exe run scene --quiet [--restart checkpoint]` with stdout and stderr in run.log.
+    pid_t start(const fs::path &exe, const Job &job)
+    {
+      std::vector<std::string> args = {exe.string(), "run", (job.directory / "scene.prm").string(),
+                                       "--quiet"};
+      if (fs::exists(job.directory / "checkpoint.bin"))
+        {
+          args.push_back("--restart");
+          args.push_back((job.directory / "checkpoint.bin").string());
+        }
+      std::vector<char *> argv;
+      for (std::string &a : args)
+        argv.push_back(a.data());
+      argv.push_back(nullptr);
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      const std::string log = (job.directory / "run.log").string();
+      posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      posix_spawn_file_actions_adddup2(&actions, 1, 2);
+      pid_t pid = -1;
+      const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      if (rc != 0)
+        throw std::runtime_error("cannot start " + exe.string() + ": " + std::strerror(rc));
+      return pid;
+    }
+  } // namespace
+
+  void absolutize_files(Scene &scene, const fs::path &scene_file)
+  {
+    const fs::path dir = fs::absolute(scene_file).parent_path();
+    auto absolute = [&](std::string &f) {
+      if (!f.empty() && fs::path(f).is_relative())
+        f = (dir / f).lexically_normal().string();
+    };
+    for (MeshWallSpec &m : scene.meshes)
+      absolute(m.stl_file);
+    for (InsertionSpec &i : scene.insertions)
+      absolute(i.csv_file);
+    for (StructureSpec &s : scene.structures)
+      absolute(s.mesh_file);
+  }
+
+  Job make_job(Scene scene, const fs::path &runs_dir, const std::string &prefix, std::string label)
+  {
+    scene.output.directory = "";
+    if (!(scene.output.vtu_interval > 0.0))
+      scene.output.vtu_interval = scene.time.end_time; // the measurement reads the last snapshot
+    std::ostringstream text;
+    write_scene_file(scene, text);
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a(text.str())));
+    Job job;
+    job.label = std::move(label);
+    job.directory = fs::absolute(runs_dir / (prefix + "-" + hash));
+    scene.output.directory = job.directory.string();
+    std::ostringstream final_text;
+    write_scene_file(scene, final_text);
+    read_scene_text(final_text.str(), (job.directory / "scene.prm").string()); // refused here
+    job.scene_text = final_text.str();
+    if (std::ifstream finished(job.directory / "finished"); finished)
+      {
+        job.cached = true;
+        finished >> job.cpu_seconds;
+      }
+    return job;
+  }
+
+  int run_jobs(std::vector<Job> &list, const fs::path &exe, const unsigned int jobs,
+               const std::string &tool, std::ostream &log)
+  {
+    std::size_t to_do = 0;
+    for (const Job &j : list)
+      to_do += !j.cached;
+    std::map<pid_t, std::size_t> active;
+    std::size_t next = 0, finished = 0;
+    int result = 0;
+    while (next < list.size() || !active.empty())
+      {
+        while (result == 0 && next < list.size() && active.size() < jobs)
+          {
+            Job &j = list[next];
+            if (!j.cached)
+              {
+                fs::create_directories(j.directory);
+                write_file_atomically(j.directory / "scene.prm", j.scene_text);
+                active[start(exe, j)] = next;
+              }
+            ++next;
+          }
+        if (active.empty())
+          {
+            if (result != 0)
+              break;
+            continue;
+          }
+        int status = 0;
+        rusage usage{};
+        const pid_t pid = ::wait4(-1, &status, 0, &usage);
+        if (pid < 0)
+          break;
+        const auto it = active.find(pid);
+        if (it == active.end())
+          continue;
+        Job &j = list[it->second];
+        active.erase(it);
+        ++finished;
+        j.cpu_seconds = double(usage.ru_utime.tv_sec) + 1e-6 * double(usage.ru_utime.tv_usec) +
+                        double(usage.ru_stime.tv_sec) + 1e-6 * double(usage.ru_stime.tv_usec);
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
+          {
+            char text[64];
+            std::snprintf(text, sizeof text, "%.17g\n", j.cpu_seconds);
+            write_file_atomically(j.directory / "finished", text);
+            log << "  [" << finished << "/" << to_do << "] " << j.label << ": finished\n";
+          }
+        else
+          {
+            const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            j.failed = true;
+            j.failure = "exit status " + std::to_string(code) + ", see " +
+                        (j.directory / "run.log").string();
+            log << "  [" << finished << "/" << to_do << "] " << j.label << ": FAILED ("
+                << j.failure << ")\n";
+            if (code == 130 && result == 0)
+              {
+                log << "demfem " << tool << ": interrupted; run it again to continue (finished "
+                    << "runs are kept, interrupted ones restart from their checkpoint)\n";
+                result = 130; // no new runs; wait for the ones running
+              }
+          }
+      }
+    return result;
+  }
+} // namespace app::runs

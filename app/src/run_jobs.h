@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// What `demfem calibrate` and `demfem sweep` share (internal to app/): a scene turned into a
+/// run in a cache folder named by a hash of its text, and the runs started as `demfem run`
+/// processes of their own, several at once, timed by their CPU time.
+
+#include <app/scene.h>
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace app::runs
+{
+  /// One scene to run, in its cache folder.
+  struct Job
+  {
+    std::string label;               ///< for the progress lines
+    std::filesystem::path directory; ///< scene.prm, run.log, the run's outputs, `finished`
+    std::string scene_text;          ///< the scene, writing into `directory`
+    bool cached = false;             ///< `finished` was there: not run again
+    bool failed = false;
+    std::string failure;             ///< why, for the report
+    double cpu_seconds = 0.0;        ///< user + system time of the run's process [s]
+  };
+
+  /// Makes the scene's file names (STL, CSV, structure meshes) absolute from the folder of
+  /// `scene_file`: a run's copy of the scene lives in another folder.
+  void absolutize_files(Scene &scene, const std::filesystem::path &scene_file);
+
+  /**
+   * The job for `scene`: its cache folder is `runs_dir/<prefix>-<FNV-1a hash of the scene text
+   * with an empty Output/Directory>`, so the same scene is the same folder in every sweep; a
+   * scene without VTU output gets one at its end time (a measurement reads the last snapshot).
+   * The text is read back (read_scene_text()) so that a scene the run would refuse is refused
+   * here, before any run starts.
+   */
+  Job make_job(Scene scene, const std::filesystem::path &runs_dir, const std::string &prefix,
+               std::string label);
+
+  /**
+   * Runs the jobs that are not cached, `jobs` at once (`exe run scene.prm --quiet`, resumed with
+   * --restart from the folder's checkpoint after an interruption), printing a line per run to
+   * `log` under the name `tool`. A run that exits 0 writes `finished` (with its CPU time); one
+   * that fails is marked failed with its exit status and the sweep goes on. Returns 130 when a
+   * run was interrupted (the others are waited for), 0 otherwise.
+   */
+  int run_jobs(std::vector<Job> &list, const std::filesystem::path &exe, unsigned int jobs,
+               const std::string &tool, std::ostream &log);
+} // namespace app::runs
