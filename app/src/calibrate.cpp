@@ -99,15 +99,6 @@ namespace app
     Config read_config(const fs::path &file)
     {
       const std::string name = file.string();
-      if (file.extension() != ".prm")
-        throw InputError(name, 0, "", "", "a calibration configuration is a .prm file", ".prm");
-      std::ifstream in(file);
-      if (!in)
-        throw InputError(name, 0, "", "", "no such file, or it cannot be read");
-      std::ostringstream text;
-      text << in.rdbuf();
-      const PrmText t = scan_prm_text(text.str(), name);
-
       const std::string c = "Calibration/";
       std::set<std::string> known_sections = {"Calibration", c + "Parameter 1", c + "Parameter 2"};
       std::set<std::string> known = {c + "Output directory", c + "Jobs",  c + "Design",
@@ -123,53 +114,18 @@ namespace app
                                "Bin width"})
             known.insert(c + "Experiment " + std::to_string(k) + "/" + e);
         }
-      for (const auto &[path, line] : t.sections)
-        if (!known_sections.count(path))
-          throw InputError(name, line, path, "", "unknown section",
-                           "Calibration, Calibration/Parameter 1|2, Calibration/Experiment 1..4");
-      for (const auto &[path, e] : t.entries)
-        if (!known.count(path))
-          {
-            std::set<std::string> siblings;
-            const std::string parent = path.substr(0, path.rfind('/') + 1);
-            for (const std::string &k : known)
-              if (k.rfind(parent, 0) == 0 && k.find('/', parent.size()) == std::string::npos)
-                siblings.insert(k.substr(parent.size()));
-            throw InputError(name, e.line, path, e.value, "unknown entry", join_keys(siblings));
-          }
-
-      auto line_of = [&](const std::string &path) -> std::size_t {
-        if (const auto it = t.entries.find(path); it != t.entries.end())
-          return it->second.line;
-        const std::string section = path.substr(0, path.rfind('/'));
-        const auto s = t.sections.find(section);
-        return s == t.sections.end() ? 0 : s->second;
-      };
+      const PrmConfig t(file, known_sections, known);
+      auto line_of = [&](const std::string &path) { return t.line(path); };
       auto text_of = [&](const std::string &path, const std::string &fallback) {
-        const auto it = t.entries.find(path);
-        return it == t.entries.end() ? fallback : it->second.value;
+        return t.text(path, fallback);
       };
       auto number = [&](const std::string &path, const double fallback, const double lo,
                         const double hi, const std::string &range) {
-        const auto it = t.entries.find(path);
-        if (it == t.entries.end())
-          return fallback;
-        const std::string &v = it->second.value;
-        char *end = nullptr;
-        const double x = std::strtod(v.c_str(), &end);
-        if (v.empty() || *end != '\0' || !std::isfinite(x))
-          throw InputError(name, it->second.line, path, v, "not a finite number", range);
-        if (!(x >= lo && x <= hi))
-          throw InputError(name, it->second.line, path, v, "out of range", range);
-        return x;
+        return t.number(path, fallback, lo, hi, range);
       };
       auto integer = [&](const std::string &path, const double fallback, const double lo,
                          const double hi, const std::string &range) {
-        const double x = number(path, fallback, lo, hi, range);
-        if (x != std::floor(x))
-          throw InputError(name, line_of(path), path, text_of(path, ""), "not a whole number",
-                           range);
-        return x;
+        return t.integer(path, fallback, lo, hi, range);
       };
 
       Config cfg;
@@ -187,15 +143,15 @@ namespace app
       cfg.runs = unsigned(integer(c + "Runs", 16, 5, 400, "5 <= Runs <= 400"));
       cfg.seed = std::uint64_t(integer(c + "Seed", 1, 0, 4294967295.0, "0 <= Seed <= 2^32 - 1"));
       cfg.max_degree = unsigned(integer(c + "Max degree", 2, 1, 3, "1 <= Max degree <= 3"));
-      if (const auto it = t.entries.find(c + "Twin pair"); it != t.entries.end() && !it->second.value.empty())
+      if (!t.text(c + "Twin pair").empty())
         {
-          double a = 0.0, b = 0.0;
-          char tail = 0;
-          if (std::sscanf(it->second.value.c_str(), "%lf , %lf %c", &a, &b, &tail) != 2 ||
-              !std::isfinite(a) || !std::isfinite(b))
-            throw InputError(name, it->second.line, c + "Twin pair", it->second.value,
-                             "not two numbers", "p1, p2 inside the box (empty: no twin)");
-          cfg.twin = calibration::Point{a, b};
+          const std::vector<double> v =
+            t.numbers(c + "Twin pair", "p1, p2 inside the box (empty: no twin)");
+          if (v.size() != 2)
+            throw InputError(name, line_of(c + "Twin pair"), c + "Twin pair",
+                             text_of(c + "Twin pair", ""), "not two numbers",
+                             "p1, p2 inside the box (empty: no twin)");
+          cfg.twin = calibration::Point{v[0], v[1]};
         }
       for (int k = 0; k < 2; ++k)
         {
@@ -237,7 +193,7 @@ namespace app
       for (int k = 1; k <= 4; ++k)
         {
           const std::string s = c + "Experiment " + std::to_string(k) + "/";
-          if (!t.sections.count(c + "Experiment " + std::to_string(k)))
+          if (!t.has_section(c + "Experiment " + std::to_string(k)))
             continue;
           ExperimentSpec e;
           e.name = text_of(s + "Name", "experiment " + std::to_string(k));
@@ -276,7 +232,7 @@ namespace app
           cfg.experiments.push_back(e);
         }
       if (cfg.experiments.empty())
-        throw InputError(name, line_of("Calibration"), c + "Experiment 1", "", "no experiment",
+        throw InputError(name, t.line("Calibration/x"), c + "Experiment 1", "", "no experiment",
                          "subsection Experiment 1 .. Experiment 4");
       return cfg;
     }

@@ -7,6 +7,7 @@
 #include <app/output.h>
 #include <app/run.h>
 #include <app/scene_file.h>
+#include <app/sweep.h>
 #include <fem_plugin/explicit_solid.h>
 
 #include <dem/core/error.h>
@@ -29,6 +30,7 @@ namespace
       "       demfem check <scene.prm|scene.json|deck.k>\n"
       "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
       "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
+      "       demfem sweep <config.prm>       (one numerical setting: speed against error)\n"
       "       demfem --print-parameters\n"
       "       demfem --help\n"
       "exit status: 0 success, 1 bad input or failed output, 2 bad command line, 3 blow-up,\n"
@@ -241,14 +243,16 @@ int dispatch(int argc, char **argv)
         return check(rest);
       if (command == "import")
         return import(rest);
-      if (command == "calibrate")
+      if (command == "calibrate" || command == "sweep")
         {
           if (rest.size() != 1)
-            throw UsageError("calibrate needs exactly one configuration file");
+            throw UsageError(command + " needs exactly one configuration file");
           // each run is this executable's `run`, started as a process of its own
           std::error_code ec;
           const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-          return app::calibrate(rest[0], ec ? std::filesystem::path(argv[0]) : self, std::cerr);
+          const std::filesystem::path exe = ec ? std::filesystem::path(argv[0]) : self;
+          return command == "calibrate" ? app::calibrate(rest[0], exe, std::cerr)
+                                        : app::sweep(rest[0], exe, std::cerr);
         }
       throw UsageError("unknown command '" + command + "'");
     }

@@ -1,4 +1,4 @@
-// `demfem calibrate` end to end on a sweep small enough for a test: a collapsing column at
+// `demfem calibrate` and `demfem sweep` end to end on sweeps small enough for a test: a collapsing column at
 // 3 x 3 (FRIC, NORMK) points, where the softest NORMK is refused by the run (too soft to carry
 // the spheres' weight: the sweep survives and reports those runs), cached runs are not run again, and the report and plots are written. Bad
 // configurations are refused with file, line, entry and range.
@@ -226,4 +226,76 @@ TEST(Calibrate, BadConfigurationsNameFileLineAndRange)
   std::string err;
   EXPECT_EQ(calibrate(dir, "sweep.prm", err), 1);
   EXPECT_NE(err.find("missing.prm: no such file"), std::string::npos) << err;
+}
+
+// `demfem sweep`: the DEM critical fraction of the column against a fine reference, the
+// kinetic energy's history compared; the cheapest setting below the target is the one with the
+// least CPU time among those below it; a missing column names the file and its columns.
+TEST(Sweep, SpeedAgainstErrorOfOneSetting)
+{
+  const demfem_test::UniqueDir dir;
+  std::string scene = column_scene;
+  scene.replace(scene.find("  set VTU interval = 0.25\n"), 26,
+                "  set VTU interval = 0.25\n  set Diagnostics interval = 0.005\n");
+  write(dir / "column.prm", scene);
+  const std::string sweep = R"(subsection Sweep
+  set Output directory = out
+  set Scene = column.prm
+  set Entry = Time/Critical fraction
+  set Values = 0.4, 0.1
+  set Reference = 0.025
+  set Measure = diagnostics.csv:kinetic_translational
+  set Error target = 0.2
+end
+)";
+  write(dir / "sweep.prm", sweep);
+  std::ostringstream line;
+  line << "cd '" << dir.path().string() << "' && '" << demfem_executable().string()
+       << "' sweep sweep.prm 2>err.txt";
+  ASSERT_EQ(std::system(line.str().c_str()), 0) << slurp(dir / "err.txt");
+  const std::string err = slurp(dir / "err.txt");
+  EXPECT_NE(err.find("over 2 values and the reference 0.025, 0 cached, 3 to run"),
+            std::string::npos)
+    << err;
+  // the table: value, CPU seconds, error; the cheapest below 0.2 named in the report
+  std::ifstream csv(dir / "out" / "sweep.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "value,cpu_seconds,error");
+  double best_value = -1.0, best_seconds = 1e300;
+  int rows = 0;
+  while (std::getline(csv, row))
+    {
+      double v = 0.0, t = 0.0, e = 0.0;
+      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf", &v, &t, &e), 3) << row;
+      EXPECT_GT(t, 0.0);
+      EXPECT_GT(e, 0.0);  // a coarser step changes the history
+      EXPECT_LT(e, 1.0);
+      if (e <= 0.2 && t < best_seconds)
+        {
+          best_seconds = t;
+          best_value = v;
+        }
+      ++rows;
+    }
+  EXPECT_EQ(rows, 2);
+  const std::string report = slurp(dir / "out" / "report.md");
+  if (best_value > 0.0)
+    {
+      char expected[64];
+      std::snprintf(expected, sizeof expected, "**Critical fraction = %g**", best_value);
+      EXPECT_NE(report.find(expected), std::string::npos) << report;
+    }
+  EXPECT_TRUE(fs::exists(dir / "out" / "sweep.png"));
+
+  std::string bad = sweep;
+  bad.replace(bad.find("kinetic_translational"), 21, "kinetic_energy");
+  write(dir / "bad.prm", bad);
+  std::ostringstream again;
+  again << "cd '" << dir.path().string() << "' && '" << demfem_executable().string()
+        << "' sweep bad.prm 2>err2.txt";
+  EXPECT_NE(std::system(again.str().c_str()), 0);
+  EXPECT_NE(slurp(dir / "err2.txt").find("diagnostics.csv: no column 'kinetic_energy' (its columns: time,step"),
+            std::string::npos)
+    << slurp(dir / "err2.txt");
 }
