@@ -62,7 +62,7 @@ TEST(MassFlowProbe, IsTheSlabEstimateOfTheFlux)
       const double t = c.at("time")[k];
       double expected = 0.0;
       unsigned n = 0;
-      for (const auto [x0, v] : {std::pair{-0.04, 1.0}, std::pair{-0.1, 3.0}})
+      for (const auto &[x0, v] : {std::pair{-0.04, 1.0}, std::pair{-0.1, 3.0}})
         if (std::abs(x0 + v * t) < 0.025 - 1e-9)
           {
             expected += mass * v / 0.05;
@@ -124,7 +124,9 @@ TEST(Outlet, RemovesWhatCrossesAndBooksItsEnergy)
       for (const double z0 : {0.05, 0.1, 0.2})
         left += t < std::sqrt(2 * z0 / g) - 1e-3 ? 1 : 0;
       if (std::abs(t - std::sqrt(2 * 0.05 / g)) > 1e-3 && std::abs(t - std::sqrt(2 * 0.1 / g)) > 1e-3)
-        EXPECT_EQ(d.at("n_particles")[k], left) << "t = " << t;
+        {
+          EXPECT_EQ(d.at("n_particles")[k], left) << "t = " << t;
+        }
       EXPECT_NEAR(d.at("energy_balance")[k], d.at("energy_balance").front(), 1e-9 * scale)
           << "t = " << t;
     }
