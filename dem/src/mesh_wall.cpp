@@ -1002,6 +1002,8 @@ namespace dem
   FlatContact MeshWall::contact_on_flat_region(const FlatRegion &region, const Vec3 &x,
                                                const double r, MeshContact &out) const
   {
+    if (face_flat_.empty() || !(region.face < faces.size()))
+      return FlatContact::unresolved; // the wall moves now (no flat regions), or other faces
     const double h = region.normal.dot(x) - region.offset;
     if (!(std::abs(h) < r))
       return FlatContact::none; // the closest point is at least |h| away

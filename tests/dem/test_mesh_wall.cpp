@@ -989,13 +989,18 @@ TEST(MeshWall, FlatRegionCertificateGivesTheFullSumsContact)
   EXPECT_GT(n_touching, 2000u); // 4014 of 5464 compared
   EXPECT_EQ(n_compared, 8u * n_certified);
 
-  // a wall that moves has no flat regions
+  // a wall that moves has no flat regions; a region certified before it moved is unresolved
   FlatMesh m = flat_mesh(4, Pattern::diagonal, 0.0, rng);
   dem::MeshWall moving = wall_of(m, frame);
-  moving.velocity = Vec3(0.0, 0.0, 1e-3);
   moving.update_broad_phase(0.12);
   dem::FlatRegion region;
-  EXPECT_FALSE(moving.certify_flat_region(frame.map(Eigen::Vector2d(0.5, 0.5), 0.01), 0.05, region));
+  const Vec3 x = frame.map(Eigen::Vector2d(0.5, 0.5), 0.01);
+  ASSERT_TRUE(moving.certify_flat_region(x, 0.05, region));
+  moving.velocity = Vec3(0.0, 0.0, 1e-3);
+  moving.update_broad_phase(0.12);
+  EXPECT_FALSE(moving.certify_flat_region(x, 0.05, region));
+  dem::MeshContact c;
+  EXPECT_EQ(moving.contact_on_flat_region(region, x, 0.02, c), dem::FlatContact::unresolved);
 }
 
 TEST(MeshWall, BroadPhaseMatchesAllFaces)

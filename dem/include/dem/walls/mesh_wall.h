@@ -151,7 +151,7 @@ namespace dem
   {
     none,      ///< the sphere does not touch the surface
     touching,  ///< one contact, the plane's
-    unresolved ///< the walk to the face under the sphere did not end: ask contacts()
+    unresolved ///< the walk did not end, or the wall moves now: ask contacts()
   };
 
   /**
@@ -260,7 +260,8 @@ namespace dem
      * normal ±n towards x, on the face under the foot (a walk across flat edges from
      * region.face; its shape functions give the nodal loads). It agrees with contacts() to the
      * round-off of the closest point on that face. `unresolved` when the walk does not reach
-     * the face in a few dozen steps (the caller then asks contacts()). Thread-safe, no state.
+     * the face in a few dozen steps, or when the wall has no flat regions any more (it moves)
+     * (the caller then asks contacts()). Thread-safe, no state.
      */
     FlatContact contact_on_flat_region(const FlatRegion &region, const Vec3 &x, const double r,
                                        MeshContact &out) const;
