@@ -274,6 +274,10 @@ namespace app
             out << "structure step   " << g(dt_s) << " s = " << g(dt_s / st.limit)
                 << " x its stable step " << g(st.limit) << " s (Lanczos, " << st.n_iterations
                 << " products; element wave speed " << g(st.wave_speed) << " s)\n";
+            if (st.unscaled_limit > 0)
+              out << "mass scaling     added thickness mass " << g(t.added_thickness_mass)
+                  << ": stable step " << g(st.limit) << " s against " << g(st.unscaled_limit)
+                  << " s without (x" << g(st.limit / st.unscaled_limit) << ")\n";
             if (dt_s > c.limit)
               {
                 // refused as `demfem run` refuses it

@@ -1054,6 +1054,20 @@ namespace app
       f.push_back(real<T>(
           "Damping", "Rayleigh stiffness", [](T & t) -> auto & { return t.rayleigh_stiffness; },
           non_negative, "s", "beta of C = alpha M + beta K: mode omega gets beta omega / 2"));
+      f.push_back(real<T>(
+          "Mass scaling", "Added thickness mass",
+          [](T & t) -> auto & { return t.added_thickness_mass; }, Bounds{0.0, 1000.0, false, false},
+          "",
+          "Selective mass scaling of thin structures: beta of M* = M + beta (M - m m^T / S) over "
+          "each column of nodes along the Thickness direction, i.e. beta times the mass added to "
+          "the motion relative to the column's mean (thickness stretch, transverse shear, rotary "
+          "inertia) and none to the mean motion (translation, gravity, span modes). Raises the "
+          "stable step of a solid one or a few cells thick by up to sqrt(1 + beta), until the "
+          "in-plane modes govern; 0: off. For thin structures only"));
+      f.push_back(vector<T>(
+          "Mass scaling", "Thickness direction",
+          [](T & t) -> auto & { return t.thickness_direction; }, "",
+          "The direction through the structure's thickness (nonzero; its length does not matter)"));
       f.push_back(custom<T>(
           "", "Patches",
           "'id: x0 y0 z0 x1 y1 z1' items separated by ';' (ids 0 ... 254, x0 < x1, ...)",

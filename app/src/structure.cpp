@@ -97,6 +97,15 @@ namespace app
     p.materials = {m};
     p.rayleigh_mass = spec.rayleigh_mass;
     p.rayleigh_stiffness = spec.rayleigh_stiffness;
+    if (spec.added_thickness_mass > 0)
+      {
+        const dem::Vec3 d(spec.thickness_direction.x, spec.thickness_direction.y,
+                          spec.thickness_direction.z);
+        if (!(d.norm() > 0))
+          throw blame("Mass scaling/Thickness direction", "0, 0, 0", "not a direction",
+                      "a nonzero vector through the structure's thickness");
+        p.thickness_mass_scaling = {d, spec.added_thickness_mass};
+      }
     p.body_acceleration = dem::Vec3(scene.gravity.x, scene.gravity.y, scene.gravity.z);
     for (const SupportSpec &s : spec.supports)
       p.dirichlet.push_back(
@@ -118,6 +127,10 @@ namespace app
           throw blame("Patches", "", e.what(), "boxes that hold boundary face centres");
         if (what.rfind("mesh.file", 0) == 0 || what == "mesh.format")
           throw blame("Mesh/File", spec.mesh_file, e.what(), "a mesh file deal.II's GridIn reads");
+        if (what.rfind("thickness_mass_scaling", 0) == 0)
+          throw blame("Mass scaling/Added thickness mass", text(spec.added_thickness_mass), e.what(),
+                      "a structure whose columns of nodes along the thickness direction lie on "
+                      "one rank each");
         if (what == "materials")
           throw blame("Mesh/File", spec.mesh_file, e.what(),
                       "a mesh whose cells are all of material id 0 (one material per structure)");

@@ -262,9 +262,29 @@ namespace fem_plugin
     void setup_dofs();
     void setup_matrix_free();
     void compute_lumped_mass();
+    void build_mass_columns();
     void collect_dirichlet_dofs();
     void build_surface();
+    /// ω_max by Lanczos in the inner product of the mass used (M, or M* when `scaled`).
     void estimate_stable_step();
+    double lanczos_omega2(const bool scaled, unsigned int &n_products, double &power_omega2);
+    /// r = f_ext + M b − f_int − C v at local dof i: the force that accelerates a free dof.
+    double residual(const unsigned int i) const
+    {
+      return external.local_element(i) + body_force.local_element(i) -
+             internal.local_element(i) - damping.local_element(i);
+    }
+    /// a = M⁻¹(r − M_FC a_C) on the free dofs, M the lumped mass or (`scaled`) the mass M* of
+    /// ThicknessMassScaling; `r(i)` the force at free dof i, `a` holding the constrained dofs'
+    /// accelerations a_C on entry. In place when r reads `a` itself. With M*, stores each
+    /// column's mean acceleration Ā (for the reactions).
+    template <typename Force>
+    void solve_accelerations(const Force &r, VectorType &a, const bool scaled);
+    /// xᵀ M y, or xᵀ M* y when `scaled` (summed over ranks).
+    double mass_dot(const VectorType &x, const VectorType &y, const bool scaled) const;
+    /// The half-kick v += h a of the free dofs with the current forces, after the Dirichlet dofs
+    /// get their prescribed velocity at t (and `acceleration` their change over h).
+    void kick(const double h, const double t, const double dt, const bool half_step);
 
     /// dst = f_int(src): ∫ P(∇u) : ∇φ dV with the cell's law (small_strain_only: ∫ σ : ∇φ, the
     /// linear stiffness K₀ applied to src, for damping and the eigenvalue estimate).
@@ -332,8 +352,15 @@ namespace fem_plugin
     VectorType displacement, velocity, acceleration;
     VectorType lumped_mass, inverse_mass, body_force;
     VectorType internal, damping, external, surface_area, previous_displacement;
+    /// ThicknessMassScaling: the columns' local dofs, column k being column_dofs[column_start[k]
+    /// ... column_start[k+1]); its lumped mass S_k; the column of each local dof; Ā_k of the last
+    /// solve_accelerations. Empty, and added_mass = 0, without scaling.
+    double added_mass = 0.0;
+    std::vector<unsigned int> column_start, column_dofs, column_of;
+    std::vector<double> column_mass, column_mean_acceleration;
     std::vector<ConstrainedDof> constrained;
     std::vector<char> is_constrained; ///< per locally owned dof
+    std::vector<double> kick_reaction; ///< per constrained dof: its reaction at the last kick
     std::vector<dem::Vec3> reaction_by_condition;
 
     std::vector<SurfaceNode> surface_nodes;
@@ -371,6 +398,7 @@ namespace fem_plugin
     if (use_matrix)
       assemble_stiffness_matrix(stiffness_matrix);
     compute_lumped_mass();
+    build_mass_columns();
     collect_dirichlet_dofs();
     build_surface();
 
@@ -647,6 +675,148 @@ namespace fem_plugin
       }
   }
 
+  // The columns of ThicknessMassScaling: the dofs of one component whose support points project
+  // onto the same point of the plane normal to the thickness direction (to 1e-6 of the shortest
+  // cell edge).
+  template <int degree>
+  void Solid<degree>::build_mass_columns()
+  {
+    const ThicknessMassScaling &sms = prm.thickness_mass_scaling;
+    if (!(std::isfinite(sms.added_mass) && sms.added_mass >= 0.0))
+      throw dem::InvalidParameter("thickness_mass_scaling.added_mass", sms.added_mass,
+                                  "a finite added-mass ratio >= 0");
+    if (sms.added_mass == 0.0)
+      return;
+    if (!(sms.direction.allFinite() && sms.direction.norm() > 0.0))
+      throw dem::InvalidParameter("thickness_mass_scaling.direction",
+                                  "the thickness direction must be a finite, nonzero vector");
+    const dem::Vec3 d = sms.direction.normalized();
+    double edge = std::numeric_limits<double>::infinity();
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned())
+        edge = std::min(edge, cell->minimum_vertex_distance());
+    const double tolerance = 1e-6 * Utilities::MPI::min(edge, mpi_communicator);
+
+    using Key = std::array<std::int64_t, 4>; // component and the projected point in tolerances
+    std::map<Key, std::vector<unsigned int>> columns;
+    for (unsigned int i = 0; i < local_component.size(); ++i)
+      {
+        const dem::Vec3 X = to_vec3(local_support_point[i]);
+        const dem::Vec3 p = X - X.dot(d) * d;
+        columns[{local_component[i], std::llround(p[0] / tolerance), std::llround(p[1] / tolerance),
+                 std::llround(p[2] / tolerance)}]
+          .push_back(i);
+      }
+    // a column cut by a partition would need its dofs from another rank every step
+    if (Utilities::MPI::n_mpi_processes(mpi_communicator) > 1)
+      {
+        std::vector<std::int64_t> mine;
+        for (const auto &[key, dofs] : columns)
+          mine.insert(mine.end(), key.begin(), key.end());
+        const auto all = Utilities::MPI::all_gather(mpi_communicator, mine);
+        std::map<Key, unsigned int> owner;
+        for (unsigned int r = 0; r < all.size(); ++r)
+          for (std::size_t k = 0; k < all[r].size(); k += 4)
+            {
+              const Key key{all[r][k], all[r][k + 1], all[r][k + 2], all[r][k + 3]};
+              const auto [it, fresh] = owner.emplace(key, r);
+              if (!fresh)
+                throw dem::InvalidParameter(
+                  "thickness_mass_scaling",
+                  "a column of nodes along the thickness direction lies on MPI ranks " +
+                    std::to_string(it->second) + " and " + std::to_string(r) +
+                    " (at " + std::to_string(key[1] * tolerance) + ", " +
+                    std::to_string(key[2] * tolerance) + ", " + std::to_string(key[3] * tolerance) +
+                    " m); thickness mass scaling needs a mesh one cell thick along the direction, "
+                    "or one MPI rank");
+            }
+      }
+    added_mass = sms.added_mass;
+    column_of.assign(local_component.size(), 0);
+    column_start = {0};
+    for (const auto &[key, dofs] : columns)
+      {
+        double mass = 0.0;
+        for (const unsigned int i : dofs)
+          {
+            column_of[i] = column_mass.size();
+            column_dofs.push_back(i);
+            mass += lumped_mass.local_element(i);
+          }
+        column_mass.push_back(mass);
+        column_start.push_back(column_dofs.size());
+      }
+    column_mean_acceleration.assign(column_mass.size(), 0.0);
+  }
+
+  // M* a = r on the free dofs F of a column, a_C given (derivation: with X = Σ_F m a and
+  // Y = Σ_C m a, row i of M* a is (1+β) m_i a_i − β m_i (X+Y)/S = r_i, so
+  // a_i = (r_i/m_i + β Ā)/(1+β) with Ā = (X+Y)/S, and summing m_i a_i over F gives
+  // X (1 + β − β S_F/S) = Σ_F r + β S_F Y/S).
+  template <int degree>
+  template <typename Force>
+  void Solid<degree>::solve_accelerations(const Force &r, VectorType &a, const bool scaled)
+  {
+    if (!scaled || added_mass == 0.0)
+      {
+        for (unsigned int i = 0; i < a.locally_owned_size(); ++i)
+          if (!is_constrained[i])
+            a.local_element(i) = inverse_mass.local_element(i) * r(i);
+        return;
+      }
+    const double beta = added_mass;
+    for (std::size_t k = 0; k + 1 < column_start.size(); ++k)
+      {
+        double r_free = 0.0, m_free = 0.0, y = 0.0;
+        for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+          {
+            const unsigned int i = column_dofs[j];
+            if (is_constrained[i])
+              y += lumped_mass.local_element(i) * a.local_element(i);
+            else
+              {
+                r_free += r(i);
+                m_free += lumped_mass.local_element(i);
+              }
+          }
+        const double S = column_mass[k];
+        const double x = (r_free + beta * m_free * y / S) / (1.0 + beta - beta * m_free / S);
+        const double mean = (x + y) / S;
+        column_mean_acceleration[k] = mean;
+        for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+          {
+            const unsigned int i = column_dofs[j];
+            if (!is_constrained[i])
+              a.local_element(i) = (inverse_mass.local_element(i) * r(i) + beta * mean) / (1.0 + beta);
+          }
+      }
+  }
+
+  template <int degree>
+  double Solid<degree>::mass_dot(const VectorType &x, const VectorType &y, const bool scaled) const
+  {
+    double sum = 0.0;
+    if (!scaled || added_mass == 0.0)
+      for (unsigned int i = 0; i < x.locally_owned_size(); ++i)
+        sum += x.local_element(i) * lumped_mass.local_element(i) * y.local_element(i);
+    else
+      // xᵀM*y = (1+β) Σ m x y − β (Σ m x)(Σ m y)/S per column
+      for (std::size_t k = 0; k + 1 < column_start.size(); ++k)
+        {
+          double mxy = 0.0, mx = 0.0, my = 0.0;
+          for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+            {
+              const unsigned int i = column_dofs[j];
+              const double m = lumped_mass.local_element(i);
+              mxy += m * x.local_element(i) * y.local_element(i);
+              mx += m * x.local_element(i);
+              my += m * y.local_element(i);
+            }
+          sum += (1.0 + added_mass) * mxy - added_mass * mx * my / column_mass[k];
+        }
+    return Utilities::MPI::sum(sum, mpi_communicator);
+  }
+
   // ---------------------------------------------------------------------------------------------
   // 2. Dirichlet conditions
   // ---------------------------------------------------------------------------------------------
@@ -786,7 +956,8 @@ namespace fem_plugin
   } // namespace
 
   template <int degree>
-  void Solid<degree>::estimate_stable_step()
+  double Solid<degree>::lanczos_omega2(const bool scaled, unsigned int &n_products,
+                                       double &power_omega2)
   {
     VectorType q, q_previous, w, power;
     for (VectorType *v : {&q, &q_previous, &w, &power})
@@ -796,21 +967,19 @@ namespace fem_plugin
         is_constrained[i] ? 0.0 : position_hash(local_support_point[i], local_component[i]);
     power = q;
     const auto m_dot = [&](const VectorType &a, const VectorType &b) {
-      double sum = 0.0;
-      for (unsigned int i = 0; i < a.locally_owned_size(); ++i)
-        sum += a.local_element(i) * lumped_mass.local_element(i) * b.local_element(i);
-      return Utilities::MPI::sum(sum, mpi_communicator);
+      return mass_dot(a, b, scaled);
     };
     // w = M⁻¹K₀ x on the free dofs (the constrained ones do not move).
     const auto apply = [&](const VectorType &x, VectorType &out) {
       stiffness_times(x, out);
-      for (unsigned int i = 0; i < out.locally_owned_size(); ++i)
-        out.local_element(i) = is_constrained[i] ? 0.0 : inverse_mass.local_element(i) * out.local_element(i);
+      for (const ConstrainedDof &c : constrained)
+        out.local_element(c.local_index) = 0.0;
+      solve_accelerations([&](const unsigned int i) { return out.local_element(i); }, out, scaled);
     };
 
     q /= std::sqrt(m_dot(q, q));
     std::vector<double> alpha, beta;
-    double omega2 = 0.0, power_omega2 = 0.0;
+    double omega2 = 0.0;
     constexpr unsigned int max_iterations = 300;
     unsigned int it = 0;
     for (; it < max_iterations; ++it)
@@ -830,23 +999,36 @@ namespace fem_plugin
         q_previous = q;
         q.equ(1.0 / b, w);
       }
-    stable.n_iterations = std::min(it + 1, max_iterations);
+    n_products = std::min(it + 1, max_iterations);
     // The power iteration, given the same number of products, for comparison.
-    for (unsigned int k = 0; k < stable.n_iterations; ++k)
+    for (unsigned int k = 0; k < n_products; ++k)
       {
         apply(power, w);
         power_omega2 = m_dot(power, w) / m_dot(power, power);
         power.equ(1.0 / std::sqrt(m_dot(w, w)), w);
       }
-    stable.omega_max = std::sqrt(omega2);
+    return omega2;
+  }
+
+  template <int degree>
+  void Solid<degree>::estimate_stable_step()
+  {
     // Central differences with Rayleigh damping ζ(ω) = ½(α/ω + βω): Δt ≤ (2/ω)(√(1+ζ²) − ζ).
-    const double omega = stable.omega_max;
-    const double zeta = 0.5 * (prm.rayleigh_mass / omega + prm.rayleigh_stiffness * omega);
-    stable.limit = 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
-    const double w_power = std::sqrt(power_omega2);
-    const double zeta_power = 0.5 * (prm.rayleigh_mass / w_power + prm.rayleigh_stiffness * w_power);
-    stable.power_iteration =
-      2.0 / w_power * (std::sqrt(1.0 + zeta_power * zeta_power) - zeta_power);
+    const auto step_of = [&](const double omega) {
+      const double zeta = 0.5 * (prm.rayleigh_mass / omega + prm.rayleigh_stiffness * omega);
+      return 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
+    };
+    double power_omega2 = 0.0;
+    const double omega2 = lanczos_omega2(true, stable.n_iterations, power_omega2);
+    if (added_mass > 0.0)
+      {
+        unsigned int n = 0;
+        double unused = 0.0;
+        stable.unscaled_limit = step_of(std::sqrt(lanczos_omega2(false, n, unused)));
+      }
+    stable.omega_max = std::sqrt(omega2);
+    stable.limit = step_of(stable.omega_max);
+    stable.power_iteration = step_of(std::sqrt(power_omega2));
 
     double wave = std::numeric_limits<double>::infinity();
     for (const auto &cell : triangulation.active_cell_iterators())
@@ -1035,6 +1217,34 @@ namespace fem_plugin
   // 5. The time step
   // ---------------------------------------------------------------------------------------------
   template <int degree>
+  void Solid<degree>::kick(const double h, const double t, const double dt, const bool half_step)
+  {
+    for (const ConstrainedDof &c : constrained)
+      acceleration.local_element(c.local_index) = velocity.local_element(c.local_index);
+    set_prescribed_velocity(t, dt, half_step);
+    for (const ConstrainedDof &c : constrained)
+      acceleration.local_element(c.local_index) =
+        (velocity.local_element(c.local_index) - acceleration.local_element(c.local_index)) / h;
+    solve_accelerations([&](const unsigned int i) { return residual(i); }, acceleration, true);
+    for (unsigned int i = 0; i < velocity.locally_owned_size(); ++i)
+      if (!is_constrained[i])
+        velocity.local_element(i) += h * acceleration.local_element(i);
+    // The reaction of the supports: what they add so that their dofs move as prescribed,
+    // R = (M a)_C − r_C (with M*: (1+β) m a_C − β m Ā − r_C).
+    kick_reaction.resize(constrained.size());
+    for (std::size_t k = 0; k < constrained.size(); ++k)
+      {
+        const unsigned int i = constrained[k].local_index;
+        const double m = lumped_mass.local_element(i), a = acceleration.local_element(i);
+        const double inertia =
+          added_mass > 0.0 ? (1.0 + added_mass) * m * a -
+                               added_mass * m * column_mean_acceleration[column_of[i]]
+                           : m * a;
+        kick_reaction[k] = inertia - residual(i);
+      }
+  }
+
+  template <int degree>
   void Solid<degree>::advance(const double dt)
   {
     if (!(dt > 0.0) || dt > stable.limit * (1.0 + 1e-12))
@@ -1043,16 +1253,10 @@ namespace fem_plugin
                                     std::to_string(stable.limit) + " s");
     const unsigned int n = displacement.locally_owned_size();
     const double half = 0.5 * dt;
-    // r = f_ext + M b − f_int − C v: the force that accelerates a free dof.
-    const auto residual = [&](const unsigned int i) {
-      return external.local_element(i) + body_force.local_element(i) -
-             internal.local_element(i) - damping.local_element(i);
-    };
 
     // a^n with the loads just set; v^{n+½} = v^n + ½Δt a^n; u^{n+1} = u^n + Δt v^{n+½}.
-    for (unsigned int i = 0; i < n; ++i)
-      velocity.local_element(i) += half * inverse_mass.local_element(i) * residual(i);
-    set_prescribed_velocity(current_time + dt, dt, true);
+    kick(half, current_time + dt, dt, true);
+    const std::vector<double> first_reaction = kick_reaction;
     previous_displacement = displacement;
     for (unsigned int i = 0; i < n; ++i)
       displacement.local_element(i) += dt * velocity.local_element(i);
@@ -1061,9 +1265,6 @@ namespace fem_plugin
     // f_int(u^{n+1}) and C v^{n+½}; a^{n+1}; v^{n+1} = v^{n+½} + ½Δt a^{n+1}.
     internal_force(displacement, internal);
     damping_force(velocity, damping);
-    std::vector<double> v_half(constrained.size());
-    for (std::size_t k = 0; k < constrained.size(); ++k)
-      v_half[k] = velocity.local_element(constrained[k].local_index);
     double ext_work = 0.0, body_work = 0.0, damp_work = 0.0;
     for (unsigned int i = 0; i < n; ++i)
       {
@@ -1071,24 +1272,22 @@ namespace fem_plugin
         ext_work += external.local_element(i) * du;
         body_work += body_force.local_element(i) * du;
         damp_work += damping.local_element(i) * velocity.local_element(i) * dt;
-        velocity.local_element(i) += half * inverse_mass.local_element(i) * residual(i);
       }
+    kick(half, current_time + dt, dt, false);
     current_time += dt;
-    set_prescribed_velocity(current_time, dt, false);
 
-    // The reaction of the supports: what they add so that their dofs move as prescribed,
-    // R = M a_prescribed − r, with a_prescribed = (v^{n+1} − v^{n+½}) / ½Δt.
+    // The reactions at t^{n+1}; their work over the step is that of the mean of the two
+    // half-kicks' reactions, as the kinetic energy of a held dof changes by ½(F₁ + F₂)·Δu.
     double prescribed_work = 0.0;
     for (dem::Vec3 &r : reaction_by_condition)
       r.setZero();
     for (std::size_t k = 0; k < constrained.size(); ++k)
       {
         const unsigned int i = constrained[k].local_index;
-        const double a_prescribed = (velocity.local_element(i) - v_half[k]) / half;
-        const double r = lumped_mass.local_element(i) * a_prescribed - residual(i);
-        reaction_by_condition[constrained[k].condition][constrained[k].component] += r;
-        prescribed_work +=
-          r * (displacement.local_element(i) - previous_displacement.local_element(i));
+        reaction_by_condition[constrained[k].condition][constrained[k].component] +=
+          kick_reaction[k];
+        prescribed_work += 0.5 * (first_reaction[k] + kick_reaction[k]) *
+                           (displacement.local_element(i) - previous_displacement.local_element(i));
       }
     work.external_work += Utilities::MPI::sum(ext_work, mpi_communicator);
     work.body_force_work += Utilities::MPI::sum(body_work, mpi_communicator);
@@ -1210,10 +1409,7 @@ namespace fem_plugin
   SolidEnergies Solid<degree>::energies() const
   {
     SolidEnergies e = work;
-    double kinetic = 0.0;
-    for (unsigned int i = 0; i < velocity.locally_owned_size(); ++i)
-      kinetic += 0.5 * lumped_mass.local_element(i) * velocity.local_element(i) *
-                 velocity.local_element(i);
+    const double kinetic = 0.5 * mass_dot(velocity, velocity, true); // summed over ranks
 
     // ψ = λ/2 (tr E)² + μ E:E (E = ε under the linear law), and S₀ : E.
     double strain = 0.0, prestress = 0.0;
@@ -1245,7 +1441,7 @@ namespace fem_plugin
           }
       }
     displacement.zero_out_ghost_values();
-    e.kinetic = Utilities::MPI::sum(kinetic, mpi_communicator);
+    e.kinetic = kinetic;
     e.strain = Utilities::MPI::sum(strain, mpi_communicator);
     e.initial_stress_work = Utilities::MPI::sum(prestress, mpi_communicator);
     return e;

@@ -442,6 +442,10 @@ namespace app
     double pretension = 0.0;
     double rayleigh_mass = 0.0;      ///< α [1/s] of C = αM + βK₀
     double rayleigh_stiffness = 0.0; ///< β [s]
+    /// Selective mass scaling of the motion through the thickness (fem_plugin's
+    /// ThicknessMassScaling): the added-mass ratio β ≥ 0 (0: off) along the thickness direction.
+    double added_thickness_mass = 0.0;
+    Vector3 thickness_direction{0, 0, 1};
     std::vector<PatchSpec> patches;  ///< applied in order after the mesh is made
     std::vector<SupportSpec> supports;
     std::vector<unsigned int> coupled_boundaries; ///< the faces particles touch

@@ -123,6 +123,31 @@ namespace fem_plugin
   };
 
   /// Everything that defines a solid. Validated by the ExplicitSolid constructor (InvalidParameter).
+  /**
+   * Selective mass scaling for thin solids: the dofs of one component whose support points lie
+   * on one line along `direction` form a column (the nodes through the thickness of a belt or a
+   * plate), and the mass matrix of each column becomes
+   *
+   *     M* = M + β (M − m mᵀ / S),   m the column's lumped masses, S = Σ m,
+   *
+   * which adds the mass β·m only to the motion relative to the column's mass-weighted mean. A
+   * uniform motion of the column (translation, gravity) keeps its mass exactly: total mass,
+   * momentum and the static response are unchanged. What is slowed down by √(1+β) is the relative
+   * motion: the thickness stretch and the through-thickness shear modes that set the stable step
+   * of a thin solid meshed with solid elements, and the rotary inertia of its bending (a share of
+   * about (k h)²/12 of the translational inertia for a bending wave number k and thickness h, so
+   * negligible for a belt's span modes). M* is inverted exactly per column (Sherman–Morrison):
+   * a_i = (r_i/m_i + β Ā)/(1+β), Ā the column's mean acceleration, so a step costs one more pass
+   * over the dofs. Meant for structures thin along `direction`; on a thick solid it distorts
+   * the dynamics. Each column must lie on one MPI rank (true for meshes one cell thick).
+   */
+  struct ThicknessMassScaling
+  {
+    dem::Vec3 direction = dem::Vec3::Zero(); ///< the thickness direction; zero: off
+    double added_mass = 0.0;                 ///< β ≥ 0; 0: off
+    bool active() const { return added_mass > 0.0 && direction.norm() > 0.0; }
+  };
+
   struct SolidParameters
   {
     MeshSource mesh;
@@ -142,6 +167,9 @@ namespace fem_plugin
     /// Step of step() as a fraction of the stable step, 0 < f ≤ 1 (advance(dt) takes the dt given).
     double time_step_fraction = 0.9;
     StiffnessOperator stiffness_operator = StiffnessOperator::automatic;
+    /// Selective mass scaling of the motion through the thickness of a thin structure; off by
+    /// default. See ThicknessMassScaling.
+    ThicknessMassScaling thickness_mass_scaling;
   };
 
   /**
@@ -163,12 +191,15 @@ namespace fem_plugin
     /// min over cells of h / (p c_p), c_p = √((λ+2μ)/ρ), h the shortest edge, p the degree: the
     /// textbook element-size estimate [s], for comparison.
     double wave_speed = 0.0;
+    /// With ThicknessMassScaling: the Lanczos step of the same solid with the lumped mass M [s],
+    /// for comparison (0 without scaling).
+    double unscaled_limit = 0.0;
   };
 
   /// Energies of the solid [J], cumulative quantities since construction.
   struct SolidEnergies
   {
-    double kinetic = 0.0;            ///< ½ vᵀ M v
+    double kinetic = 0.0;            ///< ½ vᵀ M v (M* with ThicknessMassScaling)
     double strain = 0.0;             ///< ∫ ψ(E) dV (linear: ∫ ½ σ:ε dV), without the S₀ term
     double initial_stress_work = 0.0; ///< ∫ S₀ : E dV: the work against the pretension
     double body_force_work = 0.0;    ///< Σ steps of M b · Δu
