@@ -439,6 +439,17 @@ namespace
          "subsection Structure 1",
          "Structure 1/Surface material: a Hertz-Mindlin surface needs a material (for E* and nu); valid: "
          "a material name"},
+        {"negative added thickness mass",
+         plate_scene({{"Mass scaling", "Added thickness mass", "-2"}}),
+         "set Added thickness mass",
+         "Structure 1/Mass scaling/Added thickness mass = -2: out of range; valid: 0 <= Added "
+         "thickness mass <= 1000"},
+        {"mass scaling along no direction",
+         plate_scene({{"Mass scaling", "Added thickness mass", "3"},
+                      {"Mass scaling", "Thickness direction", "0, 0, 0"}}),
+         "set Thickness direction",
+         "Structure 1/Mass scaling/Thickness direction = 0, 0, 0: not a direction; valid: a "
+         "nonzero vector through the structure's thickness"},
         {"displacement probe of an unknown structure",
          plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
                          "  set Structure = beam\nend\n"),
@@ -553,4 +564,44 @@ TEST(CoupledScene, CheckReportsTheStructure)
   EXPECT_NE(s.find("structure step   "), std::string::npos) << s;
   EXPECT_NE(s.find("coupled step     limit "), std::string::npos) << s;
   EXPECT_NE(s.find("DEM sub-steps    1 of "), std::string::npos) << s;
+  EXPECT_EQ(s.find("mass scaling"), std::string::npos) << s;
+}
+
+// Selective mass scaling of the 4 mm plate (one Q1 cell thick, so its top modes are the
+// thickness modes): check reports the gain, at most √(1+β) = 2 at β = 3 (measured 1.997). The
+// coupled energy balance, first order in the structure step, drifts as the unscaled run at the
+// same step: measured 0.0097 of the impact energy at 0.9 of the doubled stable step (the
+// unscaled run: 0.0050 at 0.9, 0.0025 at 0.45), so at 0.45 of it (the unscaled run's step) the
+// bound is the unscaled run's 1e-2 halved.
+TEST(CoupledScene, MassScalingRaisesTheStepAndKeepsTheBalance)
+{
+  const std::vector<Entry> scaling = {{"Mass scaling", "Added thickness mass", "3"}};
+  {
+    const demfem_test::UniqueDir dir;
+    const auto file = dir / "scene.prm";
+    std::ofstream(file) << plate_scene(scaling);
+    app::SourceMap source;
+    const app::Scene scene = app::read_scene_file(file, &source);
+    std::ostringstream out;
+    app::check_scene(scene, file, &source, out);
+    const std::string s = out.str();
+    EXPECT_NE(s.find("mass scaling     added thickness mass 3: stable step "), std::string::npos)
+        << s;
+    const std::size_t at = s.find("s without (x");
+    ASSERT_NE(at, std::string::npos) << s;
+    const double gain = std::stod(s.substr(at + 12));
+    EXPECT_GT(gain, 1.99) << s; // measured 1.997: the in-plane modes are near
+    EXPECT_LE(gain, 2.0) << s;  // never above √(1+β)
+  }
+  const demfem_test::UniqueDir dir;
+  const CoupledRun r =
+      run(dir, plate_scene({scaling[0], {"", "Time step fraction", "0.45"}}));
+  const auto &b = r.diagnostics.at("coupled_energy_balance");
+  double worst = 0.0;
+  for (const double v : b)
+    worst = std::max(worst, std::abs(v - b.front()));
+  const double impact = 0.5 * sphere_mass * speed * speed;
+  std::printf("coupled energy drift / impact energy with mass scaling beta = 3: %.3g\n",
+              worst / impact);
+  EXPECT_LT(worst / impact, 5e-3);
 }
