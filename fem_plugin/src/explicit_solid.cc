@@ -275,11 +275,10 @@ namespace fem_plugin
              internal.local_element(i) - damping.local_element(i);
     }
     /// a = M⁻¹(r − M_FC a_C) on the free dofs, M the lumped mass or (`scaled`) the mass M* of
-    /// ThicknessMassScaling; `r(i)` the force at free dof i, `a` holding the constrained dofs'
-    /// accelerations a_C on entry. In place when r reads `a` itself. With M*, stores each
+    /// ThicknessMassScaling; `r[i]` the force at local dof i, `a` holding the constrained dofs'
+    /// accelerations a_C on entry. In place when r is `a`'s own data. With M*, stores each
     /// column's mean acceleration Ā (for the reactions).
-    template <typename Force>
-    void solve_accelerations(const Force &r, VectorType &a, const bool scaled);
+    void solve_accelerations(const double *r, VectorType &a, const bool scaled);
     /// xᵀ M y, or xᵀ M* y when `scaled` (summed over ranks).
     double mass_dot(const VectorType &x, const VectorType &y, const bool scaled) const;
     /// The half-kick v += h a of the free dofs with the current forces, after the Dirichlet dofs
@@ -358,6 +357,9 @@ namespace fem_plugin
     double added_mass = 0.0;
     std::vector<unsigned int> column_start, column_dofs, column_of;
     std::vector<double> column_mass, column_mean_acceleration;
+    /// per column, fixed by which of its dofs are held: 1/(1 + β − β S_F/S) and β S_F/S
+    std::vector<double> column_free_factor, column_held_coupling;
+    std::vector<double> force; ///< the residual of every local dof, for a kick
     std::vector<ConstrainedDof> constrained;
     std::vector<char> is_constrained; ///< per locally owned dof
     std::vector<double> kick_reaction; ///< per constrained dof: its reaction at the last kick
@@ -398,8 +400,8 @@ namespace fem_plugin
     if (use_matrix)
       assemble_stiffness_matrix(stiffness_matrix);
     compute_lumped_mass();
-    build_mass_columns();
     collect_dirichlet_dofs();
+    build_mass_columns();
     build_surface();
 
     // Initial state: u = 0, v = v₀(X), then f_int(u⁰) = 0 and the damping force of v⁰.
@@ -734,7 +736,14 @@ namespace fem_plugin
     added_mass = sms.added_mass;
     column_of.assign(local_component.size(), 0);
     column_start = {0};
-    for (const auto &[key, dofs] : columns)
+    // in the order of their first dof, so that a pass over the columns walks the vectors
+    // forward (the key order would scatter it)
+    std::vector<std::vector<unsigned int>> ordered;
+    for (auto &[key, dofs] : columns)
+      ordered.push_back(std::move(dofs));
+    std::sort(ordered.begin(), ordered.end(),
+              [](const auto &a, const auto &b) { return a.front() < b.front(); });
+    for (const std::vector<unsigned int> &dofs : ordered)
       {
         double mass = 0.0;
         for (const unsigned int i : dofs)
@@ -745,6 +754,12 @@ namespace fem_plugin
           }
         column_mass.push_back(mass);
         column_start.push_back(column_dofs.size());
+        double free = 0.0;
+        for (const unsigned int i : dofs)
+          if (!is_constrained[i])
+            free += lumped_mass.local_element(i);
+        column_free_factor.push_back(1.0 / (1.0 + added_mass - added_mass * free / mass));
+        column_held_coupling.push_back(added_mass * free / mass);
       }
     column_mean_acceleration.assign(column_mass.size(), 0.0);
   }
@@ -754,40 +769,36 @@ namespace fem_plugin
   // a_i = (r_i/m_i + β Ā)/(1+β) with Ā = (X+Y)/S, and summing m_i a_i over F gives
   // X (1 + β − β S_F/S) = Σ_F r + β S_F Y/S).
   template <int degree>
-  template <typename Force>
-  void Solid<degree>::solve_accelerations(const Force &r, VectorType &a, const bool scaled)
+  void Solid<degree>::solve_accelerations(const double *r, VectorType &a, const bool scaled)
   {
     if (!scaled || added_mass == 0.0)
       {
         for (unsigned int i = 0; i < a.locally_owned_size(); ++i)
           if (!is_constrained[i])
-            a.local_element(i) = inverse_mass.local_element(i) * r(i);
+            a.local_element(i) = inverse_mass.local_element(i) * r[i];
         return;
       }
-    const double beta = added_mass;
+    const double beta = added_mass, scale = 1.0 / (1.0 + beta);
     for (std::size_t k = 0; k + 1 < column_start.size(); ++k)
       {
-        double r_free = 0.0, m_free = 0.0, y = 0.0;
-        for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+        const unsigned int begin = column_start[k], end = column_start[k + 1];
+        double r_free = 0.0, y = 0.0;
+        for (unsigned int j = begin; j < end; ++j)
           {
             const unsigned int i = column_dofs[j];
             if (is_constrained[i])
               y += lumped_mass.local_element(i) * a.local_element(i);
             else
-              {
-                r_free += r(i);
-                m_free += lumped_mass.local_element(i);
-              }
+              r_free += r[i];
           }
-        const double S = column_mass[k];
-        const double x = (r_free + beta * m_free * y / S) / (1.0 + beta - beta * m_free / S);
-        const double mean = (x + y) / S;
+        const double x = (r_free + column_held_coupling[k] * y) * column_free_factor[k];
+        const double mean = (x + y) / column_mass[k];
         column_mean_acceleration[k] = mean;
-        for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+        for (unsigned int j = begin; j < end; ++j)
           {
             const unsigned int i = column_dofs[j];
             if (!is_constrained[i])
-              a.local_element(i) = (inverse_mass.local_element(i) * r(i) + beta * mean) / (1.0 + beta);
+              a.local_element(i) = (inverse_mass.local_element(i) * r[i] + beta * mean) * scale;
           }
       }
   }
@@ -974,7 +985,7 @@ namespace fem_plugin
       stiffness_times(x, out);
       for (const ConstrainedDof &c : constrained)
         out.local_element(c.local_index) = 0.0;
-      solve_accelerations([&](const unsigned int i) { return out.local_element(i); }, out, scaled);
+      solve_accelerations(out.begin(), out, scaled);
     };
 
     q /= std::sqrt(m_dot(q, q));
@@ -1225,7 +1236,10 @@ namespace fem_plugin
     for (const ConstrainedDof &c : constrained)
       acceleration.local_element(c.local_index) =
         (velocity.local_element(c.local_index) - acceleration.local_element(c.local_index)) / h;
-    solve_accelerations([&](const unsigned int i) { return residual(i); }, acceleration, true);
+    force.resize(velocity.locally_owned_size());
+    for (unsigned int i = 0; i < force.size(); ++i)
+      force[i] = residual(i);
+    solve_accelerations(force.data(), acceleration, true);
     for (unsigned int i = 0; i < velocity.locally_owned_size(); ++i)
       if (!is_constrained[i])
         velocity.local_element(i) += h * acceleration.local_element(i);
