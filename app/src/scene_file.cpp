@@ -1165,6 +1165,64 @@ namespace app
             return {};
           }));
       f.push_back(custom<T>(
+          "", "Prescribed motion",
+          "'id kind component = expression' items separated by ';' (id 0 ... 254, kind "
+          "displacement or velocity, component x, y or z)",
+          "Dirichlet conditions that move: the component of the faces of a boundary id follows "
+          "a displacement [m] or a velocity [m/s] given as a function of x, y, z (the reference "
+          "position, m) and t (s) in deal.II FunctionParser syntax, e.g. '1: displacement z = "
+          "0.002*sin(2*pi*50*t); 1: velocity x = 0.1*t'. A displacement should be 0 at t = 0. "
+          "The reaction of the id is written like a support's",
+          [](const T &t) {
+            std::string s;
+            for (const MotionSpec &m : t.motions)
+              s += (s.empty() ? "" : "; ") + std::to_string(m.boundary_id) + ": " +
+                   (m.kind == MotionSpec::Kind::displacement ? "displacement " : "velocity ") +
+                   std::string(1, "xyz"[m.component]) + " = " + m.expression;
+            return s;
+          },
+          [](T &t, const std::string &text) -> std::string {
+            t.motions.clear();
+            if (trim(text).empty())
+              return {};
+            for (const std::string &item : split(text, ';'))
+              {
+                const std::string which = "motion " + std::to_string(t.motions.size() + 1);
+                const auto colon = item.find(':'), equals = item.find('=');
+                if (colon == std::string::npos || equals == std::string::npos || equals < colon)
+                  return which + " is not 'id: kind component = expression'";
+                long long id;
+                if (!parse(item.substr(0, colon), id) || id < 0 || id > 254)
+                  return which + ": '" + trim(item.substr(0, colon)) +
+                         "' is not a boundary id 0 ... 254";
+                MotionSpec m;
+                m.boundary_id = unsigned(id);
+                std::istringstream lhs(item.substr(colon + 1, equals - colon - 1));
+                std::string kind, component, extra;
+                lhs >> kind >> component >> extra;
+                if (kind == "displacement")
+                  m.kind = MotionSpec::Kind::displacement;
+                else if (kind == "velocity")
+                  m.kind = MotionSpec::Kind::velocity;
+                else
+                  return which + ": '" + kind + "' is not displacement or velocity";
+                if (component.size() != 1 || std::string("xyz").find(component[0]) == std::string::npos)
+                  return which + ": '" + component + "' is not one component x, y or z";
+                if (!extra.empty())
+                  return which + ": '" + extra + "' after the component";
+                m.component = unsigned(std::string("xyz").find(component[0]));
+                m.expression = trim(item.substr(equals + 1));
+                if (m.expression.empty())
+                  return which + " has no expression after '='";
+                for (const MotionSpec &q : t.motions)
+                  if (q.boundary_id == m.boundary_id && q.component == m.component)
+                    return which + ": component " + component + " of boundary id " +
+                           std::to_string(id) + " is prescribed twice";
+                t.motions.push_back(m);
+              }
+            return {};
+          }));
+      f.push_back(custom<T>(
           "", "Coupled boundaries", "boundary ids 0 ... 254 separated by commas, at least one",
           "Boundary ids whose faces form the surface the particles touch",
           [](const T &t) { return format_ids(t.coupled_boundaries); },

@@ -3,9 +3,14 @@
 #include <app/input_error.h>
 #include <dem/core/error.h>
 
+#include <deal.II/base/function_parser.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <sstream>
 
 namespace app
@@ -38,6 +43,75 @@ namespace app
       p.sheark = c.sheark;
       p.restitution = c.restitution;
       return p;
+    }
+    /// The Prescribed motion items as Dirichlet conditions: one per boundary id and kind, with
+    /// the components it names, each evaluated by its own FunctionParser of (x, y, z, t).
+    template <class Blame>
+    void add_motions(const StructureSpec &spec, fem_plugin::SolidParameters &p, const Blame &blame)
+    {
+      if (spec.motions.empty())
+        return;
+      if (spec.model == StructureSpec::Model::rigid)
+        throw blame("Prescribed motion", "", "a rigid structure is a mesh wall at rest here",
+                    "no Prescribed motion with Model = rigid (or Model = deformable)");
+      using Kind = MotionSpec::Kind;
+      for (const Kind kind : {Kind::displacement, Kind::velocity})
+        {
+          std::map<unsigned int, std::array<std::shared_ptr<dealii::FunctionParser<3>>, 3>> by_id;
+          for (const MotionSpec &m : spec.motions)
+            {
+              if (m.kind != kind)
+                continue;
+              for (const SupportSpec &s : spec.supports)
+                if (s.boundary_id == m.boundary_id &&
+                    (m.component == 0 ? s.x : m.component == 1 ? s.y : s.z))
+                  throw blame("Prescribed motion", m.expression,
+                              std::string("component ") + "xyz"[m.component] + " of boundary id " +
+                                  std::to_string(m.boundary_id) + " is also held by Supports",
+                              "each component of a boundary id either fixed or moved");
+              auto parser = std::make_shared<dealii::FunctionParser<3>>(1, 0.0);
+              try
+                {
+                  parser->initialize("x,y,z,t", m.expression, {{"pi", M_PI}}, true);
+                  parser->set_time(0.0);
+                  const double v = parser->value(dealii::Point<3>(spec.lower.x, spec.lower.y,
+                                                                  spec.lower.z));
+                  if (!std::isfinite(v))
+                    throw blame("Prescribed motion", m.expression,
+                                "not finite at t = 0 at the structure's lower corner",
+                                "a function finite on the structure");
+                }
+              catch (const dealii::ExceptionBase &)
+                {
+                  throw blame("Prescribed motion", m.expression,
+                              "not an expression of x, y, z, t deal.II's FunctionParser reads",
+                              "a muParser expression of x, y, z (m), t (s) and pi, e.g. "
+                              "0.002*sin(2*pi*50*t)");
+                }
+              by_id[m.boundary_id][m.component] = parser;
+            }
+          for (const auto &[id, parsers] : by_id)
+            {
+              fem_plugin::DirichletBoundary b;
+              b.boundary_id = id;
+              b.kind = kind == Kind::displacement ? fem_plugin::DirichletKind::displacement
+                                                  : fem_plugin::DirichletKind::velocity;
+              for (unsigned int c = 0; c < 3; ++c)
+                b.components[c] = parsers[c] != nullptr;
+              b.value = [parsers](const dem::Vec3 &X, const double t) {
+                dem::Vec3 v = dem::Vec3::Zero();
+                const dealii::Point<3> point(X[0], X[1], X[2]);
+                for (unsigned int c = 0; c < 3; ++c)
+                  if (parsers[c])
+                    {
+                      parsers[c]->set_time(t);
+                      v[c] = parsers[c]->value(point);
+                    }
+                return v;
+              };
+              p.dirichlet.push_back(std::move(b));
+            }
+        }
     }
   } // namespace
 
@@ -110,6 +184,7 @@ namespace app
     for (const SupportSpec &s : spec.supports)
       p.dirichlet.push_back(
           {s.boundary_id, fem_plugin::DirichletKind::fixed, {s.x, s.y, s.z}, {}});
+    add_motions(spec, p, blame);
     p.coupled_boundaries = spec.coupled_boundaries;
     p.time_step_fraction = spec.time_step_fraction;
 
@@ -190,6 +265,16 @@ namespace app
                     "boundary ids of this mesh: " + ids_text(ids));
     for (const SupportSpec &s : spec.supports)
       b.support_ids.push_back(s.boundary_id);
+    for (const MotionSpec &m : spec.motions)
+      {
+        if (!has(m.boundary_id))
+          throw blame("Prescribed motion", std::to_string(m.boundary_id),
+                      "the mesh has no boundary face of this id",
+                      "boundary ids of this mesh: " + ids_text(ids));
+        if (std::find(b.support_ids.begin(), b.support_ids.end(), m.boundary_id) ==
+            b.support_ids.end())
+          b.support_ids.push_back(m.boundary_id);
+      }
 
     // the scheme's options: card, name, material, step
     b.options.surface = card(spec.coupling);

@@ -450,6 +450,45 @@ namespace
          "set Thickness direction",
          "Structure 1/Mass scaling/Thickness direction = 0, 0, 0: not a direction; valid: a "
          "nonzero vector through the structure's thickness"},
+        {"motion of an unknown kind",
+         plate_scene({{"", "Prescribed motion", "1: rotation z = t"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion = 1: rotation z = t: motion 1: 'rotation' is not "
+         "displacement or velocity"},
+        {"motion of a component twice",
+         plate_scene({{"", "Supports", "0: xyz"},
+                      {"", "Prescribed motion", "1: velocity z = t; 1: displacement z = 0"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion = 1: velocity z = t; 1: displacement z = 0: motion 2: "
+         "component z of boundary id 1 is prescribed twice"},
+        {"motion of a held component",
+         plate_scene({{"", "Prescribed motion", "1: displacement z = 1e-6*t"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion = 1e-6*t: component z of boundary id 1 is also held by "
+         "Supports; valid: each component of a boundary id either fixed or moved"},
+        {"motion that does not parse",
+         plate_scene({{"", "Supports", "0: xyz"},
+                      {"", "Prescribed motion", "1: displacement z = 1e-6*sin(2*pi*"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion = 1e-6*sin(2*pi*: not an expression of x, y, z, t "
+         "deal.II's FunctionParser reads; valid: a muParser expression"},
+        {"motion of an unknown variable",
+         plate_scene({{"", "Supports", "0: xyz"},
+                      {"", "Prescribed motion", "1: velocity x = omega*t"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion = omega*t: not an expression of x, y, z, t"},
+        {"motion of a boundary the mesh lacks",
+         plate_scene({{"", "Supports", "0: xyz"},
+                      {"", "Prescribed motion", "9: velocity x = 0.1"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion = 9: the mesh has no boundary face of this id; valid: "
+         "boundary ids of this mesh: 0, 1, 2, 3, 4, 5"},
+        {"motion of a rigid structure",
+         plate_scene({{"", "Model", "rigid"}, {"", "Supports", "0: xyz"},
+                      {"", "Prescribed motion", "1: velocity x = 0.1"}}),
+         "set Prescribed motion",
+         "Structure 1/Prescribed motion: a rigid structure is a mesh wall at rest here; valid: "
+         "no Prescribed motion with Model = rigid"},
         {"displacement probe of an unknown structure",
          plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
                          "  set Structure = beam\nend\n"),
@@ -565,6 +604,61 @@ TEST(CoupledScene, CheckReportsTheStructure)
   EXPECT_NE(s.find("coupled step     limit "), std::string::npos) << s;
   EXPECT_NE(s.find("DEM sub-steps    1 of "), std::string::npos) << s;
   EXPECT_EQ(s.find("mass scaling"), std::string::npos) << s;
+}
+
+// A prescribed displacement: the plate (ν = 0, so that it is a bar in uniaxial tension) held at
+// x = 0 and its x = L face pulled by δ = 1 µm along x with a smooth ramp over 0.2 ms, damped
+// (α = 2ω₁ of the fixed-free bar) to rest by 0.5 ms: each end carries E A δ / L = 280 N, in
+// opposite directions, and the pulled face sits at δ. Tolerance 1e-3 of E A δ / L.
+TEST(CoupledScene, PrescribedDisplacementPullsWithTheReactionOfItsStiffness)
+{
+  constexpr double E = 7e10, length = 0.1, area = 0.1 * 0.004, delta = 1e-6;
+  const double omega_1 = std::numbers::pi * std::sqrt(E / 2700.0) / (2 * length);
+  std::string scene = plate_scene(
+      {{"Material", "Poisson ratio", "0"},
+       {"", "Supports", "0: xyz"},
+       {"", "Prescribed motion",
+        "1: displacement x = 1e-6*min(t/2e-4,1)^2*(3-2*min(t/2e-4,1))"},
+       {"Damping", "Rayleigh mass", std::to_string(2 * omega_1)}},
+      "subsection Probe 2\n  set Name = end\n  set Kind = displacement\n"
+      "  set Structure = plate\n  set Point = 0.1, 0.05, 0.002\nend\n");
+  // the sphere far above the plate, at rest (no gravity): a structure-only run
+  const std::string falling = "0.05 0.05 0.0092 0.005 0 0 -2", resting = "0.05 0.05 0.5 0.005 0 0 0";
+  scene.replace(scene.find(falling), falling.size(), resting);
+  scene.replace(scene.find("End time = 3e-4"), 15, "End time = 5e-4");
+  const demfem_test::UniqueDir dir;
+  const CoupledRun r = run(dir, scene);
+  const double expected = E * area * delta / length;
+  const double pulled = r.diagnostics.at("plate_reaction_1_x").back();
+  const double held = r.diagnostics.at("plate_reaction_0_x").back();
+  const auto end = read_csv(dir / "out" / "end.csv");
+  std::printf("pulled plate: reactions %+.6e and %+.6e N, E A delta / L = %.6e N; end at %.6e m\n",
+              pulled, held, expected, end.at("ux").back());
+  EXPECT_NEAR(pulled, expected, 1e-3 * expected);
+  EXPECT_NEAR(held, -expected, 1e-3 * expected);
+  EXPECT_NEAR(end.at("ux").back(), delta, 1e-9 * delta);
+}
+
+// A prescribed velocity w(t) = 2 mm/s · t/T on the x = L face: its displacement integrates it,
+// u = 1 mm/s · t²/T, to round-off at every recorded time (the half-step velocity w(t − Δt/2)
+// integrates a linear w exactly).
+TEST(CoupledScene, PrescribedVelocityIsIntegratedExactly)
+{
+  std::string scene = plate_scene(
+      {{"", "Supports", "0: xyz"}, {"", "Prescribed motion", "1: velocity x = 2e-3*t/3e-4"}},
+      "subsection Probe 2\n  set Name = end\n  set Kind = displacement\n"
+      "  set Structure = plate\n  set Point = 0.1, 0.05, 0.002\nend\n");
+  const std::string falling = "0.05 0.05 0.0092 0.005 0 0 -2", resting = "0.05 0.05 0.5 0.005 0 0 0";
+  scene.replace(scene.find(falling), falling.size(), resting);
+  const demfem_test::UniqueDir dir;
+  run(dir, scene);
+  const auto end = read_csv(dir / "out" / "end.csv");
+  ASSERT_GT(end.at("time").size(), 10u);
+  for (std::size_t k = 0; k < end.at("time").size(); ++k)
+    {
+      const double t = end.at("time")[k];
+      EXPECT_NEAR(end.at("ux")[k], 1e-3 * t * t / 3e-4, 1e-12 * 1e-3 * 3e-4) << "t = " << t;
+    }
 }
 
 // Selective mass scaling of the 4 mm plate (one Q1 cell thick, so its top modes are the

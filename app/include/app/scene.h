@@ -399,6 +399,23 @@ namespace app
     bool operator==(const SupportSpec &) const = default;
   };
 
+  /// A prescribed motion of one component of the faces of a boundary id: its displacement or its
+  /// velocity as a function of the reference position x, y, z [m] and the time t [s], written as
+  /// a deal.II FunctionParser (muParser) expression; `pi` is known.
+  struct MotionSpec
+  {
+    enum class Kind
+    {
+      displacement, ///< u_c(X, t) [m]; at t = 0 it should be 0 (the solid starts undeformed)
+      velocity      ///< v_c(X, t) [m/s]
+    };
+    unsigned int boundary_id = 0;
+    Kind kind = Kind::displacement;
+    unsigned int component = 0; ///< 0, 1, 2: x, y, z
+    std::string expression;
+    bool operator==(const MotionSpec &) const = default;
+  };
+
   /// A boundary id given to the boundary faces whose centre lies in the box [lower, upper].
   struct PatchSpec
   {
@@ -448,6 +465,7 @@ namespace app
     Vector3 thickness_direction{0, 0, 1};
     std::vector<PatchSpec> patches;  ///< applied in order after the mesh is made
     std::vector<SupportSpec> supports;
+    std::vector<MotionSpec> motions; ///< prescribed displacements and velocities
     std::vector<unsigned int> coupled_boundaries; ///< the faces particles touch
     Vector3 surface_velocity;        ///< conveyor surface velocity of the coupled surface [m/s]
     InteractionSpec coupling;        ///< `*DEFINE_DE_TO_SURFACE_COUPLING` of the surface
