@@ -7,6 +7,8 @@
 
 #include "solid_fixtures.h"
 
+#include <dem/core/error.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,13 +72,23 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
   int n_ranks = 0;
   MPI_Comm_size(MPI_COMM_WORLD, &n_ranks);
   ASSERT_EQ(n_ranks, 2) << "run with mpiexec -np 2";
-  // Q1 and Q2 St. Venant–Kirchhoff run matrix-free; Q1 linear runs on the Trilinos matrix.
-  const std::pair<unsigned int, ElasticLaw> cases[] = {{1, ElasticLaw::st_venant_kirchhoff},
-                                                       {2, ElasticLaw::st_venant_kirchhoff},
-                                                       {1, ElasticLaw::linear}};
-  for (const auto &[degree, law] : cases)
+  // Q1 and Q2 St. Venant–Kirchhoff run matrix-free; Q1 linear runs on the Trilinos matrix; Q2
+  // with selective mass scaling through the thickness (the plate is one cell thick, so each
+  // column of nodes lies on one rank whatever the partition).
+  struct Case
+  {
+    unsigned int degree;
+    ElasticLaw law;
+    double added_mass;
+  };
+  const Case cases[] = {{1, ElasticLaw::st_venant_kirchhoff, 0.0},
+                        {2, ElasticLaw::st_venant_kirchhoff, 0.0},
+                        {1, ElasticLaw::linear, 0.0},
+                        {2, ElasticLaw::st_venant_kirchhoff, 7.0}};
+  for (const auto &[degree, law, added_mass] : cases)
     {
-      const SolidParameters p = plate(degree, law);
+      SolidParameters p = plate(degree, law);
+      p.thickness_mass_scaling = {dem::Vec3(0, 0, 1), added_mass};
       const double dt = 0.8 * ExplicitSolid(p, MPI_COMM_SELF).stable_time_step();
       const Snapshot one = run(p, MPI_COMM_SELF, dt, 300);
       const Snapshot two = run(p, MPI_COMM_WORLD, dt, 300);
@@ -105,9 +117,10 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
       int rank = 0;
       MPI_Comm_rank(MPI_COMM_WORLD, &rank);
       if (rank == 0)
-        std::printf("Q%u %s: largest displacement %.3e m; 2 ranks vs 1: |dx| %.1e m, |dv| %.1e "
-                    "m/s, mass %.1e, reaction %.3e vs %.3e N\n",
-                    degree, law == ElasticLaw::linear ? "linear (Trilinos matrix)" : "SVK (matrix-free)", u_max, dx, dv, dm, two.reaction.z(), one.reaction.z());
+        std::printf("Q%u %s, added thickness mass %g: largest displacement %.3e m; 2 ranks vs "
+                    "1: |dx| %.1e m, |dv| %.1e m/s, mass %.1e, reaction %.3e vs %.3e N\n",
+                    degree, law == ElasticLaw::linear ? "linear (Trilinos matrix)" : "SVK (matrix-free)",
+                    added_mass, u_max, dx, dv, dm, two.reaction.z(), one.reaction.z());
       EXPECT_GT(u_max, 1e-6); // the plate did deflect
       EXPECT_LT(dx, 1e-10 * u_max);
       EXPECT_LT(dv, 1e-8 * v_max); // velocities carry the round-off of 300 steps' accelerations
@@ -115,4 +128,16 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
       EXPECT_NEAR(two.reaction.z(), one.reaction.z(), 1e-9 * std::abs(one.reaction.z()));
       EXPECT_NEAR(two.energy.strain, one.energy.strain, 1e-9 * one.energy.strain);
     }
+}
+
+// A plate four cells thick: the coarse cells are partitioned in their lexicographic order
+// (x fastest, z last), so each rank holds two of the layers and every column of nodes through
+// the thickness is cut. Thickness mass scaling would need the other rank's dofs every step:
+// both ranks refuse it, with the same exception.
+TEST(TwoRanks, MassScalingRefusesColumnsCutByThePartition)
+{
+  SolidParameters p = box({1.0, 0.5, 0.02}, {12, 6, 4}, 1, 7e10, 0.33, 2700.0);
+  p.thickness_mass_scaling = {dem::Vec3(0, 0, 1), 3.0};
+  EXPECT_THROW(ExplicitSolid(p, MPI_COMM_WORLD), dem::InvalidParameter);
+  EXPECT_NO_THROW(ExplicitSolid(p, MPI_COMM_SELF));
 }
