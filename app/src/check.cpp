@@ -277,7 +277,12 @@ namespace app
             if (st.unscaled_limit > 0)
               out << "mass scaling     added thickness mass " << g(t.added_thickness_mass)
                   << ": stable step " << g(st.limit) << " s against " << g(st.unscaled_limit)
-                  << " s without (x" << g(st.limit / st.unscaled_limit) << ")\n";
+                  << " s without (x" << g(st.limit / st.unscaled_limit) << "); highest mode "
+                  << g(st.omega_max) << " rad/s, " << g(st.omega_max * built.critical.limit / 2.0)
+                  << " x the stiffest contact's 2/critical step\n";
+            if (const std::string w = mass_scaling_warning(*structure, built.critical.limit);
+                !w.empty())
+              out << "warning: " << w << "\n";
             if (dt_s > c.limit)
               {
                 // refused as `demfem run` refuses it

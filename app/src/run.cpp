@@ -331,6 +331,10 @@ namespace app
         state_.probe_csv.resize(scene.probes.size());
         for (const std::string &w : built_.warnings)
           log_ << "demfem: warning: " << w << "\n";
+        if (structure_)
+          if (const std::string w = mass_scaling_warning(*structure_, built_.critical.limit);
+              !w.empty())
+            log_ << "demfem: warning: " << w << "\n";
       }
 
       RunResult run()

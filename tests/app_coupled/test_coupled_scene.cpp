@@ -686,6 +686,27 @@ TEST(CoupledScene, MassScalingRaisesTheStepAndKeepsTheBalance)
     const double gain = std::stod(s.substr(at + 12));
     EXPECT_GT(gain, 1.99) << s; // measured 1.997: the in-plane modes are near
     EXPECT_LE(gain, 2.0) << s;  // never above √(1+β)
+    EXPECT_EQ(s.find("warning"), std::string::npos) << s;
+  }
+  {
+    // β = 1000 slows the plate's modes until the in-plane ones govern (×6.3, measured), which
+    // keeps them 6.2 times above the sphere's contact at NORMK = 0.01; ten times stiffer
+    // contacts bring them within 3×: the check warns, naming the entry and the largest β that
+    // keeps the margin
+    const demfem_test::UniqueDir dir;
+    const auto file = dir / "scene.prm";
+    std::ofstream(file) << plate_scene({{"Mass scaling", "Added thickness mass", "1000"},
+                                        {"Coupling", "NORMK", "0.1"}});
+    app::SourceMap source;
+    const app::Scene scene = app::read_scene_file(file, &source);
+    std::ostringstream out;
+    app::check_scene(scene, file, &source, out);
+    const std::string s = out.str();
+    EXPECT_NE(s.find("warning: Structure 1/Mass scaling/Added thickness mass = 1000: the "
+                     "structure's highest mode, "),
+              std::string::npos)
+        << s;
+    EXPECT_NE(s.find("times above"), std::string::npos) << s;
   }
   const demfem_test::UniqueDir dir;
   const CoupledRun r =
