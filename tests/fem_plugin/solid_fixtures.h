@@ -4,6 +4,8 @@
 
 #include <fem_plugin/explicit_solid.h>
 
+#include <gtest/gtest.h>
+
 #include <vector>
 
 namespace fem_plugin::testing
@@ -50,5 +52,36 @@ namespace fem_plugin::testing
     for (std::size_t i = 0; i < loads.size(); ++i)
       loads[i] = total * (area[i] / total_area);
     return loads;
+  }
+
+  /// ω of a free vibration: steps `solid` until `duration` and returns π (n − 1)/(t_n − t_1)
+  /// over the n zero crossings of `reading(solid)` (each placed by linear interpolation between
+  /// its two steps). Fails the calling test below `min_crossings` crossings; `n_steps` (if
+  /// given) receives the number of steps taken.
+  template <class Reading>
+  double frequency_from_zero_crossings(ExplicitSolid &solid, const double duration,
+                                       const Reading &reading, const std::size_t min_crossings,
+                                       unsigned int *n_steps = nullptr)
+  {
+    std::vector<double> crossings;
+    double w_old = 0.0, t_old = 0.0;
+    unsigned int steps = 0;
+    while (solid.time() < duration)
+      {
+        solid.step();
+        ++steps;
+        const double w = reading(solid);
+        if (t_old > 0.0 && (w_old > 0.0) != (w > 0.0))
+          crossings.push_back(t_old + (solid.time() - t_old) * w_old / (w_old - w));
+        w_old = w;
+        t_old = solid.time();
+      }
+    if (n_steps)
+      *n_steps = steps;
+    EXPECT_GE(crossings.size(), min_crossings);
+    if (crossings.size() < 2)
+      return 0.0;
+    return 3.14159265358979323846 * double(crossings.size() - 1) /
+           (crossings.back() - crossings.front());
   }
 } // namespace fem_plugin::testing

@@ -41,20 +41,9 @@ namespace
     };
     ExplicitSolid bar(p, MPI_COMM_SELF);
     const double omega = pi * c_bar / (2 * L);
-    std::vector<double> crossings;
-    double u_old = 0.0, t_old = 0.0;
-    while (bar.time() < 3.2 * 2 * pi / omega)
-      {
-        bar.step();
-        const double u = bar.mean_boundary_displacement(1).x();
-        if (t_old > 0.0 && (u_old > 0.0) != (u > 0.0))
-          crossings.push_back(t_old + (bar.time() - t_old) * u_old / (u_old - u));
-        u_old = u;
-        t_old = bar.time();
-      }
-    EXPECT_GE(crossings.size(), 5u);
-    const double half_period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
-    return pi / half_period;
+    return fem_plugin::testing::frequency_from_zero_crossings(
+      bar, 3.2 * 2 * pi / omega,
+      [](const ExplicitSolid &s) { return s.mean_boundary_displacement(1).x(); }, 5);
   }
 } // namespace
 
@@ -303,19 +292,12 @@ namespace
     };
     ExplicitSolid strip(p, MPI_COMM_SELF);
     const double omega_string = pi / length * std::sqrt(s0 / 1100.0);
-    std::vector<double> crossings;
-    double w_old = 0.0, t_old = 0.0;
-    while (strip.time() < 2.2 * 2 * pi / omega_string)
-      {
-        strip.step();
-        const double w = strip.displacement_at({0.5 * length, 0.025, 0.5 * thickness}).z();
-        if (t_old > 0.0 && (w_old > 0.0) != (w > 0.0))
-          crossings.push_back(t_old + (strip.time() - t_old) * w_old / (w_old - w));
-        w_old = w;
-        t_old = strip.time();
-      }
-    EXPECT_GE(crossings.size(), 3u);
-    return pi * (crossings.size() - 1) / (crossings.back() - crossings.front());
+    return fem_plugin::testing::frequency_from_zero_crossings(
+      strip, 2.2 * 2 * pi / omega_string,
+      [&](const ExplicitSolid &s) {
+        return s.displacement_at({0.5 * length, 0.025, 0.5 * thickness}).z();
+      },
+      3);
   }
 } // namespace
 

@@ -45,21 +45,10 @@ namespace
     };
     ExplicitSolid s(p, MPI_COMM_SELF);
     const double omega_string = pi * std::sqrt(s0 / 1100.0);
-    std::vector<double> crossings;
-    double w_old = 0.0, t_old = 0.0;
-    n_steps = 0;
-    while (s.time() < 2.2 * 2 * pi / omega_string)
-      {
-        s.step();
-        ++n_steps;
-        const double w = s.displacement_at({0.5, 0.025, 0.0025}).z();
-        if (t_old > 0.0 && (w_old > 0.0) != (w > 0.0))
-          crossings.push_back(t_old + (s.time() - t_old) * w_old / (w_old - w));
-        w_old = w;
-        t_old = s.time();
-      }
-    EXPECT_GE(crossings.size(), 3u);
-    return pi * (crossings.size() - 1) / (crossings.back() - crossings.front());
+    return fem_plugin::testing::frequency_from_zero_crossings(
+      s, 2.2 * 2 * pi / omega_string,
+      [](const ExplicitSolid &solid) { return solid.displacement_at({0.5, 0.025, 0.0025}).z(); },
+      3, &n_steps);
   }
 } // namespace
 
@@ -139,19 +128,9 @@ TEST(ThicknessMassScaling, AxialModeOfABarIsUnchanged)
   };
   ExplicitSolid bar(p, MPI_COMM_SELF);
   const double omega = pi * std::sqrt(E / rho) / (2 * L);
-  std::vector<double> crossings;
-  double u_old = 0.0, t_old = 0.0;
-  while (bar.time() < 3.2 * 2 * pi / omega)
-    {
-      bar.step();
-      const double u = bar.mean_boundary_displacement(1).x();
-      if (t_old > 0.0 && (u_old > 0.0) != (u > 0.0))
-        crossings.push_back(t_old + (bar.time() - t_old) * u_old / (u_old - u));
-      u_old = u;
-      t_old = bar.time();
-    }
-  ASSERT_GE(crossings.size(), 5u);
-  const double measured = pi * (crossings.size() - 1) / (crossings.back() - crossings.front());
+  const double measured = fem_plugin::testing::frequency_from_zero_crossings(
+    bar, 3.2 * 2 * pi / omega,
+    [](const ExplicitSolid &s) { return s.mean_boundary_displacement(1).x(); }, 5);
   std::printf("axial mode at beta = 7: omega = %.6f rad/s, closed form %.6f (%+.2e)\n", measured,
               omega, measured / omega - 1);
   EXPECT_NEAR(measured / omega, 1.0, 1e-3);
