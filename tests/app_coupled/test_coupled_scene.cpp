@@ -149,6 +149,19 @@ namespace
     return r;
   }
 
+  /// What `demfem check` prints for the scene `text`.
+  std::string check_text(const std::string &text)
+  {
+    const demfem_test::UniqueDir dir;
+    const auto file = dir / "scene.prm";
+    std::ofstream(file) << text;
+    app::SourceMap source;
+    const app::Scene scene = app::read_scene_file(file, &source);
+    std::ostringstream out;
+    app::check_scene(scene, file, &source, out);
+    return out.str();
+  }
+
   constexpr double radius = 0.005, speed = 2.0;
   const double sphere_mass = 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3) * 7850.0;
 } // namespace
@@ -588,14 +601,7 @@ TEST(BadStructureTable, HasAtLeastTwentyFiveCases)
 
 TEST(CoupledScene, CheckReportsTheStructure)
 {
-  const demfem_test::UniqueDir dir;
-  const auto file = dir / "scene.prm";
-  std::ofstream(file) << plate_scene();
-  app::SourceMap source;
-  const app::Scene scene = app::read_scene_file(file, &source);
-  std::ostringstream out;
-  app::check_scene(scene, file, &source, out);
-  const std::string s = out.str();
+  const std::string s = check_text(plate_scene());
   EXPECT_NE(s.find("structure        'plate' (deformable): 16 cells of Q1, 150 dofs, 16 coupled "
                    "faces on 25 nodes, linear"),
             std::string::npos)
@@ -671,14 +677,7 @@ TEST(CoupledScene, MassScalingRaisesTheStepAndKeepsTheBalance)
 {
   const std::vector<Entry> scaling = {{"Mass scaling", "Added thickness mass", "3"}};
   {
-    const demfem_test::UniqueDir dir;
-    const auto file = dir / "scene.prm";
-    std::ofstream(file) << plate_scene(scaling);
-    app::SourceMap source;
-    const app::Scene scene = app::read_scene_file(file, &source);
-    std::ostringstream out;
-    app::check_scene(scene, file, &source, out);
-    const std::string s = out.str();
+    const std::string s = check_text(plate_scene(scaling));
     EXPECT_NE(s.find("mass scaling     added thickness mass 3: stable step "), std::string::npos)
         << s;
     const std::size_t at = s.find("s without (x");
@@ -693,15 +692,8 @@ TEST(CoupledScene, MassScalingRaisesTheStepAndKeepsTheBalance)
     // keeps them 6.2 times above the sphere's contact at NORMK = 0.01; ten times stiffer
     // contacts bring them within 3×: the check warns, naming the entry and the largest β that
     // keeps the margin
-    const demfem_test::UniqueDir dir;
-    const auto file = dir / "scene.prm";
-    std::ofstream(file) << plate_scene({{"Mass scaling", "Added thickness mass", "1000"},
-                                        {"Coupling", "NORMK", "0.1"}});
-    app::SourceMap source;
-    const app::Scene scene = app::read_scene_file(file, &source);
-    std::ostringstream out;
-    app::check_scene(scene, file, &source, out);
-    const std::string s = out.str();
+    const std::string s = check_text(plate_scene(
+        {{"Mass scaling", "Added thickness mass", "1000"}, {"Coupling", "NORMK", "0.1"}}));
     EXPECT_NE(s.find("warning: Structure 1/Mass scaling/Added thickness mass = 1000: the "
                      "structure's highest mode, "),
               std::string::npos)
