@@ -273,15 +273,15 @@ namespace app
             const double m = std::max(1.0, std::ceil(dt_s / dt_d * (1.0 - 1e-12)));
             out << "structure step   " << g(dt_s) << " s = " << g(dt_s / st.limit)
                 << " x its stable step " << g(st.limit) << " s (Lanczos, " << st.n_iterations
-                << " products; element wave speed " << g(st.wave_speed) << " s)\n";
+                << " products; element wave speed " << g(st.wave_speed)
+                << (st.unscaled_limit > 0 ? " s, without the mass scaling)\n" : " s)\n");
             if (st.unscaled_limit > 0)
               out << "mass scaling     added thickness mass " << g(t.added_thickness_mass)
                   << ": stable step " << g(st.limit) << " s against " << g(st.unscaled_limit)
                   << " s without (x" << g(st.limit / st.unscaled_limit) << "); highest mode "
                   << g(st.omega_max) << " rad/s, " << g(st.omega_max * built.critical.limit / 2.0)
                   << " x the stiffest contact's 2/critical step\n";
-            if (const std::string w = mass_scaling_warning(*structure, built.critical.limit);
-                !w.empty())
+            for (const std::string &w : mass_scaling_warnings(*structure, built.critical.limit))
               out << "warning: " << w << "\n";
             if (dt_s > c.limit)
               {

@@ -332,8 +332,7 @@ namespace app
         for (const std::string &w : built_.warnings)
           log_ << "demfem: warning: " << w << "\n";
         if (structure_)
-          if (const std::string w = mass_scaling_warning(*structure_, built_.critical.limit);
-              !w.empty())
+          for (const std::string &w : mass_scaling_warnings(*structure_, built_.critical.limit))
             log_ << "demfem: warning: " << w << "\n";
       }
 

@@ -115,26 +115,38 @@ namespace app
     }
   } // namespace
 
-  std::string mass_scaling_warning(const BuiltStructure &b, const double dem_critical_step)
+  std::vector<std::string> mass_scaling_warnings(const BuiltStructure &b,
+                                                 const double dem_critical_step)
   {
     const StructureSpec &spec = *b.spec;
     const fem_plugin::StableStep &st = b.solid->stable_step();
     if (spec.model != StructureSpec::Model::deformable || !(spec.added_thickness_mass > 0) ||
-        !(st.unscaled_limit > 0) || !(dem_critical_step > 0))
+        !(st.unscaled_limit > 0))
       return {};
+    const std::string entry =
+        b.section + "/Mass scaling/Added thickness mass = " + text(spec.added_thickness_mass);
+    std::vector<std::string> warnings;
+    if (st.scaled_thickness > 0.1 * st.scaled_span)
+      warnings.push_back(entry + ": the structure is " + text(st.scaled_thickness) +
+                         " m thick along the Thickness direction and " + text(st.scaled_span) +
+                         " m across it, not thin: the motion through its thickness that the "
+                         "scaling slows is part of its real dynamics; use it for thickness <= "
+                         "a tenth of the span");
     const double contact = 2.0 / dem_critical_step, margin = 3.0;
-    if (st.omega_max >= margin * contact)
-      return {};
-    // while the thickness modes govern, ω_max = ω₀/√(1+β), ω₀ the unscaled one (≈ 2/Δt₀)
-    const double omega_0 = 2.0 / st.unscaled_limit;
-    const double largest = std::max(0.0, std::pow(omega_0 / (margin * contact), 2) - 1.0);
-    return b.section + "/Mass scaling/Added thickness mass = " + text(spec.added_thickness_mass) +
-           ": the structure's highest mode, " + text(st.omega_max) +
-           " rad/s with the scaling, is within " + text(margin) +
-           " times the stiffest particle contact (" + text(contact) +
-           " rad/s = 2 / the DEM critical step), so the surface no longer answers a contact "
-           "quasi-statically and the particles feel the added mass; an Added thickness mass <= " +
-           text(largest) + " keeps it " + text(margin) + " times above";
+    if (dem_critical_step > 0 && st.omega_max < margin * contact)
+      {
+        // while the thickness modes govern, ω_max = ω₀/√(1+β), ω₀ the unscaled one (≈ 2/Δt₀)
+        const double omega_0 = 2.0 / st.unscaled_limit;
+        const double largest = std::max(0.0, std::pow(omega_0 / (margin * contact), 2) - 1.0);
+        warnings.push_back(entry + ": the structure's highest mode, " + text(st.omega_max) +
+                           " rad/s with the scaling, is within " + text(margin) +
+                           " times the stiffest particle contact (" + text(contact) +
+                           " rad/s = 2 / the DEM critical step), so the surface no longer answers "
+                           "a contact quasi-statically and the particles feel the added mass; an "
+                           "Added thickness mass <= " +
+                           text(largest) + " keeps it " + text(margin) + " times above");
+      }
+    return warnings;
   }
 
   BuiltStructure build_structure(const StructureSpec &spec, const std::string &section,

@@ -42,11 +42,14 @@ namespace app
                                  const Scene &scene, const std::filesystem::path &scene_file,
                                  const SourceMap *source);
 
-  /// Selective mass scaling (Mass scaling/Added thickness mass) slows the structure's highest
-  /// modes; while they stay well above the stiffest particle contact, ω_c = 2/Δt_crit of the
-  /// DEM, the surface answers a contact quasi-statically and the scaling is invisible to the
-  /// particles. Returns a warning naming the entry when the scaled ω_max is below 3 ω_c, with the
-  /// largest β that keeps it above; empty otherwise (and without scaling).
-  std::string mass_scaling_warning(const BuiltStructure &structure, double dem_critical_step);
+  /// Selective mass scaling (Mass scaling/Added thickness mass) is for thin structures, and it
+  /// slows the structure's highest modes; while they stay well above the stiffest particle
+  /// contact, ω_c = 2/Δt_crit of the DEM, the surface answers a contact quasi-statically and the
+  /// scaling is invisible to the particles. Returns the warnings, each naming the entry: a
+  /// structure thicker along the direction than a tenth of its span across it (the relative
+  /// motion the scaling slows is then real dynamics), and a scaled ω_max below 3 ω_c (with the
+  /// largest β that keeps it above). None without scaling.
+  std::vector<std::string> mass_scaling_warnings(const BuiltStructure &structure,
+                                                 double dem_critical_step);
 
 } // namespace app

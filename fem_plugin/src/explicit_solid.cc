@@ -762,6 +762,28 @@ namespace fem_plugin
         column_held_coupling.push_back(added_mass * free / mass);
       }
     column_mean_acceleration.assign(column_mass.size(), 0.0);
+
+    // how thin it is: the longest column against the smallest in-plane side
+    const dem::Vec3 e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+    double thickness = 0.0;
+    std::array<double, 4> box{-1e300, -1e300, -1e300, -1e300}; // max of ±(X·e1), ±(X·e2)
+    for (std::size_t k = 0; k + 1 < column_start.size(); ++k)
+      {
+        double lo = 1e300, hi = -1e300;
+        for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+          {
+            const dem::Vec3 X = to_vec3(local_support_point[column_dofs[j]]);
+            lo = std::min(lo, X.dot(d));
+            hi = std::max(hi, X.dot(d));
+            box = {std::max(box[0], X.dot(e1)), std::max(box[1], -X.dot(e1)),
+                   std::max(box[2], X.dot(e2)), std::max(box[3], -X.dot(e2))};
+          }
+        thickness = std::max(thickness, hi - lo);
+      }
+    stable.scaled_thickness = Utilities::MPI::max(thickness, mpi_communicator);
+    for (double &b : box)
+      b = Utilities::MPI::max(b, mpi_communicator);
+    stable.scaled_span = std::min(box[0] + box[1], box[2] + box[3]);
   }
 
   // M* a = r on the free dofs F of a column, a_C given (derivation: with X = Σ_F m a and

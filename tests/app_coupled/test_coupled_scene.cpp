@@ -699,6 +699,17 @@ TEST(CoupledScene, MassScalingRaisesTheStepAndKeepsTheBalance)
               std::string::npos)
         << s;
     EXPECT_NE(s.find("times above"), std::string::npos) << s;
+    EXPECT_EQ(s.find("not thin"), std::string::npos) << s; // 4 mm over 0.1 m
+  }
+  {
+    // the same plate 20 mm thick over its 0.1 m: not thin, and the check says so
+    const std::string s = check_text(plate_scene({{"Mass scaling", "Added thickness mass", "3"},
+                                                  {"Mesh", "Upper", "0.1, 0.1, 0.02"}}));
+    EXPECT_NE(s.find("warning: Structure 1/Mass scaling/Added thickness mass = 3: the structure "
+                     "is 0.02 m thick along the Thickness direction and 0.1 m across it, not "
+                     "thin"),
+              std::string::npos)
+        << s;
   }
   const demfem_test::UniqueDir dir;
   const CoupledRun r =

@@ -194,6 +194,11 @@ namespace fem_plugin
     /// With ThicknessMassScaling: the Lanczos step of the same solid with the lumped mass M [s],
     /// for comparison (0 without scaling).
     double unscaled_limit = 0.0;
+    /// With ThicknessMassScaling: the longest column along the thickness direction and the
+    /// smallest side of the support points' bounding box across it [m], to tell a thin
+    /// structure (thickness ≪ span) from a thick one (0 without scaling).
+    double scaled_thickness = 0.0;
+    double scaled_span = 0.0;
   };
 
   /// Energies of the solid [J], cumulative quantities since construction.
