@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <omp.h>
 #include <sstream>
 
 namespace dem
@@ -1131,6 +1132,35 @@ namespace dem
       return e;
     }
 
+    /// Rows [begin, end) of thread `t` of `n_threads`: contiguous, each about an equal share of
+    /// the neighbour entries (plus one per row, for the rows' own work).
+    std::pair<Index, Index> balanced_rows(const int t, const int n_threads) const
+    {
+      const Index n = p_.n_particles();
+      auto boundary = [&](const int q) -> Index {
+        if (q <= 0)
+          return 0;
+        if (q >= n_threads)
+          return n;
+        if (list_.row_start.size() != std::size_t(n) + 1) // no list (no particles): by rows
+          return static_cast<Index>(std::size_t(n) * std::size_t(q) / std::size_t(n_threads));
+        // the first row whose cumulative work reaches q/n_threads of the total
+        const double total = double(list_.row_start[n]) + double(n);
+        const double target = total * double(q) / double(n_threads);
+        Index lo = 0, hi = n;
+        while (lo < hi)
+          {
+            const Index mid = lo + (hi - lo) / 2;
+            if (double(list_.row_start[mid]) + double(mid) < target)
+              lo = mid + 1;
+            else
+              hi = mid;
+          }
+        return lo;
+      };
+      return {boundary(t), boundary(t + 1)};
+    }
+
     template <bool tally>
     void compute_forces()
     {
@@ -1148,9 +1178,16 @@ namespace dem
         }
       dissipative_valid_ = tally;
 
-      // 1. every neighbour entry: the force on i (and torques), stored per entry
-#pragma omp parallel for schedule(dynamic, 128) num_threads(n_threads_) if (parallel_) reduction(max : worst)
-      for (Index i = 0; i < n; ++i)
+      // 1. every neighbour entry: the force on i (and torques), stored per entry. Each thread
+      //    takes one contiguous range of rows holding an equal share of the entries: rows near
+      //    in index are near in space (the list's space-filling order), so the transposed slots
+      //    a thread writes (pair_force_[column_pos_[k]]) are mostly its own cache lines; rows
+      //    dealt out in small dynamic chunks made the two threads of a dense bed write the same
+      //    lines and ran no faster than one.
+#pragma omp parallel num_threads(n_threads_) if (parallel_) reduction(max : worst)
+      {
+      const auto [row_begin, row_end] = balanced_rows(omp_get_thread_num(), omp_get_num_threads());
+      for (Index i = row_begin; i < row_end; ++i)
         {
           const Vec3 xi = p_.position[i];
           const Vec3 vi = v_pred_[i];
@@ -1339,6 +1376,7 @@ namespace dem
               dissipative_row_[i] = d_row;
             }
         }
+      }
 
       // 2. per particle, in a fixed order: gather entries, walls, body force
       const unsigned int n_walls = system_.walls.n_walls();
