@@ -1426,7 +1426,28 @@ namespace app
     {
       std::function<std::string(const std::string &)> check; ///< "" or the problem
       std::string range;
+      /// The value as the field writes it back after reading it (so "1e-3" and "0.001" are the
+      /// same), and the default's; empty functions for top-level fields.
+      std::function<std::string(const std::string &)> normalised;
+      std::string default_value;
+      /// "normal" for an entry documented "Kind = normal: ..." (read only with that Kind of its
+      /// own subsection), else "".
+      std::string only_for_kind;
     };
+
+    /// The Kind an entry's documentation says it belongs to ("Kind = pour: when it starts" →
+    /// "pour"), or "" for an entry every Kind reads.
+    std::string kind_of_documentation(const std::string &doc)
+    {
+      static const std::string prefix = "Kind = ";
+      if (!doc.starts_with(prefix))
+        return {};
+      const std::size_t colon = doc.find(':');
+      if (colon == std::string::npos)
+        return {};
+      const std::string kind = doc.substr(prefix.size(), colon - prefix.size());
+      return kind.find_first_of(" ,|") == std::string::npos ? kind : std::string();
+    }
 
     template <class T> void declare(ParameterHandler &prm, const std::vector<Field<T>> &fields)
     {
@@ -1468,9 +1489,18 @@ namespace app
     void write(std::ostream &out, const std::vector<Field<T>> &fields, const T &t,
                const std::string &indent)
     {
+      // the Kind of each subsection: an entry documented for another Kind is left out (the
+      // reader refuses it when it differs from its default, and the default is what it reads)
+      std::map<std::string, std::string> kind_of;
+      for (const Field<T> &f : fields)
+        if (f.name == "Kind")
+          kind_of[f.subsection] = f.get(t);
       std::string current;
       for (const Field<T> &f : fields)
         {
+          if (const std::string only = kind_of_documentation(f.documentation);
+              !only.empty() && kind_of.count(f.subsection) && kind_of.at(f.subsection) != only)
+            continue;
           if (f.subsection != current)
             {
               if (!current.empty())
@@ -1901,7 +1931,7 @@ namespace app
                                  Scene scratch;
                                  return f.set(scratch, v);
                                },
-                               f.range};
+                               f.range, {}, {}, {}};
           if (!f.subsection.empty())
             {
               sections.insert(f.subsection);
@@ -1926,7 +1956,13 @@ namespace app
                                                    T scratch{};
                                                    return f.set(scratch, v);
                                                  },
-                                                 f.range};
+                                                 f.range,
+                                                 [&f](const std::string &v) {
+                                                   T scratch{};
+                                                   f.set(scratch, v);
+                                                   return f.get(scratch);
+                                                 },
+                                                 f.get(T{}), kind_of_documentation(f.documentation)};
               }
           }
       });
@@ -1961,6 +1997,34 @@ namespace app
             }
           if (const std::string problem = it->second.check(where.value); !problem.empty())
             throw InputError(file, where.line, path, where.value, problem, it->second.range);
+        }
+      // An entry of one Kind given a value in a section of another Kind would be ignored without
+      // a word (a "Mean radius" under Kind = fixed: the run takes the default Radius). Refused
+      // when it differs from its default, so that the full template of --print-parameters,
+      // which lists every entry at its default, still reads.
+      for (const auto &[path, where] : scan.entries)
+        {
+          const Checker &entry = entries.at(path);
+          if (entry.only_for_kind.empty() ||
+              entry.normalised(where.value) == entry.default_value)
+            continue;
+          const std::string kind_path = parent_of(path).empty() ? "Kind" : parent_of(path) + "/Kind";
+          const auto kind_entry = entries.find(kind_path);
+          if (kind_entry == entries.end())
+            continue;
+          const auto given = scan.entries.find(kind_path);
+          const std::string kind = given != scan.entries.end()
+                                     ? kind_entry->second.normalised(given->second.value)
+                                     : kind_entry->second.default_value;
+          if (kind != entry.only_for_kind)
+            throw InputError(file, where.line, path, where.value,
+                             "only Kind = " + entry.only_for_kind + " reads this entry, and " +
+                               kind_path + " is " + kind + " (given" +
+                               (given != scan.entries.end()
+                                  ? " on line " + std::to_string(given->second.line)
+                                  : std::string(" by default")) +
+                               "): it would be ignored",
+                             "remove it, or " + kind_path + " = " + entry.only_for_kind);
         }
 
       // Every value is valid now: let ParameterHandler read the file.

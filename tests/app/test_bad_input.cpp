@@ -218,6 +218,28 @@ namespace
              "    set Kind = normal\n    set Min radius = 0.01\n    set Max radius = 0.02\n"
              "    set Std dev = 0.001\n    set Mean radius = 0.03\n  end\nend\n",
          {"@:18: Insertion 1/Size distribution/Mean radius = 0.03: outside the truncation bounds"}},
+        {"an entry of another size Kind (ignored otherwise: the default Radius would be used)",
+         base +
+             "subsection Insertion 1\n  set Kind = fill_box\n  set Material = rock\n  set Count = "
+             "5\n"
+             "  set Box min = 0, 0, 0.1\n  set Box max = 1, 1, 1\n  subsection Size distribution\n"
+             "    set Kind = fixed\n    set Mean radius = 0.001\n  end\nend\n",
+         {"@:15: Insertion 1/Size distribution/Mean radius = 0.001: only Kind = normal reads this "
+          "entry, and Insertion 1/Size distribution/Kind is fixed (given on line 14): it would be "
+          "ignored; valid: remove it, or Insertion 1/Size distribution/Kind = normal"}},
+        {"an entry of another size Kind, the Kind left at its default",
+         base +
+             "subsection Insertion 1\n  set Kind = fill_box\n  set Material = rock\n  set Count = "
+             "5\n"
+             "  set Box min = 0, 0, 0.1\n  set Box max = 1, 1, 1\n  subsection Size distribution\n"
+             "    set Median radius = 0.002\n  end\nend\n",
+         {"@:14: Insertion 1/Size distribution/Median radius = 0.002: only Kind = log_normal",
+          "Kind is fixed (given by default): it would be ignored"}},
+        {"a lattice entry in a list insertion",
+         base + "subsection Insertion 1\n  set Kind = list\n  set Material = rock\n"
+                "  set Particles = 0 0 0.02 0.01\n  set Lattice counts = 2, 2, 2\nend\n",
+         {"@:11: Insertion 1/Lattice counts = 2, 2, 2: only Kind = lattice reads this entry, and "
+          "Insertion 1/Kind is list (given on line 8)"}},
         {"inlet below the floor",
          base +
              "subsection Insertion 1\n  set Kind = pour\n  set Material = rock\n"

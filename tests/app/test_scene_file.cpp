@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace
@@ -74,11 +75,17 @@ namespace
     pour.rate = 2.5;
     pour.stop_time = 1.0;
     pour.max_particles = 1000;
-    pour.n_x = 3;
     pour.count = 17;
     pour.target = app::InsertionSpec::Target::solid_fraction;
     pour.solid_fraction = 0.3;
     s.insertions.push_back(pour);
+    // (an entry of one Kind is written only for that Kind: the reader refuses it under another)
+    app::InsertionSpec lattice;
+    lattice.kind = app::InsertionSpec::Kind::lattice;
+    lattice.material = "steel";
+    lattice.n_x = 3;
+    lattice.lattice_spacing = {0.03, 0.02, 0.02};
+    s.insertions.push_back(lattice);
     s.coarse_graining = {2.0, "outlet diameter", 0.05};
     app::ProbeSpec watch;
     watch.name = "watch";
@@ -226,4 +233,26 @@ TEST(SceneFile, ExampleSceneReads)
   EXPECT_EQ(s.insertions[0].kind, app::InsertionSpec::Kind::pour);
   EXPECT_EQ(s.contact.control.particle.fric, 0.41);
   EXPECT_EQ(s.planes.at(0).common.name, "floor");
+}
+
+TEST(SceneFile, PrintedTemplateReadsDespiteItsEntriesOfOtherKinds)
+{
+  // --print-parameters lists every entry at its default, those of every Kind included: the
+  // refusal of an entry that the section's Kind ignores (test_bad_input) must not refuse a
+  // section copied from it: its Insertion section (entries of six Kinds, a Size distribution
+  // of five), with a material.
+  std::ostringstream out;
+  app::print_parameters(out);
+  const std::string doc = out.str();
+  const std::size_t begin = doc.find("subsection Insertion 1\n");
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = doc.find("\nend\n", begin);
+  ASSERT_NE(end, std::string::npos);
+  const std::string insertion = std::regex_replace(
+    doc.substr(begin, end + 5 - begin), std::regex(R"(set Material( +)= *\n)"),
+    "set Material$1= rock\n");
+  const std::string material = "subsection Material 1\n  set Name = rock\nend\n";
+  const app::Scene s = app::read_scene_text(material + insertion, "template.prm");
+  ASSERT_EQ(s.insertions.size(), 1u);
+  EXPECT_EQ(s.insertions[0].kind, app::InsertionSpec::Kind::lattice);
 }
