@@ -1,6 +1,8 @@
 #include <app/output.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -23,13 +25,62 @@ namespace app
       return b;
     }
 
+    /// Values of a snapshot array, one item per line, through a buffer: std::to_chars gives the
+    /// shortest text that reads back as the same double (the exact state, like "%.17g", in about
+    /// two thirds of the bytes and a fraction of the time: printf was most of the output cost of a
+    /// 1e6-particle snapshot).
+    class LineWriter
+    {
+    public:
+      explicit LineWriter(std::ostream &o) : o_(o) {}
+      ~LineWriter() { flush(); }
+      LineWriter &operator<<(const double v) { return put(v); }
+      LineWriter &operator<<(const std::uint64_t v) { return put(v); }
+      LineWriter &space() { return put(' '); }
+      LineWriter &end_line() { return put('\n'); }
+      void flush()
+      {
+        o_.write(buffer_, static_cast<std::streamsize>(used_));
+        used_ = 0;
+      }
+
+    private:
+      /// Room for the longest item (a double takes at most 24 characters).
+      void make_room()
+      {
+        if (used_ + 32 > sizeof buffer_)
+          flush();
+      }
+      LineWriter &put(const char c)
+      {
+        make_room();
+        buffer_[used_++] = c;
+        return *this;
+      }
+      template <class T> LineWriter &put(const T v)
+      {
+        make_room();
+        const std::to_chars_result r = std::to_chars(buffer_ + used_, buffer_ + sizeof buffer_, v);
+        used_ = static_cast<std::size_t>(r.ptr - buffer_);
+        return *this;
+      }
+      std::ostream &o_;
+      char buffer_[1 << 16];
+      std::size_t used_ = 0;
+    };
+
     void vec3_array(std::ostream &o, const char *name, const std::vector<Vec3> &values)
     {
       o << "        <DataArray type=\"Float64\" Name=\"" << name
         << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-      char b[96];
-      for (const Vec3 &v : values)
-        o.write(b, std::snprintf(b, sizeof b, "%.17g %.17g %.17g\n", v.x(), v.y(), v.z()));
+      {
+        LineWriter w(o);
+        for (const Vec3 &v : values)
+          {
+            (w << v.x()).space() << v.y();
+            (w.space() << v.z()).end_line();
+          }
+      }
       o << "        </DataArray>\n";
     }
 
@@ -110,34 +161,51 @@ namespace app
     vec3_array(o, "position", p.position);
     o << "      </Points>\n      <Cells>\n"
          "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    char b[48];
-    for (std::size_t i = 0; i < n; ++i)
-      o.write(b, std::snprintf(b, sizeof b, "%zu\n", i));
+    {
+      LineWriter w(o);
+      for (std::size_t i = 0; i < n; ++i)
+        (w << std::uint64_t(i)).end_line();
+    }
     o << "        </DataArray>\n"
          "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      o.write(b, std::snprintf(b, sizeof b, "%zu\n", i + 1));
+    {
+      LineWriter w(o);
+      for (std::size_t i = 0; i < n; ++i)
+        (w << std::uint64_t(i + 1)).end_line();
+    }
     o << "        </DataArray>\n"
          "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      o << "1\n"; // VTK_VERTEX
+    {
+      LineWriter w(o);
+      for (std::size_t i = 0; i < n; ++i)
+        (w << std::uint64_t(1)).end_line(); // VTK_VERTEX
+    }
     o << "        </DataArray>\n      </Cells>\n"
          "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
          "        <DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n";
-    for (const auto id : p.id)
-      o << id << '\n';
+    {
+      LineWriter w(o);
+      for (const auto id : p.id)
+        (w << std::uint64_t(id)).end_line();
+    }
     o << "        </DataArray>\n"
          "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-    for (const double r : p.radius)
-      o.write(b, std::snprintf(b, sizeof b, "%.17g\n", r));
+    {
+      LineWriter w(o);
+      for (const double r : p.radius)
+        (w << r).end_line();
+    }
     o << "        </DataArray>\n";
     vec3_array(o, "velocity", p.velocity);
     vec3_array(o, "angular_velocity", p.angular_velocity);
     vec3_array(o, "force", p.force);
     vec3_array(o, "torque", p.torque);
     o << "        <DataArray type=\"Int32\" Name=\"material\" format=\"ascii\">\n";
-    for (const unsigned m : p.material)
-      o << m << '\n';
+    {
+      LineWriter w(o);
+      for (const unsigned m : p.material)
+        (w << std::uint64_t(m)).end_line();
+    }
     o << "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n"
          "</VTKFile>\n";
   }
