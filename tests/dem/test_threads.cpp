@@ -131,3 +131,35 @@ TEST(Threads, OneAndTwoThreadsAreBitwiseIdentical)
       }
   EXPECT_EQ(one.stepper->contact_elastic_energy(), two.stepper->contact_elastic_energy());
 }
+
+TEST(Threads, ThreeThreadsSplittingTheRowsUnevenlyAreBitwiseIdentical)
+{
+  // Each thread takes one contiguous range of rows with an equal share of the neighbour entries
+  // (the ranges end wherever the entries fall, not at block boundaries): three threads over the
+  // drum, oversubscribing this 2-core machine, end where one thread does.
+  DrumRun one, three;
+  make_drum(one, 1);
+  make_drum(three, 3);
+  for (int chunk = 0; chunk < 5; ++chunk)
+    {
+      one.stepper->step(200);
+      three.stepper->step(200);
+    }
+  const dem::ParticleStore &a = one.s.particles, &b = three.s.particles;
+  ASSERT_EQ(a.n_particles(), b.n_particles());
+  int mismatches = 0;
+  for (dem::Index i = 0; i < a.n_particles() && mismatches < 10; ++i)
+    {
+      const dem::Index j = b.slot_of(a.id[i]);
+      for (int d = 0; d < 3; ++d)
+        if (a.position[i][d] != b.position[j][d] || a.velocity[i][d] != b.velocity[j][d] ||
+            a.angular_velocity[i][d] != b.angular_velocity[j][d])
+          {
+            ADD_FAILURE() << "id " << a.id[i] << " component " << d << " differs";
+            ++mismatches;
+          }
+    }
+  for (unsigned int w = 0; w < one.s.walls.n_walls(); ++w)
+    for (int d = 0; d < 3; ++d)
+      EXPECT_EQ(one.s.walls.common(w).force[d], three.s.walls.common(w).force[d]) << "wall " << w;
+}

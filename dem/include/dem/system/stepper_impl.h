@@ -864,32 +864,6 @@ namespace dem
       Vec3 friction_force = Vec3::Zero(), friction_torque = Vec3::Zero(); ///< sliding contacts
       Vec3 rolling = Vec3::Zero(); ///< rolling-resistance torques [N m]
 
-      void add(const DissipativeLoads &o)
-      {
-        normal += o.normal;
-        damping_force += o.damping_force;
-        damping_torque += o.damping_torque;
-        friction_force += o.friction_force;
-        friction_torque += o.friction_torque;
-        rolling += o.rolling;
-      }
-      /// Sets the partner's side of one pair contact, only the members the law uses.
-      template <bool tangential, bool rolling>
-      void set_partner(const Vec3 &f_n, const contact::ContactPower &power, const Vec3 &f_t,
-                       const Vec3 &torque, const Vec3 &roll)
-      {
-        normal = f_n;
-        if constexpr (tangential)
-          {
-            const bool sliding = power.sliding_force;
-            friction_force = sliding ? f_t : Vec3::Zero();
-            friction_torque = sliding ? torque : Vec3::Zero();
-            damping_force = sliding ? Vec3::Zero() : f_t;
-            damping_torque = sliding ? Vec3::Zero() : torque;
-          }
-        if constexpr (rolling)
-          this->rolling = roll;
-      }
       /// Adds one contact's tangential dissipative force `f_t` acting with torque `torque` on
       /// the particle, in its category.
       void add_tangential(const contact::ContactPower &power, const Vec3 &f_t, const Vec3 &torque)
@@ -904,6 +878,56 @@ namespace dem
             damping_force += f_t;
             damping_torque += torque;
           }
+      }
+    };
+
+    /// The partner's side of one pair contact's DissipativeLoads, stored per neighbour entry:
+    /// the four vectors a contact sets (DissipativeLoads holds six, of which a contact's
+    /// tangential force and torque go to one pair, sliding or sticking: the entry's touching_
+    /// code says which). 96 bytes per entry instead of 144.
+    struct PartnerLoads
+    {
+      Vec3 normal = Vec3::Zero();                                           ///< dashpot force
+      Vec3 tangential_force = Vec3::Zero(), tangential_torque = Vec3::Zero(); ///< and its torque
+      Vec3 rolling = Vec3::Zero(); ///< rolling-resistance torque
+
+      static constexpr unsigned char sticking = 1, sliding = 2; ///< touching_ codes (0: apart)
+
+      /// Sets the partner's side of one pair contact, only the members the law uses; returns
+      /// the touching_ code.
+      unsigned char set(const Vec3 &f_n, const contact::ContactPower &power, const Vec3 &f_t,
+                        const Vec3 &torque, const Vec3 &roll)
+      {
+        normal = f_n;
+        if constexpr (Law::has_tangential)
+          {
+            tangential_force = f_t;
+            tangential_torque = torque;
+          }
+        if constexpr (Law::has_rolling)
+          rolling = roll;
+        return Law::has_tangential && power.sliding_force ? sliding : sticking;
+      }
+
+      /// Adds these loads to `d` in the categories of DissipativeLoads (`code` from set()).
+      void add_to(DissipativeLoads &d, const unsigned char code) const
+      {
+        d.normal += normal;
+        if constexpr (Law::has_tangential)
+          {
+            if (code == sliding)
+              {
+                d.friction_force += tangential_force;
+                d.friction_torque += tangential_torque;
+              }
+            else
+              {
+                d.damping_force += tangential_force;
+                d.damping_torque += tangential_torque;
+              }
+          }
+        if constexpr (Law::has_rolling)
+          d.rolling += rolling;
       }
     };
 
@@ -1029,9 +1053,8 @@ namespace dem
           power.normal_damping_force = f_n;
           p_row.add(power, 1.0);
           d_row.normal += force;
-          dissipative_j_[s].template set_partner<Law::has_tangential, Law::has_rolling>(
-            -force, power, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
-          touching_[s] = 1;
+          touching_[s] =
+            partner_loads_[s].set(-force, power, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
         }
     }
 
@@ -1172,7 +1195,7 @@ namespace dem
         {
           row_power_.resize(n);
           dissipative_row_.resize(n);
-          dissipative_j_.resize(list_.n_entries());
+          partner_loads_.resize(list_.n_entries());
           touching_.resize(list_.n_entries());
           dissipative_.resize(n);
         }
@@ -1362,9 +1385,7 @@ namespace dem
                       d_row.rolling += out.rolling_torque;
                       roll = -roll_j * out.rolling_torque;
                     }
-                  dissipative_j_[s].template set_partner<Law::has_tangential, Law::has_rolling>(
-                    -f_d, power, -f_t, a_j * t, roll);
-                  touching_[s] = 1;
+                  touching_[s] = partner_loads_[s].set(-f_d, power, -f_t, a_j * t, roll);
                 }
             }
           row_force_[i] = f_row;
@@ -1420,7 +1441,7 @@ namespace dem
                     t += pair_torque_j_[s];
                   if constexpr (tally)
                     if (touching_[s])
-                      dl->add(dissipative_j_[s]);
+                      partner_loads_[s].add_to(*dl, touching_[s]);
                 }
               if (p_.inverse_mass[i] != 0.0)
                 {
@@ -2397,10 +2418,12 @@ namespace dem
     bool power_valid_ = false; ///< last_power_ belongs to the previous evaluation
     std::vector<PowerSums> row_power_, block_power_; ///< per particle row, per block (tally)
     bool half_booked_ = false; ///< the last update_tally() booked the first half of its powers
-    /// DissipativeLoads of the last evaluation: per row (i's side), per entry at column_pos_[k]
-    /// (j's side), per particle; valid when that evaluation kept the tally
-    std::vector<DissipativeLoads> dissipative_row_, dissipative_j_, dissipative_;
-    std::vector<unsigned char> touching_; ///< per entry at column_pos_[k]: dissipative_j_ is set
+    /// DissipativeLoads of the last evaluation: per row (i's side), per particle, and j's side
+    /// per entry at column_pos_[k]; valid when that evaluation kept the tally
+    std::vector<DissipativeLoads> dissipative_row_, dissipative_;
+    std::vector<PartnerLoads> partner_loads_;
+    /// per entry at column_pos_[k]: 0 apart, else partner_loads_ is set (PartnerLoads codes)
+    std::vector<unsigned char> touching_;
     bool dissipative_valid_ = false;
 
     std::vector<InteractionCoefficients> pair_table_; ///< [m_i · n_mat + m_j]
