@@ -21,6 +21,7 @@
 #include <numeric>
 #include <omp.h>
 #include <sstream>
+#include <type_traits>
 
 namespace dem
 {
@@ -881,15 +882,33 @@ namespace dem
       }
     };
 
+    /// A vector member only where the law has the physics (else an empty placeholder).
+    struct NoVector
+    {
+    };
+    template <bool present> using VectorIf = std::conditional_t<present, Vec3, NoVector>;
+    template <bool present> static VectorIf<present> zero_if()
+    {
+      if constexpr (present)
+        return Vec3::Zero();
+      else
+        return NoVector{};
+    }
+
     /// The partner's side of one pair contact's DissipativeLoads, stored per neighbour entry:
-    /// the four vectors a contact sets (DissipativeLoads holds six, of which a contact's
-    /// tangential force and torque go to one pair, sliding or sticking: the entry's touching_
-    /// code says which). 96 bytes per entry instead of 144.
+    /// the vectors a contact sets (DissipativeLoads holds six, of which a contact's tangential
+    /// force and torque go to one pair, sliding or sticking: the entry's touching_ code says
+    /// which), only those of the law's physics: 96 bytes per entry with friction and rolling
+    /// (against 144), 24 (plus padding) for a frictionless law.
     struct PartnerLoads
     {
-      Vec3 normal = Vec3::Zero();                                           ///< dashpot force
-      Vec3 tangential_force = Vec3::Zero(), tangential_torque = Vec3::Zero(); ///< and its torque
-      Vec3 rolling = Vec3::Zero(); ///< rolling-resistance torque
+      Vec3 normal = Vec3::Zero(); ///< dashpot force
+      [[no_unique_address]] VectorIf<Law::has_tangential> tangential_force =
+        zero_if<Law::has_tangential>(); ///< the tangential dissipative force
+      [[no_unique_address]] VectorIf<Law::has_tangential> tangential_torque =
+        zero_if<Law::has_tangential>(); ///< and its torque
+      [[no_unique_address]] VectorIf<Law::has_rolling> rolling =
+        zero_if<Law::has_rolling>(); ///< rolling-resistance torque
 
       static constexpr unsigned char sticking = 1, sliding = 2; ///< touching_ codes (0: apart)
 
