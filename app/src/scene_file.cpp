@@ -993,16 +993,23 @@ namespace app
           "scene against a rigid wall"));
       f.push_back(choice<T, T::MeshKind>(
           "Mesh", "Kind", [](T & t) -> auto & { return t.mesh_kind; },
-          {{"box", T::MeshKind::box}, {"file", T::MeshKind::file}},
+          {{"box", T::MeshKind::box}, {"belt", T::MeshKind::belt}, {"file", T::MeshKind::file}},
           "box: Lower, Upper, Cells (boundary ids 0/1 at x = lower/upper, 2/3 at y, 4/5 at z, "
-          "material id 0); file: a Gmsh .msh, Abaqus .inp or UCD .ucd mesh with its own ids"));
+          "material id 0); belt: a flat or troughed conveyor belt along x from x = 0, centred "
+          "on y = 0, the top of its centre part at z = 0 (boundary ids 0 tail end, 1 head end, "
+          "2/3 the edges at y < 0 / y > 0, 4 bottom, 5 top; under idler station k = 0, 1, ... "
+          "of Idler positions the bottom faces get 6 + 3k at its centre roll, 7 + 3k and 8 + 3k "
+          "at its wing rolls at y < 0 and y > 0); file: a Gmsh .msh, Abaqus .inp or UCD "
+          ".ucd mesh with its own ids"));
       f.push_back(vector<T>(
-          "Mesh", "Lower", [](T & t) -> auto & { return t.lower; }, "m", "box: lower corner"));
+          "Mesh", "Lower", [](T & t) -> auto & { return t.lower; }, "m",
+          "Kind = box: lower corner"));
       f.push_back(vector<T>(
-          "Mesh", "Upper", [](T & t) -> auto & { return t.upper; }, "m", "box: upper corner"));
+          "Mesh", "Upper", [](T & t) -> auto & { return t.upper; }, "m",
+          "Kind = box: upper corner"));
       f.push_back(custom<T>(
           "Mesh", "Cells", "three integers >= 1 separated by commas",
-          "box: cells along x, y, z",
+          "Kind = box: cells along x, y, z",
           [](const T &t) {
             return std::to_string(t.n_x) + ", " + std::to_string(t.n_y) + ", " +
                    std::to_string(t.n_z);
@@ -1018,9 +1025,72 @@ namespace app
             t.n_x = unsigned(n[0]), t.n_y = unsigned(n[1]), t.n_z = unsigned(n[2]);
             return {};
           }));
+      f.push_back(real<T>(
+          "Mesh", "Length", [](T & t) -> auto & { return t.belt_length; }, positive, "m",
+          "Kind = belt: length along x, from the tail end (x = 0) to the head end"));
+      f.push_back(real<T>(
+          "Mesh", "Width", [](T & t) -> auto & { return t.belt_width; }, positive, "m",
+          "Kind = belt: developed width across the belt (centre part and both wings)"));
+      f.push_back(real<T>(
+          "Mesh", "Thickness", [](T & t) -> auto & { return t.belt_thickness; }, positive, "m",
+          "Kind = belt: thickness, below the top surface (< Centre width)"));
+      f.push_back(real<T>(
+          "Mesh", "Trough angle", [](T & t) -> auto & { return t.trough_angle; },
+          Bounds{0.0, 45.0, false, false}, "deg",
+          "Kind = belt: inclination of the wings (the wing rolls of a three-roll idler set); 0: "
+          "a flat belt"));
+      f.push_back(real<T>(
+          "Mesh", "Centre width", [](T & t) -> auto & { return t.centre_width; }, non_negative,
+          "m",
+          "Kind = belt: width of the flat centre part (the centre roll), <= Width; the wings are "
+          "(Width - Centre width)/2 each; 0: a third of the Width"));
+      f.push_back(integer<T>(
+          "Mesh", "Cells along", [](T & t) -> auto & { return t.cells_along; }, 1, 100000,
+          "Kind = belt: cells along x"));
+      f.push_back(integer<T>(
+          "Mesh", "Cells across centre", [](T & t) -> auto & { return t.cells_centre; }, 1,
+          100000, "Kind = belt: cells across the centre part"));
+      f.push_back(integer<T>(
+          "Mesh", "Cells across wing", [](T & t) -> auto & { return t.cells_wing; }, 1, 100000,
+          "Kind = belt: cells across each wing (one cell through the thickness)"));
+      f.push_back(custom<T>(
+          "Mesh", "Idler positions",
+          "numbers separated by commas, ascending, each inside (0, Length)",
+          "Kind = belt: x of each idler station [m]; the bottom faces within Idler contact "
+          "length / 2 of station k get boundary id 6 + 3k under its centre roll, 7 + 3k and "
+          "8 + 3k under its wing rolls (y < 0, y > 0), to be held with Supports, e.g. "
+          "'6-11: roll' for two stations",
+          [](const T &t) {
+            std::string s;
+            for (const double x : t.idler_positions)
+              s += (s.empty() ? "" : ", ") + format(x);
+            return s;
+          },
+          [](T &t, const std::string &text) -> std::string {
+            t.idler_positions.clear();
+            if (trim(text).empty())
+              return {};
+            for (const std::string &item : split(text, ','))
+              {
+                double x;
+                if (!parse(item, x))
+                  return "'" + trim(item) + "' is not a finite number";
+                if (!t.idler_positions.empty() && !(x > t.idler_positions.back()))
+                  return "'" + trim(item) + "' is not above the station before it";
+                t.idler_positions.push_back(x);
+              }
+            if (t.idler_positions.size() > 83)
+              return "more than 83 stations (their boundary ids 6 ... 8 + 3k end at 254)";
+            return {};
+          }));
+      f.push_back(real<T>(
+          "Mesh", "Idler contact length",
+          [](T & t) -> auto & { return t.idler_contact_length; }, non_negative, "m",
+          "Kind = belt: length along x of the belt's underside each idler station holds (at "
+          "least one cell length, > 0 with idlers)"));
       f.push_back(text<T>(
           "Mesh", "File", [](T & t) -> auto & { return t.mesh_file; },
-          "file: the mesh file, relative to the scene file"));
+          "Kind = file: the mesh file, relative to the scene file"));
       f.push_back(integer<T>(
           "Mesh", "Global refinements", [](T & t) -> auto & { return t.global_refinements; }, 0,
           6, "Times every cell is cut in 8"));
@@ -1046,7 +1116,8 @@ namespace app
           "Material", "Pretension", [](T & t) -> auto & { return t.pretension; }, non_negative,
           "N",
           "Belt tension T along x, as the initial stress S0_xx = T / (the box's y-z "
-          "cross-section); box meshes and st_venant_kirchhoff only"));
+          "cross-section, or the belt's: Thickness x (Width + 2 Thickness tan(Trough angle/2))); "
+          "box and belt meshes, st_venant_kirchhoff only"));
       f.push_back(real<T>(
           "Damping", "Rayleigh mass", [](T & t) -> auto & { return t.rayleigh_mass; },
           non_negative, "1/s",
@@ -1067,7 +1138,9 @@ namespace app
       f.push_back(vector<T>(
           "Mass scaling", "Thickness direction",
           [](T & t) -> auto & { return t.thickness_direction; }, "",
-          "The direction through the structure's thickness (nonzero; its length does not matter)"));
+          "The direction through the structure's thickness (nonzero; its length does not "
+          "matter); not read with Mesh/Kind = belt, whose columns follow the belt's own "
+          "thickness, along the wings' normals too"));
       f.push_back(custom<T>(
           "", "Patches",
           "'id: x0 y0 z0 x1 y1 z1' items separated by ';' (ids 0 ... 254, x0 < x1, ...)",
@@ -1118,14 +1191,20 @@ namespace app
             return {};
           }));
       f.push_back(custom<T>(
-          "", "Supports", "'id: components' items separated by ';', components from x, y, z",
+          "", "Supports",
+          "'id: components' items separated by ';', id a boundary id or a range first-last, "
+          "components from x, y, z, or the word roll",
           "Dirichlet conditions: the listed components of the faces of a boundary id are held "
-          "fixed, e.g. '0: xyz; 1: xyz; 6: z'",
+          "fixed, e.g. '0: xyz; 1: xyz; 6: z'; or 'id: roll': idler rolls under those faces, "
+          "a compression-only elastic support of Roll stiffness along each face's normal (the "
+          "belt rests on them, slides along them and can lift off; inclined wing rolls push "
+          "along their own normal)",
           [](const T &t) {
             std::string s;
             for (const SupportSpec &p : t.supports)
               s += (s.empty() ? "" : "; ") + std::to_string(p.boundary_id) + ": " +
-                   (p.x ? "x" : "") + (p.y ? "y" : "") + (p.z ? "z" : "");
+                   (p.roll ? "roll" : "") + (p.x ? "x" : "") + (p.y ? "y" : "") +
+                   (p.z ? "z" : "");
             return s;
           },
           [](T &t, const std::string &text) -> std::string {
@@ -1136,34 +1215,60 @@ namespace app
               {
                 const std::string which = "support " + std::to_string(t.supports.size() + 1);
                 const auto colon = item.find(':');
-                long long id;
                 if (colon == std::string::npos)
                   return which + " is not 'id: components'";
-                if (!parse(item.substr(0, colon), id) || id < 0 || id > 254)
-                  return which + ": '" + trim(item.substr(0, colon)) +
-                         "' is not a boundary id 0 ... 254";
+                // one id, or a range 'first-last' of them
+                const std::string ids = trim(item.substr(0, colon));
+                const auto dash = ids.find('-', 1);
+                long long first, last;
+                if (!parse(ids.substr(0, dash), first) ||
+                    (dash != std::string::npos && !parse(ids.substr(dash + 1), last)) ||
+                    first < 0 || first > 254)
+                  return which + ": '" + ids +
+                         "' is not a boundary id 0 ... 254 or a range of them";
+                if (dash == std::string::npos)
+                  last = first;
+                if (last < first || last > 254)
+                  return which + ": '" + ids + "' is not a range first-last of ids 0 ... 254";
                 SupportSpec p;
-                p.boundary_id = unsigned(id);
+                p.boundary_id = unsigned(first);
                 p.x = p.y = p.z = false;
                 const std::string c = trim(item.substr(colon + 1));
                 if (c.empty())
                   return which + " names no component";
-                for (const char ch : c)
+                if (c == "roll")
+                  p.roll = true;
+                else
+                  for (const char ch : c)
+                    {
+                      bool &flag = ch == 'x' ? p.x : ch == 'y' ? p.y : p.z;
+                      if (ch != 'x' && ch != 'y' && ch != 'z')
+                        return which + ": '" + std::string(1, ch) +
+                               "' is not x, y or z (or 'roll' alone)";
+                      if (flag)
+                        return which + " names '" + std::string(1, ch) + "' twice";
+                      flag = true;
+                    }
+                for (long long id = first; id <= last; ++id)
                   {
-                    bool &flag = ch == 'x' ? p.x : ch == 'y' ? p.y : p.z;
-                    if (ch != 'x' && ch != 'y' && ch != 'z')
-                      return which + ": '" + std::string(1, ch) + "' is not x, y or z";
-                    if (flag)
-                      return which + " names '" + std::string(1, ch) + "' twice";
-                    flag = true;
+                    p.boundary_id = unsigned(id);
+                    for (const SupportSpec &q : t.supports)
+                      if (q.boundary_id == p.boundary_id)
+                        return which + ": boundary id " + std::to_string(id) +
+                               " is listed twice";
+                    t.supports.push_back(p);
                   }
-                for (const SupportSpec &q : t.supports)
-                  if (q.boundary_id == p.boundary_id)
-                    return which + ": boundary id " + std::to_string(id) + " is listed twice";
-                t.supports.push_back(p);
               }
             return {};
           }));
+      f.push_back(real<T>(
+          "", "Roll stiffness", [](T & t) -> auto & { return t.roll_stiffness; }, non_negative,
+          "Pa/m",
+          "k of the 'roll' Supports: their push per area per displacement into them (> 0 with "
+          "roll supports). Stiff enough that the press into them (the load per area they carry "
+          "over k) is small against the sag, soft enough that sqrt(k / (Density x Thickness)) "
+          "stays below the structure's highest mode: the stable step counts them engaged "
+          "(demfem check prints it)"));
       f.push_back(custom<T>(
           "", "Prescribed motion",
           "'id kind component = expression' items separated by ';' (id 0 ... 254, kind "
@@ -1711,11 +1816,62 @@ namespace app
                    "under the linear law a constant stress has no geometric stiffness and only "
                    "loads the supports",
                    "Pretension = 0, or Law = st_venant_kirchhoff");
-            if (t.pretension > 0 && t.mesh_kind != StructureSpec::MeshKind::box)
+            if (t.pretension > 0 && t.mesh_kind == StructureSpec::MeshKind::file)
               fail(sec + "/Material/Pretension", format(t.pretension),
-                   "the tension is turned into a stress over the box's cross-section, and a "
-                   "mesh file has no box",
+                   "the tension is turned into a stress over the box's or the belt's "
+                   "cross-section, and a mesh file has neither",
                    "Pretension = 0 with Mesh/Kind = file");
+            if (t.mesh_kind == StructureSpec::MeshKind::belt)
+              {
+                const double centre = t.centre_width > 0 ? t.centre_width : t.belt_width / 3;
+                if (t.centre_width > t.belt_width)
+                  fail(sec + "/Mesh/Centre width", format(t.centre_width),
+                       "wider than the belt (Width = " + format(t.belt_width) + ")",
+                       "0 < Centre width <= Width, or 0 for a third of it");
+                if (!(t.belt_thickness < centre))
+                  fail(sec + "/Mesh/Thickness", format(t.belt_thickness),
+                       "not below the centre width " + format(centre) + " m: not a belt",
+                       "Thickness < Centre width");
+                for (const double x : t.idler_positions)
+                  if (!(x > 0 && x < t.belt_length))
+                    fail(sec + "/Mesh/Idler positions", format(x),
+                         "outside the belt (Length = " + format(t.belt_length) + ")",
+                         "0 < x < Length");
+                if (!t.idler_positions.empty() && !(t.idler_contact_length > 0))
+                  fail(sec + "/Mesh/Idler contact length", format(t.idler_contact_length),
+                       "idler stations need a strip of the belt's underside to hold",
+                       "> 0 [m], at least one cell length along x");
+                // the bottom faces' centres lie at (j + ½) dx along x
+                const double dx =
+                    t.belt_length / (double(t.cells_along) * double(1u << t.global_refinements));
+                for (std::size_t k = 0; k < t.idler_positions.size(); ++k)
+                  {
+                    const double x = t.idler_positions[k], half = 0.5 * t.idler_contact_length;
+                    const double j = std::ceil((x - half) / dx - 0.5);
+                    if ((j + 0.5) * dx > x + half)
+                      fail(sec + "/Mesh/Idler contact length", format(t.idler_contact_length),
+                           "the strip of idler station " + std::to_string(k + 1) + " (x = " +
+                               format(x) + " m) holds no bottom face centre (they lie every " +
+                               format(dx) + " m along x, from " + format(0.5 * dx) + " m)",
+                           "Idler contact length >= " + format(dx) +
+                               " m (a cell length) holds at least one");
+                  }
+                if (!(t.thickness_direction == Vector3{0, 0, 1}))
+                  fail(sec + "/Mass scaling/Thickness direction", format(t.thickness_direction),
+                       "a belt's mass scaling follows its own thickness (the wings' normals "
+                       "too): this entry would be ignored",
+                       "remove it with Mesh/Kind = belt");
+              }
+            const bool has_rolls =
+                std::any_of(t.supports.begin(), t.supports.end(),
+                            [](const SupportSpec &q) { return q.roll; });
+            if (has_rolls && !(t.roll_stiffness > 0))
+              fail(sec + "/Roll stiffness", format(t.roll_stiffness),
+                   "roll Supports need a stiffness", "Roll stiffness > 0 [Pa/m]");
+            if (!has_rolls && t.roll_stiffness > 0)
+              fail(sec + "/Roll stiffness", format(t.roll_stiffness),
+                   "no Supports item is 'roll': it would be ignored",
+                   "Roll stiffness = 0, or a support 'id: roll'");
             if (t.coupled_boundaries.empty())
               fail(sec + "/Coupled boundaries", "", "a structure needs a surface to touch",
                    "at least one boundary id");

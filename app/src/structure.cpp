@@ -63,7 +63,12 @@ namespace app
               if (m.kind != kind)
                 continue;
               for (const SupportSpec &s : spec.supports)
-                if (s.boundary_id == m.boundary_id &&
+                if (s.boundary_id == m.boundary_id && s.roll)
+                  throw blame("Prescribed motion", m.expression,
+                              "boundary id " + std::to_string(m.boundary_id) +
+                                  " rests on rolls (Supports)",
+                              "a boundary id either on rolls or moved");
+                else if (s.boundary_id == m.boundary_id &&
                     (m.component == 0 ? s.x : m.component == 1 ? s.y : s.z))
                   throw blame("Prescribed motion", m.expression,
                               std::string("component ") + "xyz"[m.component] + " of boundary id " +
@@ -112,6 +117,35 @@ namespace app
               p.dirichlet.push_back(std::move(b));
             }
         }
+    }
+
+    /// The scene's belt entries as the plugin's geometry (a Centre width of 0: a third).
+    fem_plugin::BeltGeometry belt_geometry(const StructureSpec &spec)
+    {
+      fem_plugin::BeltGeometry b;
+      b.length = spec.belt_length;
+      b.width = spec.belt_width;
+      b.thickness = spec.belt_thickness;
+      b.trough_angle = spec.trough_angle * M_PI / 180.0;
+      b.centre_width = spec.centre_width > 0 ? spec.centre_width : spec.belt_width / 3.0;
+      b.cells_along = spec.cells_along;
+      b.cells_centre = spec.cells_centre;
+      b.cells_wing = spec.cells_wing;
+      b.idler_positions = spec.idler_positions;
+      b.idler_contact_length = spec.idler_contact_length;
+      return b;
+    }
+
+    /// The box that holds a box or belt structure (for a belt: its wings' outer corners).
+    std::pair<Vector3, Vector3> bounding_box(const StructureSpec &spec,
+                                             const fem_plugin::BeltGeometry &b)
+    {
+      if (spec.mesh_kind != StructureSpec::MeshKind::belt)
+        return {spec.lower, spec.upper};
+      const double wing = 0.5 * (b.width - b.centre_width);
+      const double sb = std::sin(b.trough_angle), cb = std::cos(b.trough_angle);
+      const double y = 0.5 * b.centre_width + wing * cb + b.thickness * sb;
+      return {{0.0, -y, -b.thickness}, {b.length, y, wing * sb}};
     }
   } // namespace
 
@@ -168,6 +202,11 @@ namespace app
         p.mesh.upper = dem::Vec3(spec.upper.x, spec.upper.y, spec.upper.z);
         p.mesh.subdivisions = {spec.n_x, spec.n_y, spec.n_z};
       }
+    else if (spec.mesh_kind == StructureSpec::MeshKind::belt)
+      {
+        p.mesh.kind = fem_plugin::MeshSource::Kind::belt;
+        p.mesh.belt = belt_geometry(spec);
+      }
     else
       {
         p.mesh.kind = fem_plugin::MeshSource::Kind::file;
@@ -198,14 +237,18 @@ namespace app
                 : fem_plugin::ElasticLaw::linear;
     if (spec.pretension > 0)
       {
-        // S₀ₓₓ = T / A over the box's y-z cross-section
-        const double area = (spec.upper.y - spec.lower.y) * (spec.upper.z - spec.lower.z);
+        // S₀ₓₓ = T / A over the box's y-z cross-section, or the belt's
+        const double area = spec.mesh_kind == StructureSpec::MeshKind::belt
+                                ? p.mesh.belt.cross_section_area()
+                                : (spec.upper.y - spec.lower.y) * (spec.upper.z - spec.lower.z);
         m.initial_stress[0] = spec.pretension / area;
       }
     p.materials = {m};
     p.rayleigh_mass = spec.rayleigh_mass;
     p.rayleigh_stiffness = spec.rayleigh_stiffness;
-    if (spec.added_thickness_mass > 0)
+    if (spec.added_thickness_mass > 0 && spec.mesh_kind == StructureSpec::MeshKind::belt)
+      p.thickness_mass_scaling = {dem::Vec3::Zero(), spec.added_thickness_mass}; // the belt's own
+    else if (spec.added_thickness_mass > 0)
       {
         const dem::Vec3 d(spec.thickness_direction.x, spec.thickness_direction.y,
                           spec.thickness_direction.z);
@@ -216,8 +259,11 @@ namespace app
       }
     p.body_acceleration = dem::Vec3(scene.gravity.x, scene.gravity.y, scene.gravity.z);
     for (const SupportSpec &s : spec.supports)
-      p.dirichlet.push_back(
-          {s.boundary_id, fem_plugin::DirichletKind::fixed, {s.x, s.y, s.z}, {}});
+      if (s.roll)
+        p.roll_supports.push_back({s.boundary_id, spec.roll_stiffness});
+      else
+        p.dirichlet.push_back(
+            {s.boundary_id, fem_plugin::DirichletKind::fixed, {s.x, s.y, s.z}, {}});
     add_motions(spec, p, blame);
     p.coupled_boundaries = spec.coupled_boundaries;
     p.time_step_fraction = spec.time_step_fraction;
@@ -236,6 +282,13 @@ namespace app
           throw blame("Patches", "", e.what(), "boxes that hold boundary face centres");
         if (what.rfind("mesh.file", 0) == 0 || what == "mesh.format")
           throw blame("Mesh/File", spec.mesh_file, e.what(), "a mesh file deal.II's GridIn reads");
+        if (what == "mesh.belt.idler_contact_length")
+          throw blame("Mesh/Idler contact length", text(spec.idler_contact_length), e.what(),
+                      "a strip that holds a bottom face centre at every idler station");
+        if (what.rfind("mesh.belt.", 0) == 0)
+          throw blame("Mesh/Kind", "belt", e.what(), "a belt the generator can build");
+        if (what.rfind("roll_supports", 0) == 0)
+          throw blame("Supports", "", e.what(), "roll supports on boundary ids of the mesh");
         if (what.rfind("thickness_mass_scaling", 0) == 0)
           throw blame("Mass scaling/Added thickness mass", text(spec.added_thickness_mass), e.what(),
                       "a structure whose columns of nodes along the thickness direction lie on "
@@ -248,25 +301,27 @@ namespace app
 
     // a displacement or sag probe reads the support point nearest to its point: outside a box
     // structure that is a node far away, a wrong answer, so such a point is refused
-    if (spec.mesh_kind == StructureSpec::MeshKind::box)
+    if (spec.mesh_kind != StructureSpec::MeshKind::file)
       for (std::size_t k = 0; k < scene.probes.size(); ++k)
         {
           const ProbeSpec &q = scene.probes[k];
           if (q.structure != spec.name ||
               (q.kind != ProbeSpec::Kind::displacement && q.kind != ProbeSpec::Kind::sag))
             continue;
+          const auto [lower, upper] = bounding_box(spec, p.mesh.belt);
           const double slack =
-              1e-9 * std::hypot(spec.upper.x - spec.lower.x, spec.upper.y - spec.lower.y,
-                                spec.upper.z - spec.lower.z);
+              1e-9 * std::hypot(upper.x - lower.x, upper.y - lower.y, upper.z - lower.z);
           auto inside = [&](const Vector3 &x) {
-            return x.x >= spec.lower.x - slack && x.x <= spec.upper.x + slack &&
-                   x.y >= spec.lower.y - slack && x.y <= spec.upper.y + slack &&
-                   x.z >= spec.lower.z - slack && x.z <= spec.upper.z + slack;
+            return x.x >= lower.x - slack && x.x <= upper.x + slack && x.y >= lower.y - slack &&
+                   x.y <= upper.y + slack && x.z >= lower.z - slack && x.z <= upper.z + slack;
           };
-          const std::string range = "a point of the structure's box " + text(spec.lower.x) + ", " +
-                                    text(spec.lower.y) + ", " + text(spec.lower.z) + " ... " +
-                                    text(spec.upper.x) + ", " + text(spec.upper.y) + ", " +
-                                    text(spec.upper.z);
+          const std::string range = std::string("a point of the structure's ") +
+                                    (spec.mesh_kind == StructureSpec::MeshKind::box
+                                         ? "box "
+                                         : "bounding box ") +
+                                    text(lower.x) +
+                                    ", " + text(lower.y) + ", " + text(lower.z) + " ... " +
+                                    text(upper.x) + ", " + text(upper.y) + ", " + text(upper.z);
           const std::string probe = "Probe " + std::to_string(k + 1);
           for (const auto &[entry, x] :
                {std::pair{std::string("Point"), q.point}, std::pair{std::string("End point"), q.end_point}})

@@ -22,6 +22,27 @@ if(DEMFEM_BUILD_TESTS)
     COMMAND $<TARGET_FILE:demfem> check ${here}/conveyor.prm)
   set_tests_properties(example_conveyor_check PROPERTIES TIMEOUT 120 LABELS example
     PASS_REGULAR_EXPRESSION "structure        'belt' \\(deformable\\): 180 cells of Q2, 7623 dofs")
+  # the troughed variant: the belt generator's 35-degree trough on roll supports; a short run
+  # (the belt settles, the first gravel lands) and the report, which reads the generator's
+  # geometry and idler stations from the scene
+  set(out_troughed ${CMAKE_CURRENT_BINARY_DIR}/test-output-troughed)
+  add_test(NAME example_conveyor_troughed_smoke
+    COMMAND $<TARGET_FILE:demfem> run ${here}/conveyor_troughed.prm --quiet --end-time 0.35
+            --output-dir ${out_troughed})
+  set_tests_properties(example_conveyor_troughed_smoke PROPERTIES TIMEOUT 300 LABELS example
+    FIXTURES_SETUP conveyor_troughed_output)
+  if(Python3_FOUND)
+    add_test(NAME example_conveyor_troughed_report
+      COMMAND ${Python3_EXECUTABLE} ${here}/conveyor_report.py ${here}/conveyor_troughed.prm
+              ${out_troughed})
+    set_tests_properties(example_conveyor_troughed_report PROPERTIES TIMEOUT 120 LABELS example
+      FIXTURES_REQUIRED conveyor_troughed_output
+      PASS_REGULAR_EXPRESSION "span 2 \\(x = 1.00 .. 2.00 m, free length 0.90 m\\): sag [0-9.]+ mm")
+  endif()
+  add_test(NAME example_conveyor_troughed_check
+    COMMAND $<TARGET_FILE:demfem> check ${here}/conveyor_troughed.prm)
+  set_tests_properties(example_conveyor_troughed_check PROPERTIES TIMEOUT 120 LABELS example
+    PASS_REGULAR_EXPRESSION "mass scaling     added thickness mass 15: stable step [0-9.e+-]+ s against [0-9.e+-]+ s without \\(x3\\.9")
   # a bad scene file is refused with its file, line, entry and range, and exit status 1
   add_test(NAME example_conveyor_bad_input
     COMMAND sh -c "$<TARGET_FILE:demfem> check ${here}/tests/bad_pretension.prm; test $? -eq 1")

@@ -3,10 +3,12 @@
 
     python3 examples/10_conveyor_belt/conveyor_report.py SCENE.prm OUTPUT_DIR
 
-Reads the scene (belt geometry, modulus, idler patches, feed) and, in OUTPUT_DIR,
+Reads the scene (belt geometry: a box with idler patches, or the belt generator's flat or
+troughed belt with its idler stations; modulus, feed) and, in OUTPUT_DIR,
 diagnostics.csv (support reactions), mass_flow.csv, gravel_span_K.csv, sag_span_K.csv and
 centre_span_K.csv (the scene's probes). Prints the means over the last quarter of the feeding
-time against statics and the tensioned clamped beam, and draws sag.png, idler_forces.png and
+time against statics and the tensioned clamped beam (with the troughed section's bending
+stiffness for a troughed belt), and draws sag.png, idler_forces.png and
 mass_flow.png with gnuplot. Standard library only.
 """
 import csv
@@ -52,25 +54,58 @@ def mean_after(rows, column, t0):
     return sum(values) / len(values) if values else float('nan')
 
 
+def cross_section(width, h, centre, trough):
+    """Area and second moment about the horizontal centroidal axis of the belt's cross-section:
+    the centre part and, troughed, two wings inclined by `trough`, each a thin rectangle along the
+    mid-line of the generated section (fem_plugin::BeltGeometry: the mid-line runs h/2 below the
+    top, the centre part c + h tan(trough/2) long, each wing (w - c)/2 + h/2 tan(trough/2))."""
+    if trough == 0 or centre >= width:
+        return width * h, width * h ** 3 / 12
+    shift = 0.5 * h * math.tan(0.5 * trough)
+    parts = [(centre + 2 * shift, 0.0, -0.5 * h)]  # (length, angle, centroid height)
+    wing = 0.5 * (width - centre) + shift
+    parts += 2 * [(wing, trough, -0.5 * h + 0.5 * wing * math.sin(trough))]
+    area = sum(l * h for l, _, _ in parts)
+    z_bar = sum(l * h * z for l, _, z in parts) / area
+    inertia = sum(l * h / 12 * (l ** 2 * math.sin(a) ** 2 + h ** 2 * math.cos(a) ** 2)
+                  + l * h * (z - z_bar) ** 2 for l, a, z in parts)
+    return area, inertia
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     scene, out = read_scene(sys.argv[1]), sys.argv[2]
     belt = 'Structure 1/'
-    lower = vector(scene[belt + 'Mesh/Lower'])
-    upper = vector(scene[belt + 'Mesh/Upper'])
-    length, width, thickness = (upper[i] - lower[i] for i in range(3))
-    cells_along = int(scene[belt + 'Mesh/Cells'].split(',')[0])
     young = float(scene[belt + 'Material/Young modulus'])
     density = float(scene[belt + 'Material/Density'])
     pretension = float(scene[belt + 'Material/Pretension'])
     name = scene.get(belt + 'Name', 'belt')
-    # the idlers: the patches' centres in x, and the cell rows each holds flat
-    patches = [p.split(':') for p in scene[belt + 'Patches'].split(';')]
-    idlers = []
-    for pid, box in patches:
-        b = [float(x) for x in box.split()]
-        idlers.append((int(pid), 0.5 * (b[0] + b[3]), b[3] - b[0]))
+    if scene.get(belt + 'Mesh/Kind', 'box') == 'belt':
+        # the belt generator (fem_plugin::BeltGeometry): idler station k has boundary id 6 + k
+        mesh = belt + 'Mesh/'
+        length, width = float(scene[mesh + 'Length']), float(scene[mesh + 'Width'])
+        thickness = float(scene[mesh + 'Thickness'])
+        trough = math.radians(float(scene.get(mesh + 'Trough angle', 0)))
+        centre_width = float(scene.get(mesh + 'Centre width', 0)) or width / 3
+        cells_along = int(scene[mesh + 'Cells along'])
+        contact = float(scene[mesh + 'Idler contact length'])
+        # station k: its centre roll 6 + 3k, its wing rolls 7 + 3k (y < 0) and 8 + 3k (y > 0)
+        rolls = (0,) if centre_width >= width else (0, 1, 2)
+        idlers = [(tuple(6 + 3 * k + r for r in rolls), float(x), contact)
+                  for k, x in enumerate(scene[mesh + 'Idler positions'].split(','))]
+    else:
+        lower = vector(scene[belt + 'Mesh/Lower'])
+        upper = vector(scene[belt + 'Mesh/Upper'])
+        length, width, thickness = (upper[i] - lower[i] for i in range(3))
+        trough, centre_width = 0.0, width
+        cells_along = int(scene[belt + 'Mesh/Cells'].split(',')[0])
+        # the idlers: the patches' centres in x, and the cell rows each holds flat
+        patches = [p.split(':') for p in scene[belt + 'Patches'].split(';')]
+        idlers = []
+        for pid, box in patches:
+            b = [float(x) for x in box.split()]
+            idlers.append(((int(pid),), 0.5 * (b[0] + b[3]), b[3] - b[0]))
     idlers.sort(key=lambda i: i[1])
     supports = [0.0] + [x for _, x, _ in idlers] + [length]
     n_spans = len(supports) - 1
@@ -98,9 +133,9 @@ def main():
         return mean_after(diag, f'{name}_reaction_{bid}_{axis}', steady)
 
     tension = reaction(1, 'x')  # the head pulley pulls the belt along +x
-    area = width * thickness
+    area, second_moment = cross_section(width, thickness, centre_width, trough)
     q_belt = density * area * G
-    EI = young * width * thickness ** 3 / 12.0
+    EI = young * second_moment
     k = math.sqrt(tension / EI)
     print(f'steady state: means over t >= {steady:.3f} s')
     m_flow = mean_after(flow, 'mass_flow_kg_per_s', steady)
@@ -122,13 +157,41 @@ def main():
               f'{1e3 * beam:.2f} mm (mean {100 * (mean_sag / beam - 1):+.1f} %), string '
               f'{1e3 * string:.2f} mm; {span_mass[s]:.2f} kg of gravel')
     total = reaction(0) + reaction(1)
-    for j, (bid, x, _) in enumerate(idlers):
-        force = reaction(bid)
+    for j, (ids, x, _) in enumerate(idlers):
+        force = sum(reaction(b) for b in ids)
         total += force
         left, right = supports[j + 1] - supports[j], supports[j + 2] - supports[j + 1]
         statics = 0.5 * (q_belt * (left + right) + span_mass[j] * G + span_mass[j + 1] * G)
-        print(f'  idler {j + 1} (x = {x:.2f} m): {force:.1f} N; half the adjacent spans\' '
-              f'weight {statics:.1f} N')
+        rolls = ''
+        if len(ids) == 3:
+            # each roll pushes along its own normal: a wing roll's force leans by the trough angle
+            parts = []
+            for b, where in zip(ids, ('centre', 'wing y<0', 'wing y>0')):
+                fz, fy = reaction(b), reaction(b, 'y')
+                parts.append(f'{where} {fz:.1f} N' + (
+                    '' if where == 'centre' else
+                    f' at {math.degrees(math.atan2(abs(fy), fz)):.2f} deg from vertical'))
+            rolls = ' (z: ' + ', '.join(parts) + ')'
+        print(f'  idler {j + 1} (x = {x:.2f} m): {force:.1f} N{rolls}; half the adjacent spans\' '
+              f'weight {statics:.1f} N ({100 * (force / statics - 1):+.1f} %)')
+    if trough > 0 and all(os.path.exists(os.path.join(out, f + '.csv'))
+                          for f in ('kink_span_2', 'wing_edge_span_2')):
+        # the trough angle at mid-span 2 from the kink's and the wing edge's displacements
+        kink = read_csv(os.path.join(out, 'kink_span_2.csv'))
+        edge = read_csv(os.path.join(out, 'wing_edge_span_2.csv'))
+        wing = 0.5 * (width - centre_width)
+
+        def angle(uy_k, uz_k, uy_e, uz_e):
+            dy = wing * math.cos(trough) + uy_e - uy_k
+            dz = wing * math.sin(trough) + uz_e - uz_k
+            return math.degrees(math.atan2(dz, dy))
+        steady_angle = angle(*(mean_after(kink, c, steady) for c in ('uy', 'uz')),
+                             *(mean_after(edge, c, steady) for c in ('uy', 'uz')))
+        first = [r for r in kink if r['time'] <= start][-1:], [r for r in edge if r['time'] <= start][-1:]
+        unloaded = (angle(first[0][0]['uy'], first[0][0]['uz'], first[1][0]['uy'], first[1][0]['uz'])
+                    if first[0] and first[1] else float('nan'))
+        print(f'  trough angle of the +y wing at mid-span 2: {steady_angle:.2f} deg loaded, '
+              f'{unloaded:.2f} deg unloaded (built {math.degrees(trough):.2f} deg)')
     belt_weight = q_belt * length
     size = 'Insertion 1/Size distribution/'
     r_mean = 0.5 * (float(scene.get(size + 'Min radius', 0)) + float(scene.get(size + 'Max radius', 0)))
@@ -156,10 +219,12 @@ def main():
         f.write("set terminal pngcairo size 1000,600\nset output 'idler_forces.png'\n"
                 "set datafile separator ','\nset grid\nset key top left\nset xlabel 'time [s]'\n"
                 "set ylabel 'support force on the belt, z [N]'\nplot ")
-        curves = [(0, 'tail pulley')] + [(b, f'idler {j + 1}') for j, (b, _, _) in
-                                         enumerate(idlers)] + [(1, 'head pulley')]
-        f.write(', '.join(f"'diagnostics.csv' using 1:{col[f'{name}_reaction_{b}_z']} "
-                          f"with lines title '{t}'" for b, t in curves) + '\n')
+        curves = [((0,), 'tail pulley')] + [(ids, f'idler {j + 1}') for j, (ids, _, _) in
+                                              enumerate(idlers)] + [((1,), 'head pulley')]
+        f.write(', '.join(
+            "'diagnostics.csv' using 1:(" +
+            '+'.join(f"${col[f'{name}_reaction_{b}_z']}" for b in ids) +
+            f") with lines title '{t}'" for ids, t in curves) + '\n')
     with open(os.path.join(out, 'mass_flow.gp'), 'w') as f:
         f.write("set terminal pngcairo size 1000,600\nset output 'mass_flow.png'\n"
                 "set datafile separator ','\nset grid\nset key bottom right\n"

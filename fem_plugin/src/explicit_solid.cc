@@ -29,6 +29,7 @@
 #include <deal.II/fe/mapping_q1.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
+#include <deal.II/grid/grid_tools.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
@@ -146,12 +147,73 @@ namespace fem_plugin
                                             ">= 1");
             }
         }
+      if (p.mesh.kind == MeshSource::Kind::belt)
+        {
+          const BeltGeometry &b = p.mesh.belt;
+          const auto positive = [](const char *name, const double v) {
+            if (!(v > 0.0) || !std::isfinite(v))
+              throw dem::InvalidParameter(std::string("mesh.belt.") + name, v, "> 0 [m]");
+          };
+          positive("length", b.length);
+          positive("width", b.width);
+          positive("thickness", b.thickness);
+          positive("centre_width", b.centre_width);
+          if (b.centre_width > b.width)
+            throw dem::InvalidParameter("mesh.belt.centre_width", b.centre_width,
+                                        "0 < centre width <= width " + std::to_string(b.width) +
+                                          " m");
+          if (!(b.trough_angle >= 0.0 && b.trough_angle <= 0.25 * M_PI + 1e-12))
+            throw dem::InvalidParameter("mesh.belt.trough_angle", b.trough_angle,
+                                        "0 <= angle <= pi/4 rad (45 degrees)");
+          if (b.thickness >= b.centre_width)
+            throw dem::InvalidParameter("mesh.belt.thickness", b.thickness,
+                                        "< the centre width " + std::to_string(b.centre_width) +
+                                          " m (a belt is thin)");
+          for (const auto &[name, n] :
+               {std::pair{"cells_along", b.cells_along}, std::pair{"cells_centre", b.cells_centre},
+                std::pair{"cells_thickness", b.cells_thickness}})
+            if (n < 1 || n > 100000)
+              throw dem::InvalidParameter(std::string("mesh.belt.") + name, double(n),
+                                          "1 ... 100000");
+          if (b.centre_width < b.width && (b.cells_wing < 1 || b.cells_wing > 100000))
+            throw dem::InvalidParameter("mesh.belt.cells_wing", double(b.cells_wing),
+                                        "1 ... 100000 (the belt has wings)");
+          for (std::size_t k = 0; k < b.idler_positions.size(); ++k)
+            {
+              const double x = b.idler_positions[k];
+              if (!(x > 0.0 && x < b.length) || (k > 0 && !(x > b.idler_positions[k - 1])))
+                throw dem::InvalidParameter("mesh.belt.idler_positions[" + std::to_string(k) + "]",
+                                            x, "ascending, inside (0, length)");
+            }
+          if (!b.idler_positions.empty() &&
+              (!(b.idler_contact_length > 0.0) || !std::isfinite(b.idler_contact_length)))
+            throw dem::InvalidParameter("mesh.belt.idler_contact_length", b.idler_contact_length,
+                                        "> 0 [m] when there are idlers");
+        }
+      for (const RollSupport &r : p.roll_supports)
+        {
+          if (!(r.stiffness > 0.0) || !std::isfinite(r.stiffness))
+            throw dem::InvalidParameter("roll_supports[" + std::to_string(r.boundary_id) +
+                                          "].stiffness",
+                                        r.stiffness, "k > 0 [Pa/m]");
+          for (const DirichletBoundary &b : p.dirichlet)
+            if (b.boundary_id == r.boundary_id)
+              throw dem::InvalidParameter("roll_supports[" + std::to_string(r.boundary_id) + "]",
+                                          "boundary id " + std::to_string(r.boundary_id) +
+                                            " also has a Dirichlet condition");
+        }
       for (const DirichletBoundary &b : p.dirichlet)
         if (b.kind != DirichletKind::fixed && !b.value)
           throw dem::InvalidParameter("dirichlet[" + std::to_string(b.boundary_id) + "].value",
                                       "a displacement or velocity boundary needs a function");
     }
   } // namespace
+
+  double BeltGeometry::cross_section_area() const
+  {
+    const bool folded = centre_width < width && trough_angle > 0.0;
+    return thickness * (width + (folded ? 2.0 * thickness * std::tan(0.5 * trough_angle) : 0.0));
+  }
 
   // ---------------------------------------------------------------------------------------------
   // The interface every degree implements; ExplicitSolid forwards to it.
@@ -259,11 +321,22 @@ namespace fem_plugin
     using Evaluation = FEEvaluation<dim, degree, degree + 1, dim, double>;
 
     void make_grid();
+    void make_belt_grid();
+    void label_idler_stations();
     void setup_dofs();
     void setup_matrix_free();
     void compute_lumped_mass();
     void build_mass_columns();
     void collect_dirichlet_dofs();
+    /// The nodes of the RollSupport faces, with their normal and k A.
+    void collect_roll_nodes();
+    /// dst += the roll supports' push back for the displacement u, k A (u·n)₊ n per node (as
+    /// part of f_int); `engaged`: k A (u·n) n whatever the sign, the linear stiffness of the
+    /// stable step.
+    void add_roll_forces(const VectorType &u, VectorType &dst, const bool engaged) const;
+    /// MeshSource::Kind::belt: the flat coordinates (x, s along the developed width, t through
+    /// the thickness) of every locally owned dof's support point.
+    std::vector<Point<dim>> belt_flat_support_points() const;
     void build_surface();
     /// ω_max by Lanczos in the inner product of the mass used (M, or M* when `scaled`).
     void estimate_stable_step();
@@ -365,6 +438,20 @@ namespace fem_plugin
     std::vector<double> kick_reaction; ///< per constrained dof: its reaction at the last kick
     std::vector<dem::Vec3> reaction_by_condition;
 
+    /// One node of a RollSupport face: its three local dofs, the face's outward normal, k times
+    /// the node's share of the face's area [N/m], and the index into prm.roll_supports. A node
+    /// on two faces (a kink of a troughed belt) has one entry per face.
+    struct RollNode
+    {
+      std::array<unsigned int, dim> local;
+      dem::Vec3 normal;
+      double stiffness_area;
+      unsigned int support;
+    };
+    std::vector<RollNode> roll_nodes;
+    /// MeshSource::Kind::belt: the coarse mesh's vertices before the trough was folded in.
+    std::vector<Point<dim>> belt_flat_vertices;
+
     std::vector<SurfaceNode> surface_nodes;
     std::vector<coupling::SurfaceFace> surface_faces;
     dem::Vec3 surface_load_total = dem::Vec3::Zero();
@@ -401,6 +488,7 @@ namespace fem_plugin
       assemble_stiffness_matrix(stiffness_matrix);
     compute_lumped_mass();
     collect_dirichlet_dofs();
+    collect_roll_nodes();
     build_mass_columns();
     build_surface();
 
@@ -427,6 +515,8 @@ namespace fem_plugin
     if (m.kind == MeshSource::Kind::box)
       for (const auto &cell : triangulation.active_cell_iterators())
         cell->set_material_id(0); // colorize also numbers the octants; a box is one material
+    else if (m.kind == MeshSource::Kind::belt)
+      make_belt_grid();
     else
       {
         std::ifstream in(m.file);
@@ -458,6 +548,8 @@ namespace fem_plugin
           }
       }
     triangulation.refine_global(m.global_refinements);
+    if (m.kind == MeshSource::Kind::belt)
+      label_idler_stations();
     for (const BoundaryPatch &patch : prm.boundary_patches)
       {
         unsigned int n_faces = 0;
@@ -490,6 +582,84 @@ namespace fem_plugin
                                       std::to_string(prm.materials.size()) +
                                       " material(s) are given (ids 0 ... " +
                                       std::to_string(prm.materials.size() - 1) + ")");
+  }
+
+  // The belt is built flat, as a box in (x, s, t) — s along the developed width, t ∈ [−h, 0]
+  // through the thickness — with the cell rows across it ending on the kinks s = ±c/2, then
+  // folded: the wings turn up by β about the kinks, each vertex moving to the top polyline's
+  // point at s plus t along the part's upward normal (at a kink along the bisector, t / cos(β/2)
+  // long, where the offset lines of both parts meet).
+  template <int degree>
+  void Solid<degree>::make_belt_grid()
+  {
+    const BeltGeometry &b = prm.mesh.belt;
+    const double w = b.width, c = b.centre_width, h = b.thickness, beta = b.trough_angle;
+    const double wing = 0.5 * (w - c);
+    const bool has_wings = c < w;
+    std::vector<std::vector<double>> steps(dim);
+    steps[0].assign(b.cells_along, b.length / b.cells_along);
+    if (has_wings)
+      steps[1].assign(b.cells_wing, wing / b.cells_wing);
+    steps[1].insert(steps[1].end(), b.cells_centre, c / b.cells_centre);
+    if (has_wings)
+      steps[1].insert(steps[1].end(), b.cells_wing, wing / b.cells_wing);
+    steps[2].assign(b.cells_thickness, h / b.cells_thickness);
+    GridGenerator::subdivided_hyper_rectangle(triangulation, steps, Point<dim>(0.0, -0.5 * w, -h),
+                                              Point<dim>(b.length, 0.5 * w, 0.0),
+                                              /*colorize=*/true);
+    for (const auto &cell : triangulation.active_cell_iterators())
+      cell->set_material_id(0);
+    belt_flat_vertices = triangulation.get_vertices();
+    if (!has_wings || beta == 0.0)
+      return;
+    const double sb = std::sin(beta), cb = std::cos(beta), half_tan = std::tan(0.5 * beta);
+    const double tolerance = 1e-9 * w;
+    GridTools::transform(
+      [&](const Point<dim> &p) {
+        const double s = p[1], t = p[2], side = s < 0.0 ? -1.0 : 1.0;
+        const double from_kink = std::abs(s) - 0.5 * c;
+        if (from_kink < -tolerance)
+          return p; // the centre part
+        if (from_kink <= tolerance)
+          return Point<dim>(p[0], side * (0.5 * c - t * half_tan), t); // on the kink: bisector
+        // a wing: the top point at from_kink along (cos β, sin β), t along (−sin β, cos β)
+        return Point<dim>(p[0], side * (0.5 * c + from_kink * cb - t * sb), from_kink * sb + t * cb);
+      },
+      triangulation);
+  }
+
+  // Idler station k: the bottom faces (id 4) whose centre lies within half the contact length
+  // of its x get id 6 + 3k under the centre roll (|y| < c/2: the centre part's bottom reaches
+  // only h tan(β/2) past the kink), 7 + 3k under the −y wing roll, 8 + 3k under the +y one.
+  template <int degree>
+  void Solid<degree>::label_idler_stations()
+  {
+    const BeltGeometry &b = prm.mesh.belt;
+    std::vector<unsigned int> n_faces(b.idler_positions.size(), 0);
+    for (const auto &cell : triangulation.active_cell_iterators())
+      for (const unsigned int f : cell->face_indices())
+        if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == 4)
+          for (std::size_t k = 0; k < b.idler_positions.size(); ++k)
+            if (const Point<dim> c = cell->face(f)->center();
+                std::abs(c[0] - b.idler_positions[k]) <= 0.5 * b.idler_contact_length)
+              {
+                const unsigned int roll =
+                  std::abs(c[1]) < 0.5 * b.centre_width ? 0 : c[1] < 0.0 ? 1 : 2;
+                cell->face(f)->set_boundary_id(static_cast<types::boundary_id>(6 + 3 * k + roll));
+                if (cell->is_locally_owned())
+                  ++n_faces[k];
+                break;
+              }
+    for (std::size_t k = 0; k < n_faces.size(); ++k)
+      if (Utilities::MPI::sum(n_faces[k], mpi_communicator) == 0)
+        throw dem::InvalidParameter("mesh.belt.idler_contact_length", b.idler_contact_length,
+                                    "a strip that holds the centre of a bottom face at idler " +
+                                      std::to_string(k + 1) + " (x = " +
+                                      std::to_string(b.idler_positions[k]) +
+                                      " m): at least the cell length along x, " +
+                                      std::to_string(b.length / b.cells_along /
+                                                     (1u << prm.mesh.global_refinements)) +
+                                      " m");
   }
 
   template <int degree>
@@ -634,6 +804,87 @@ namespace fem_plugin
       stiffness_matrix.vmult(dst, src); // every material is linear: f_int = K₀ u
     else
       matrix_free.cell_loop(&Solid::template local_internal_force<false>, this, dst, src, true);
+    add_roll_forces(src, dst, false);
+  }
+
+  template <int degree>
+  void Solid<degree>::add_roll_forces(const VectorType &u, VectorType &dst,
+                                      const bool engaged) const
+  {
+    for (const RollNode &r : roll_nodes)
+      {
+        double un = 0.0; // u·n: how far the node has moved into the support
+        for (unsigned int d = 0; d < dim; ++d)
+          un += r.normal[d] * u.local_element(r.local[d]);
+        if (!engaged && !(un > 0.0))
+          continue;
+        for (unsigned int d = 0; d < dim; ++d)
+          dst.local_element(r.local[d]) += r.stiffness_area * un * r.normal[d];
+      }
+  }
+
+  // The roll supports' nodes: per face of a RollSupport id and per support point on it, the
+  // face's outward normal and k ∫ φ dA (Gauss, exact for the face's shape functions), for the
+  // nodes this rank owns (all three dofs of a support point have one owner). Ghost cells too:
+  // an owned node may sit on a boundary face only a neighbour's cell has.
+  template <int degree>
+  void Solid<degree>::collect_roll_nodes()
+  {
+    roll_nodes.clear();
+    if (prm.roll_supports.empty())
+      return;
+    QGauss<dim - 1> quadrature(degree + 1);
+    FEFaceValues<dim> fe_face(mapping, fe, quadrature,
+                              update_values | update_JxW_values | update_normal_vectors);
+    std::vector<types::global_dof_index> cell_dofs(fe.n_dofs_per_cell());
+    std::vector<unsigned int> n_faces(prm.roll_supports.size(), 0);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned() || cell->is_ghost())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            for (unsigned int k = 0; k < prm.roll_supports.size(); ++k)
+              if (cell->face(f)->boundary_id() == prm.roll_supports[k].boundary_id)
+                {
+                  if (cell->is_locally_owned())
+                    ++n_faces[k];
+                  fe_face.reinit(cell, f);
+                  cell->get_dof_indices(cell_dofs);
+                  const Tensor<1, dim> n = fe_face.normal_vector(0); // a flat face
+                  // the cell's dofs on the face, by support point (the scalar element's index)
+                  struct FaceNode
+                  {
+                    std::array<types::global_dof_index, dim> dofs{};
+                    double area = 0.0;
+                  };
+                  std::map<unsigned int, FaceNode> nodes;
+                  for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+                    if (fe.has_support_on_face(i, f))
+                      {
+                        const auto [component, point] = fe.system_to_component_index(i);
+                        FaceNode &node = nodes[point];
+                        node.dofs[component] = cell_dofs[i];
+                        if (component == 0)
+                          for (unsigned int q = 0; q < quadrature.size(); ++q)
+                            node.area += fe_face.shape_value(i, q) * fe_face.JxW(q);
+                      }
+                  for (const auto &[point, node] : nodes)
+                    if (locally_owned_dofs.is_element(node.dofs[0]))
+                      {
+                        RollNode r;
+                        for (unsigned int d = 0; d < dim; ++d)
+                          r.local[d] = locally_owned_dofs.index_within_set(node.dofs[d]);
+                        r.normal = dem::Vec3(n[0], n[1], n[2]);
+                        r.stiffness_area = prm.roll_supports[k].stiffness * node.area;
+                        r.support = k;
+                        roll_nodes.push_back(r);
+                      }
+                }
+    for (unsigned int k = 0; k < n_faces.size(); ++k)
+      if (Utilities::MPI::sum(n_faces[k], mpi_communicator) == 0)
+        throw dem::InvalidParameter("roll_supports[" +
+                                      std::to_string(prm.roll_supports[k].boundary_id) + "]",
+                                    "the mesh has no boundary face of id " +
+                                      std::to_string(prm.roll_supports[k].boundary_id));
   }
 
   template <int degree>
@@ -689,21 +940,25 @@ namespace fem_plugin
                                   "a finite added-mass ratio >= 0");
     if (sms.added_mass == 0.0)
       return;
-    if (!(sms.direction.allFinite() && sms.direction.norm() > 0.0))
+    const bool belt = prm.mesh.kind == MeshSource::Kind::belt;
+    if (!belt && !(sms.direction.allFinite() && sms.direction.norm() > 0.0))
       throw dem::InvalidParameter("thickness_mass_scaling.direction",
                                   "the thickness direction must be a finite, nonzero vector");
-    const dem::Vec3 d = sms.direction.normalized();
+    const dem::Vec3 d = belt ? dem::Vec3::UnitZ() : sms.direction.normalized();
     double edge = std::numeric_limits<double>::infinity();
     for (const auto &cell : triangulation.active_cell_iterators())
       if (cell->is_locally_owned())
         edge = std::min(edge, cell->minimum_vertex_distance());
     const double tolerance = 1e-6 * Utilities::MPI::min(edge, mpi_communicator);
 
+    // A column's key: its point in the plane normal to the direction, or on a belt its point
+    // (x, s) of the flat belt (the folded wings' columns lie along their own normals).
     using Key = std::array<std::int64_t, 4>; // component and the projected point in tolerances
     std::map<Key, std::vector<unsigned int>> columns;
+    const std::vector<Point<dim>> flat = belt ? belt_flat_support_points() : std::vector<Point<dim>>{};
     for (unsigned int i = 0; i < local_component.size(); ++i)
       {
-        const dem::Vec3 X = to_vec3(local_support_point[i]);
+        const dem::Vec3 X = belt ? to_vec3(flat[i]) : to_vec3(local_support_point[i]);
         const dem::Vec3 p = X - X.dot(d) * d;
         columns[{local_component[i], std::llround(p[0] / tolerance), std::llround(p[1] / tolerance),
                  std::llround(p[2] / tolerance)}]
@@ -763,27 +1018,60 @@ namespace fem_plugin
       }
     column_mean_acceleration.assign(column_mass.size(), 0.0);
 
-    // how thin it is: the longest column against the smallest in-plane side
+    // how thin it is: the longest column (end to end: its points lie on one line) against the
+    // smallest side across the columns (of the flat belt for a belt)
     const dem::Vec3 e1 = d.unitOrthogonal(), e2 = d.cross(e1);
     double thickness = 0.0;
     std::array<double, 4> box{-1e300, -1e300, -1e300, -1e300}; // max of ±(X·e1), ±(X·e2)
     for (std::size_t k = 0; k + 1 < column_start.size(); ++k)
-      {
-        double lo = 1e300, hi = -1e300;
-        for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
-          {
-            const dem::Vec3 X = to_vec3(local_support_point[column_dofs[j]]);
-            lo = std::min(lo, X.dot(d));
-            hi = std::max(hi, X.dot(d));
-            box = {std::max(box[0], X.dot(e1)), std::max(box[1], -X.dot(e1)),
-                   std::max(box[2], X.dot(e2)), std::max(box[3], -X.dot(e2))};
-          }
-        thickness = std::max(thickness, hi - lo);
-      }
+      for (unsigned int j = column_start[k]; j < column_start[k + 1]; ++j)
+        {
+          const Point<dim> &Xj = local_support_point[column_dofs[j]];
+          for (unsigned int l = column_start[k]; l < j; ++l)
+            thickness = std::max(thickness, Xj.distance(local_support_point[column_dofs[l]]));
+          const dem::Vec3 X = belt ? to_vec3(flat[column_dofs[j]]) : to_vec3(Xj);
+          box = {std::max(box[0], X.dot(e1)), std::max(box[1], -X.dot(e1)),
+                 std::max(box[2], X.dot(e2)), std::max(box[3], -X.dot(e2))};
+        }
     stable.scaled_thickness = Utilities::MPI::max(thickness, mpi_communicator);
     for (double &b : box)
       b = Utilities::MPI::max(b, mpi_communicator);
     stable.scaled_span = std::min(box[0] + box[1], box[2] + box[3]);
+  }
+
+  // Each owned dof's support point pulled back to the flat belt: through the unit coordinates of
+  // the coarse cell that holds it (straight-sided, so its trilinear map is exact) into that
+  // cell's flat box.
+  template <int degree>
+  std::vector<Point<dim>> Solid<degree>::belt_flat_support_points() const
+  {
+    std::vector<Point<dim>> flat(local_support_point.size());
+    std::vector<char> done(flat.size(), 0);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          typename Triangulation<dim>::cell_iterator coarse(&triangulation, cell->level(),
+                                                            cell->index());
+          while (coarse->level() > 0)
+            coarse = coarse->parent();
+          const Point<dim> &low = belt_flat_vertices[coarse->vertex_index(0)];
+          const Point<dim> &high = belt_flat_vertices[coarse->vertex_index(7)];
+          cell->get_dof_indices(dofs);
+          for (const types::global_dof_index g : dofs)
+            if (locally_owned_dofs.is_element(g))
+              {
+                const auto i = locally_owned_dofs.index_within_set(g);
+                if (done[i])
+                  continue;
+                const Point<dim> unit =
+                  mapping.transform_real_to_unit_cell(coarse, local_support_point[i]);
+                for (unsigned int e = 0; e < dim; ++e)
+                  flat[i][e] = low[e] + unit[e] * (high[e] - low[e]);
+                done[i] = 1;
+              }
+        }
+    return flat;
   }
 
   // M* a = r on the free dofs F of a column, a_C given (derivation: with X = Σ_F m a and
@@ -1005,6 +1293,7 @@ namespace fem_plugin
     // w = M⁻¹K₀ x on the free dofs (the constrained ones do not move).
     const auto apply = [&](const VectorType &x, VectorType &out) {
       stiffness_times(x, out);
+      add_roll_forces(x, out, true); // the supports as engaged: the stiffest the solid gets
       for (const ConstrainedDof &c : constrained)
         out.local_element(c.local_index) = 0.0;
       solve_accelerations(out.begin(), out, scaled);
@@ -1477,6 +1766,14 @@ namespace fem_plugin
           }
       }
     displacement.zero_out_ghost_values();
+    for (const RollNode &r : roll_nodes) // ½ k A (u·n)² where the support is pressed
+      {
+        double un = 0.0;
+        for (unsigned int d = 0; d < dim; ++d)
+          un += r.normal[d] * displacement.local_element(r.local[d]);
+        if (un > 0.0)
+          strain += 0.5 * r.stiffness_area * un * un;
+      }
     e.kinetic = kinetic;
     e.strain = Utilities::MPI::sum(strain, mpi_communicator);
     e.initial_stress_work = Utilities::MPI::sum(prestress, mpi_communicator);
@@ -1563,9 +1860,21 @@ namespace fem_plugin
           for (unsigned int d = 0; d < dim; ++d)
             r[d] += reaction_by_condition[k][d];
         }
+    for (const RollNode &n : roll_nodes)
+      if (prm.roll_supports[n.support].boundary_id == boundary_id)
+        {
+          double un = 0.0;
+          for (unsigned int d = 0; d < dim; ++d)
+            un += n.normal[d] * displacement.local_element(n.local[d]);
+          if (un > 0.0)
+            for (unsigned int d = 0; d < dim; ++d)
+              r[d] -= n.stiffness_area * un * n.normal[d];
+        }
+    for (const RollSupport &s : prm.roll_supports)
+      found = found || s.boundary_id == boundary_id;
     if (!found)
       throw dem::InvalidParameter("boundary_id", boundary_id,
-                                  "the boundary id of a Dirichlet condition");
+                                  "the boundary id of a Dirichlet condition or a roll support");
     Utilities::MPI::sum(r, mpi_communicator, r);
     return dem::Vec3(r[0], r[1], r[2]);
   }

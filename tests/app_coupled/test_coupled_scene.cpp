@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
@@ -335,6 +336,16 @@ namespace
                                           {"Mesh", "Lower", "<none>"},
                                           {"Mesh", "Upper", "<none>"},
                                           {"Mesh", "Cells", "<none>"}};
+    // the plate's size as a flat belt from the generator (ids 0/1 at its ends, 4/5 below/above)
+    const std::vector<Entry> belt_mesh = {{"Mesh", "Kind", "belt"},
+                                          {"Mesh", "Lower", "<none>"},
+                                          {"Mesh", "Upper", "<none>"},
+                                          {"Mesh", "Cells", "<none>"},
+                                          {"Mesh", "Length", "0.1"},
+                                          {"Mesh", "Width", "0.1"},
+                                          {"Mesh", "Thickness", "0.004"},
+                                          {"Mesh", "Cells along", "4"},
+                                          {"", "Supports", "0: xyz; 1: xyz"}};
     auto with = [](std::vector<Entry> a, const std::vector<Entry> &b) {
       a.insert(a.end(), b.begin(), b.end());
       return a;
@@ -383,8 +394,52 @@ namespace
                                       {"Material", "Pretension", "100"}})),
          "set Pretension",
          "Structure 1/Material/Pretension = 100: the tension is turned into a stress over the "
-         "box's cross-section, and a mesh file has no box; valid: Pretension = 0 with Mesh/Kind "
-         "= file"},
+         "box's or the belt's cross-section, and a mesh file has neither; valid: Pretension = 0 "
+         "with Mesh/Kind = file"},
+        {"centre part wider than the belt",
+         plate_scene(with(belt_mesh, {{"Mesh", "Centre width", "0.2"}})), "set Centre width",
+         "Structure 1/Mesh/Centre width = 0.2: wider than the belt (Width = 0.1); valid: 0 < "
+         "Centre width <= Width, or 0 for a third of it"},
+        {"trough steeper than 45 degrees",
+         plate_scene(with(belt_mesh, {{"Mesh", "Trough angle", "50"}})), "set Trough angle",
+         "Structure 1/Mesh/Trough angle = 50: out of range; valid: 0 <= Trough angle <= 45"},
+        {"idler station off the belt",
+         plate_scene(with(belt_mesh, {{"Mesh", "Idler positions", "0.05, 0.2"},
+                                      {"Mesh", "Idler contact length", "0.025"}})),
+         "set Idler positions",
+         "Structure 1/Mesh/Idler positions = 0.2: outside the belt (Length = 0.1); valid: 0 < x "
+         "< Length"},
+        {"idler strip that holds no face",
+         plate_scene(with(belt_mesh, {{"Mesh", "Idler positions", "0.05"},
+                                      {"Mesh", "Idler contact length", "0.001"}})),
+         "set Idler contact length",
+         "Structure 1/Mesh/Idler contact length = 0.001: the strip of idler station 1 (x = "
+         "0.05 m) holds no bottom face centre (they lie every 0.025 m along x, from 0.0125 m); "
+         "valid: Idler contact length >= 0.025 m (a cell length) holds at least one"},
+        {"box corner under a belt mesh",
+         plate_scene(with(belt_mesh, {{"Mesh", "Upper", "0.1, 0.1, 0.004"}})), "set Upper",
+         "Structure 1/Mesh/Upper = 0.1, 0.1, 0.004: only Kind = box reads this entry, and "
+         "Structure 1/Mesh/Kind is belt (given on line "},
+        {"thickness direction of a belt",
+         plate_scene(with(belt_mesh, {{"Mass scaling", "Added thickness mass", "3"},
+                                      {"Mass scaling", "Thickness direction", "0, 0.5, 1"}})),
+         "set Thickness direction",
+         "Structure 1/Mass scaling/Thickness direction = 0, 0.5, 1: a belt's mass scaling "
+         "follows its own thickness (the wings' normals too): this entry would be ignored; "
+         "valid: remove it with Mesh/Kind = belt"},
+        {"roll supports without a stiffness",
+         plate_scene(with(belt_mesh, {{"", "Supports", "0: xyz; 4: roll"}})),
+         "subsection Structure 1",
+         "Structure 1/Roll stiffness = 0: roll Supports need a stiffness; valid: Roll stiffness > "
+         "0 [Pa/m]"},
+        {"roll stiffness without roll supports", plate_scene({{"", "Roll stiffness", "1e9"}}),
+         "set Roll stiffness",
+         "Structure 1/Roll stiffness = 1e+09: no Supports item is 'roll': it would be ignored; "
+         "valid: Roll stiffness = 0, or a support 'id: roll'"},
+        {"roll support with a component",
+         plate_scene(with(belt_mesh, {{"", "Supports", "0: xyz; 4: rollz"}})), "set Supports",
+         "Structure 1/Supports = 0: xyz; 4: rollz: support 2: 'r' is not x, y or z (or 'roll' "
+         "alone)"},
         {"negative pretension", plate_scene({{"Material", "Pretension", "-5"}}), "set Pretension",
          "Structure 1/Material/Pretension = -5: out of range; valid: 0 <= Pretension"},
         {"structure step above its stable step", plate_scene({{"", "Time step", "1e-3"}}),
@@ -411,8 +466,16 @@ namespace
          "Structure 1/Mesh/Cells = 4, 0, 1: '0' is not an integer 1 ... 100000; valid: three "
          "integers >= 1 separated by commas"},
         {"support component w", plate_scene({{"", "Supports", "0: xw"}}), "set Supports",
-         "Structure 1/Supports = 0: xw: support 1: 'w' is not x, y or z; valid: 'id: "
-         "components' items separated by ';', components from x, y, z"},
+         "Structure 1/Supports = 0: xw: support 1: 'w' is not x, y or z (or 'roll' alone); "
+         "valid: 'id: components' items separated by ';', id a boundary id or a range "
+         "first-last, components from x, y, z, or the word roll"},
+        {"support id range backwards", plate_scene({{"", "Supports", "0: xyz; 3-1: z"}}),
+         "set Supports",
+         "Structure 1/Supports = 0: xyz; 3-1: z: support 2: '3-1' is not a range first-last of "
+         "ids 0 ... 254"},
+        {"support id range overlapping an id", plate_scene({{"", "Supports", "0: xyz; 0-3: z"}}),
+         "set Supports",
+         "Structure 1/Supports = 0: xyz; 0-3: z: support 2: boundary id 0 is listed twice"},
         {"support component twice", plate_scene({{"", "Supports", "0: xx"}}), "set Supports",
          "Structure 1/Supports = 0: xx: support 1 names 'x' twice"},
         {"support without a colon", plate_scene({{"", "Supports", "0 xyz"}}), "set Supports",
@@ -722,4 +785,65 @@ TEST(CoupledScene, MassScalingRaisesTheStepAndKeepsTheBalance)
   std::printf("coupled energy drift / impact energy with mass scaling beta = 3: %.3g\n",
               worst / impact);
   EXPECT_LT(worst / impact, 5e-3);
+}
+
+// The belt generator and roll supports through the scene language: the plate's size as a flat
+// belt (Mesh/Kind = belt) lying on rolls under its whole bottom ('4: roll', k = 1e9 Pa/m) under
+// gravity, critically damped on them (α = 2 √(k/(ρh))), with the sphere far above. Once at rest
+// the rolls carry its weight ρ g h A = 1.0595 N, reported as the reaction of id 4 in
+// diagnostics.csv; tolerance 1e-4 relative after 2 ms (e^{-19} of the start).
+TEST(CoupledScene, BeltOnRollsReportsItsWeightAsTheRollReaction)
+{
+  constexpr double k = 1e9, rho = 2700.0, h = 0.004, g = 9.81, area = 0.1 * 0.1;
+  const double alpha = 2.0 * std::sqrt(k / (rho * h));
+  std::string text = plate_scene({{"Mesh", "Kind", "belt"},
+                                  {"Mesh", "Lower", "<none>"},
+                                  {"Mesh", "Upper", "<none>"},
+                                  {"Mesh", "Cells", "<none>"},
+                                  {"Mesh", "Length", "0.1"},
+                                  {"Mesh", "Width", "0.1"},
+                                  {"Mesh", "Thickness", "0.004"},
+                                  {"Mesh", "Cells along", "4"},
+                                  {"", "Supports", "4: roll"},
+                                  {"", "Roll stiffness", "1e9"},
+                                  {"Damping", "Rayleigh mass", std::to_string(alpha)}});
+  const auto replace = [&](const std::string &from, const std::string &to) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("set Gravity = 0, 0, 0", "set Gravity = 0, 0, -9.81");
+  replace("set End time = 3e-4", "set End time = 2e-3");
+  replace("set Diagnostics interval = 1e-5", "set Diagnostics interval = 1e-4");
+  replace("0.05 0.05 0.0092 0.005 0 0 -2", "0 0 1 0.005 0 0 0");
+  const demfem_test::UniqueDir dir;
+  const CoupledRun r = run(dir, text);
+  const double weight = rho * g * h * area;
+  ASSERT_EQ(r.diagnostics.count("plate_reaction_4_z"), 1u);
+  EXPECT_NEAR(r.diagnostics.at("plate_reaction_4_z").back(), weight, 1e-4 * weight);
+  EXPECT_NEAR(r.diagnostics.at("plate_reaction_4_x").back(), 0.0, 1e-9 * weight);
+  EXPECT_NEAR(r.diagnostics.at("plate_reaction_4_y").back(), 0.0, 1e-9 * weight);
+}
+
+// The troughed conveyor (the belt generator's entries, roll supports by an id range) written
+// back as a scene file reads back equal, every field.
+TEST(CoupledScene, TroughedConveyorSceneWritesBackEqual)
+{
+  const auto file = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() /
+                    "examples/10_conveyor_belt/conveyor_troughed.prm";
+  const app::Scene scene = app::read_scene_file(file);
+  ASSERT_EQ(scene.structures.size(), 1u);
+  const app::StructureSpec &belt = scene.structures[0];
+  EXPECT_EQ(belt.mesh_kind, app::StructureSpec::MeshKind::belt);
+  EXPECT_EQ(belt.trough_angle, 35.0);
+  EXPECT_EQ(belt.idler_positions, (std::vector<double>{1.0, 2.0}));
+  ASSERT_EQ(belt.supports.size(), 8u); // 0, 1, and 6 ... 11 from '6-11: roll'
+  for (std::size_t k = 2; k < 8; ++k)
+    {
+      EXPECT_TRUE(belt.supports[k].roll);
+      EXPECT_EQ(belt.supports[k].boundary_id, 4 + k);
+    }
+  std::ostringstream out;
+  app::write_scene_file(scene, out);
+  EXPECT_EQ(app::compare(scene, app::read_scene_text(out.str(), "written.prm")), "");
 }

@@ -396,6 +396,9 @@ namespace app
   {
     unsigned int boundary_id = 0;
     bool x = true, y = true, z = true;
+    /// An idler roll instead: a compression-only elastic support along each face's normal
+    /// (fem_plugin::RollSupport, StructureSpec::roll_stiffness); x, y, z are then false.
+    bool roll = false;
     bool operator==(const SupportSpec &) const = default;
   };
 
@@ -439,8 +442,9 @@ namespace app
     };
     enum class MeshKind
     {
-      box, ///< lower, upper, cells: boundary ids 0/1 at x = lower/upper, 2/3 in y, 4/5 in z
-      file ///< Gmsh .msh, Abaqus .inp, UCD .ucd through deal.II's GridIn
+      box,  ///< lower, upper, cells: boundary ids 0/1 at x = lower/upper, 2/3 in y, 4/5 in z
+      belt, ///< fem_plugin::BeltGeometry: a flat or troughed belt with its idler stations
+      file  ///< Gmsh .msh, Abaqus .inp, UCD .ucd through deal.II's GridIn
     };
     std::string name = "structure"; ///< unique; the wall's and the output files' name
     Model model = Model::deformable;
@@ -448,14 +452,21 @@ namespace app
     Vector3 lower, upper{1, 1, 1};     ///< box corners [m]
     unsigned int n_x = 1, n_y = 1, n_z = 1; ///< box cells, ≥ 1
     std::string mesh_file;             ///< file; relative to the scene file
+    /// belt (fem_plugin::BeltGeometry): length, developed width, thickness [m], trough angle
+    /// [deg], centre width [m], cells, idler stations [m]
+    double belt_length = 1.0, belt_width = 0.5, belt_thickness = 0.01;
+    double trough_angle = 0.0, centre_width = 0.0; ///< centre width 0: a third of the width
+    unsigned int cells_along = 1, cells_centre = 1, cells_wing = 1;
+    std::vector<double> idler_positions;
+    double idler_contact_length = 0.0;
     unsigned int global_refinements = 0;
     unsigned int degree = 1;           ///< FE_Q degree, 1 or 2
     double young_modulus = 0.0;        ///< E [Pa], > 0
     double poisson_ratio = 0.3;        ///< ν [-], −1 < ν < 0.5
     double density = 0.0;              ///< ρ [kg/m³], > 0
     StructureLaw law = StructureLaw::linear;
-    /// Belt tension T [N] along the box's x axis: the initial stress S₀ₓₓ = T / (its y-z
-    /// cross-section); St. Venant–Kirchhoff and box meshes only.
+    /// Belt tension T [N] along x: the initial stress S₀ₓₓ = T / (the box's y-z cross-section,
+    /// or the belt's); St. Venant–Kirchhoff and box or belt meshes only.
     double pretension = 0.0;
     double rayleigh_mass = 0.0;      ///< α [1/s] of C = αM + βK₀
     double rayleigh_stiffness = 0.0; ///< β [s]
@@ -465,6 +476,8 @@ namespace app
     Vector3 thickness_direction{0, 0, 1};
     std::vector<PatchSpec> patches;  ///< applied in order after the mesh is made
     std::vector<SupportSpec> supports;
+    /// k of the roll supports (SupportSpec::roll) [Pa/m]: force per area per displacement
+    double roll_stiffness = 0.0;
     std::vector<MotionSpec> motions; ///< prescribed displacements and velocities
     std::vector<unsigned int> coupled_boundaries; ///< the faces particles touch
     Vector3 surface_velocity;        ///< conveyor surface velocity of the coupled surface [m/s]

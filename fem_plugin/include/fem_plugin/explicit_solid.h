@@ -72,13 +72,54 @@ namespace fem_plugin
   };
 
   /**
+   * A conveyor belt along x, flat or troughed, one material (id 0).
+   *
+   * The cross-section is the developed width w laid over a three-roll idler set: a flat centre
+   * part of width c (the centre roll) and two wings of width (w − c)/2 inclined by the trough
+   * angle β (the wing rolls). The top surface of the centre part is z = 0, the belt is centred
+   * on y = 0, the tail end is x = 0 and the head end x = length; the thickness h lies below the
+   * top surface, along each part's normal (at the two kinks along the bisector, so that top and
+   * bottom are both exact polylines: the top is w wide, the bottom w + 4 h tan(β/2), the
+   * cross-section's area h (w + 2 h tan(β/2))). With β = 0, or c = w, the belt is a flat strip.
+   *
+   * Cells: `cells_along` along x, `cells_centre` across the centre, `cells_wing` across each
+   * wing and `cells_thickness` through the thickness; every cell lies in one flat part, so the
+   * geometry is exact with straight-sided cells (and stays exact under global refinement).
+   *
+   * Boundary ids: 0 the tail end (x = 0), 1 the head end (x = length), 2 and 3 the belt's edges
+   * (y < 0 and y > 0), 4 the bottom (running side), 5 the top (carrying side), and for idler
+   * station k the bottom faces whose centre lies within idler_contact_length / 2 of
+   * idler_positions[k] along x: 6 + 3k under its centre roll, 7 + 3k under the wing roll at
+   * y < 0, 8 + 3k under the one at y > 0 (a belt whose centre part is its whole width has only
+   * the centre ids).
+   */
+  struct BeltGeometry
+  {
+    double length = 1.0;       ///< along x [m], > 0
+    double width = 0.5;        ///< developed width across the belt [m], > 0
+    double thickness = 0.01;   ///< [m], > 0, < the centre width
+    double trough_angle = 0.0; ///< β, the wings' inclination [rad], 0 ≤ β ≤ π/4; 0: flat wings
+    double centre_width = 0.5; ///< c, the flat centre part [m], 0 < c ≤ width
+    unsigned int cells_along = 1;     ///< ≥ 1
+    unsigned int cells_centre = 1;    ///< ≥ 1
+    unsigned int cells_wing = 1;      ///< ≥ 1 when c < width (unused when c = width)
+    unsigned int cells_thickness = 1; ///< ≥ 1
+    std::vector<double> idler_positions; ///< x of each idler station [m], ascending, inside (0, length)
+    double idler_contact_length = 0.0;   ///< the strip of each station along x [m], > 0 with idlers
+    /// The area of the cross-section, h (w + 2 h tan(β/2)) (h w for a flat belt) [m²]: what a
+    /// belt tension T is spread over (S₀ₓₓ = T / area).
+    double cross_section_area() const;
+  };
+
+  /**
    * Where the mesh comes from.
    *
    * A box is deal.II's subdivided hyper-rectangle with `colorize`: its boundary ids are
    * 0 (x = lower.x), 1 (x = upper.x), 2 (y = lower.y), 3 (y = upper.y), 4 (z = lower.z),
-   * 5 (z = upper.z); every cell has material id 0. A file is read with deal.II's GridIn by its
+   * 5 (z = upper.z); every cell has material id 0. A belt is built by BeltGeometry (its ids
+   * there). A file is read with deal.II's GridIn by its
    * extension: Gmsh `.msh`, Abaqus `.inp`, UCD `.ucd`/`.inp` (`format` overrides the guess);
-   * boundary and material ids are the file's own. Both are then refined `global_refinements`
+   * boundary and material ids are the file's own. All are then refined `global_refinements`
    * times.
    */
   struct MeshSource
@@ -86,9 +127,11 @@ namespace fem_plugin
     enum class Kind
     {
       box,
+      belt,
       file
     };
     Kind kind = Kind::box;
+    BeltGeometry belt;                   ///< for Kind::belt
     dem::Vec3 lower = dem::Vec3::Zero(); ///< box corner [m]
     dem::Vec3 upper = dem::Vec3::Ones(); ///< opposite box corner [m]
     std::array<unsigned int, 3> subdivisions{{1, 1, 1}}; ///< cells along x, y, z
@@ -107,6 +150,22 @@ namespace fem_plugin
     unsigned int boundary_id = 0;
     dem::Vec3 lower = dem::Vec3::Zero(); ///< box corner [m]
     dem::Vec3 upper = dem::Vec3::Zero(); ///< opposite corner [m]
+  };
+
+  /**
+   * A compression-only elastic foundation under the boundary faces of one boundary id: the rolls
+   * of an idler set, which a belt rests on and can lift off. Where a node of such a face moves
+   * into the support, u·n > 0 with n the face's outward normal in the reference configuration,
+   * the support pushes back with the force −k A (u·n) n, A the node's share of the face's area
+   * (∫ φ dA); nothing acts along the face (the rolls turn freely) and nothing once it lifts off.
+   * Each face pushes along its own normal, so the inclined wing rolls of a troughed belt carry
+   * it as they do. The force is part of the internal force, its energy ½ k A (u·n)² part of the
+   * strain energy, and the stable step counts the supports as engaged.
+   */
+  struct RollSupport
+  {
+    unsigned int boundary_id = 0;
+    double stiffness = 0.0; ///< k, force per area per displacement [Pa/m], > 0
   };
 
   /// How the internal force of the small-strain law is applied.
@@ -139,13 +198,16 @@ namespace fem_plugin
    * negligible for a belt's span modes). M* is inverted exactly per column (Sherman–Morrison):
    * a_i = (r_i/m_i + β Ā)/(1+β), Ā the column's mean acceleration, so a step costs one more pass
    * over the dofs. Meant for structures thin along `direction`; on a thick solid it distorts
-   * the dynamics. Each column must lie on one MPI rank (true for meshes one cell thick).
+   * the dynamics. Each column must lie on one MPI rank (true for meshes one cell thick). On a
+   * MeshSource::Kind::belt mesh the columns follow the belt's own thickness (along each part's
+   * normal, so the wings of a troughed belt too) and `direction` is not read.
    */
   struct ThicknessMassScaling
   {
     dem::Vec3 direction = dem::Vec3::Zero(); ///< the thickness direction; zero: off
     double added_mass = 0.0;                 ///< β ≥ 0; 0: off
-    bool active() const { return added_mass > 0.0 && direction.norm() > 0.0; }
+    /// On (for a belt mesh `direction` need not be set).
+    bool active() const { return added_mass > 0.0; }
   };
 
   struct SolidParameters
@@ -160,6 +222,8 @@ namespace fem_plugin
     double rayleigh_stiffness = 0.0;
     dem::Vec3 body_acceleration = dem::Vec3::Zero(); ///< e.g. gravity [m/s²]
     std::vector<DirichletBoundary> dirichlet;
+    /// Compression-only elastic supports (idler rolls), on boundary ids no Dirichlet condition uses.
+    std::vector<RollSupport> roll_supports;
     /// Boundary ids whose faces form the coupled surface that particles touch.
     std::vector<unsigned int> coupled_boundaries;
     /// Initial velocity v(X) [m/s]; empty: at rest.
@@ -205,7 +269,8 @@ namespace fem_plugin
   struct SolidEnergies
   {
     double kinetic = 0.0;            ///< ½ vᵀ M v (M* with ThicknessMassScaling)
-    double strain = 0.0;             ///< ∫ ψ(E) dV (linear: ∫ ½ σ:ε dV), without the S₀ term
+    /// ∫ ψ(E) dV (linear: ∫ ½ σ:ε dV), without the S₀ term, plus the roll supports' ½ k A (u·n)²
+    double strain = 0.0;
     double initial_stress_work = 0.0; ///< ∫ S₀ : E dV: the work against the pretension
     double body_force_work = 0.0;    ///< Σ steps of M b · Δu
     double external_work = 0.0;      ///< Σ steps of f_ext · Δu (coupling and nodal loads)
@@ -301,7 +366,8 @@ namespace fem_plugin
     /// The displacement of the support point nearest to X [m].
     dem::Vec3 displacement_at(const dem::Vec3 &X) const;
     /// The force the Dirichlet boundary `boundary_id` exerts on the solid [N]: the sum over its
-    /// constrained dofs of M a − f_ext − M b + f_int + C v (the residual the constraint absorbs).
+    /// constrained dofs of M a − f_ext − M b + f_int + C v (the residual the constraint absorbs);
+    /// for a RollSupport, the sum of its pushes −k A (u·n) n.
     dem::Vec3 reaction(const unsigned int boundary_id) const;
     /// Total external load last set on the surface nodes [N].
     dem::Vec3 total_surface_load() const;
