@@ -400,4 +400,101 @@ namespace calibration
       }
     return fit;
   }
+  DischargeMeasurement measure_discharge(std::span<const double> times,
+                                         std::span<const double> mass_flow, const double inventory,
+                                         const DischargeSettings &settings)
+  {
+    if (times.size() != mass_flow.size())
+      throw dem::InvalidParameter("discharge measurement: mass flow samples",
+                                  double(mass_flow.size()),
+                                  "one per time (" + std::to_string(times.size()) + ")");
+    if (!(inventory > 0.0))
+      throw dem::InvalidParameter("discharge measurement: inventory", inventory,
+                                  "> 0 kg (the mass in the hopper at the start)");
+    if (!(settings.start_fraction >= 0.0 && settings.start_fraction < settings.end_fraction))
+      throw dem::InvalidParameter("discharge measurement: start fraction", settings.start_fraction,
+                                  "0 <= start fraction < end fraction");
+    if (!(settings.end_fraction <= 1.0))
+      throw dem::InvalidParameter("discharge measurement: end fraction", settings.end_fraction,
+                                  "start fraction < end fraction <= 1");
+    if (!(settings.start_time >= 0.0))
+      throw dem::InvalidParameter("discharge measurement: start time", settings.start_time, ">= 0 s");
+    if (settings.blocks < 2)
+      throw dem::InvalidParameter("discharge measurement: blocks", double(settings.blocks), ">= 2");
+    const std::size_t n = times.size();
+    for (std::size_t i = 1; i < n; ++i)
+      if (!(times[i] > times[i - 1]))
+        throw dem::InvalidParameter("discharge measurement: time of sample " + std::to_string(i),
+                                    times[i], "> the previous sample's time (increasing)");
+    DischargeMeasurement m;
+    // Q(t_i) = Σ ½ (W_{j-1} + W_j)(t_j − t_{j-1}): the mass that passed the plane
+    std::vector<double> q(n, 0.0);
+    for (std::size_t i = 1; i < n; ++i)
+      q[i] = q[i - 1] + 0.5 * (mass_flow[i - 1] + mass_flow[i]) * (times[i] - times[i - 1]);
+    m.discharged_mass = n > 0 ? q.back() : 0.0;
+    const double q_start = settings.start_fraction * inventory;
+    const double q_end = settings.end_fraction * inventory;
+    std::size_t first = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (q[i] >= q_start && times[i] >= settings.start_time)
+        {
+          first = i;
+          break;
+        }
+    if (first + 1 >= n)
+      throw dem::InvalidParameter("discharge measurement: discharged mass", m.discharged_mass,
+                                  ">= start fraction x inventory = " + std::to_string(q_start) +
+                                    " kg after the start time and before the record's end (a jammed orifice, or a run "
+                                    "too short for a steady window)");
+    std::size_t last = n - 1; // inclusive
+    for (std::size_t i = first; i < n; ++i)
+      if (q[i] >= q_end)
+        {
+          last = i;
+          m.window_closed_by_fraction = true;
+          break;
+        }
+    m.window_start = times[first];
+    m.window_end = times[last];
+    m.samples = last - first + 1;
+    if (m.samples < 2 * std::size_t(settings.blocks))
+      throw dem::InvalidParameter("discharge measurement: samples in the steady window",
+                                  double(m.samples),
+                                  ">= 2 per block (" + std::to_string(2 * settings.blocks) +
+                                    "): sample the probe more often");
+    for (unsigned int b = 0; b < settings.blocks; ++b)
+      {
+        const std::size_t lo = first + m.samples * b / settings.blocks;
+        const std::size_t hi = first + m.samples * (b + 1) / settings.blocks;
+        double sum = 0.0;
+        for (std::size_t i = lo; i < hi; ++i)
+          sum += mass_flow[i];
+        m.block_rates.push_back(sum / double(hi - lo));
+      }
+    const std::array<double, 2> me = mean_and_error(m.block_rates);
+    m.rate = me[0];
+    m.uncertainty = me[1];
+    // a trend of the block rates: the least-squares slope β over the block index, with its
+    // standard error from the residuals (n − 2 degrees of freedom)
+    const double nb = double(settings.blocks), xm = 0.5 * (nb - 1.0);
+    double sxx = 0.0, sxy = 0.0;
+    for (unsigned int b = 0; b < settings.blocks; ++b)
+      {
+        sxx += (b - xm) * (b - xm);
+        sxy += (b - xm) * (m.block_rates[b] - m.rate);
+      }
+    const double beta = sxy / sxx;
+    double rss = 0.0;
+    for (unsigned int b = 0; b < settings.blocks; ++b)
+      rss += std::pow(m.block_rates[b] - m.rate - beta * (b - xm), 2);
+    const double beta_error = settings.blocks > 2 ? std::sqrt(rss / (nb - 2.0) / sxx) : 0.0;
+    const double change = beta * (nb - 1.0);
+    if (std::abs(beta) > 4.0 * beta_error && std::abs(change) > 0.05 * std::abs(m.rate))
+      m.warnings.push_back("the rate drifts over the window by " +
+                           std::to_string(100.0 * change / m.rate) + " % (first block " +
+                           std::to_string(m.block_rates.front()) + " kg/s, last " +
+                           std::to_string(m.block_rates.back()) +
+                           " kg/s): not steady; narrow the window's fractions");
+    return m;
+  }
 } // namespace calibration

@@ -173,3 +173,124 @@ TEST(BeverlooFit, RecoversTheConstants)
   noisy[2] = 0.0; // a jammed orifice
   EXPECT_THROW(calibration::fit_beverloo(orifice, noisy, d, rho, g), dem::InvalidParameter);
 }
+
+namespace
+{
+  /// A hopper's mass-flow record sampled every dt: nothing before t0 (the fill settling), then
+  /// w0 + noise until the inventory m0 has left (at t0 + m0/w0), then nothing.
+  void discharge_record(const double w0, const double sigma, const double m0, const double t0,
+                        const double dt, const double t_end, std::mt19937 &rng,
+                        std::vector<double> &t, std::vector<double> &w)
+  {
+    std::normal_distribution<double> noise(0.0, sigma);
+    t.clear();
+    w.clear();
+    for (double s = 0.0; s < t_end; s += dt)
+      {
+        t.push_back(s);
+        w.push_back(s >= t0 && s < t0 + m0 / w0 ? w0 + noise(rng) : 0.0);
+      }
+  }
+} // namespace
+
+// A noiseless record: the rate is w0 exactly, its error 0, and the window opens and closes where
+// Q(t) = w0 (t − t0) reaches 20 % and 70 % of the inventory, t0 + 0.2 m0/w0 and t0 + 0.7 m0/w0
+// (to one sample).
+TEST(DischargeMeasurement, WindowAndRateOfAnExactRecord)
+{
+  const double w0 = 0.25, m0 = 0.5, t0 = 0.3, dt = 1e-3;
+  std::mt19937 rng(1);
+  std::vector<double> t, w;
+  discharge_record(w0, 0.0, m0, t0, dt, 3.0, rng, t, w);
+  const calibration::DischargeMeasurement m = calibration::measure_discharge(t, w, m0);
+  EXPECT_DOUBLE_EQ(m.rate, w0);
+  EXPECT_EQ(m.uncertainty, 0.0);
+  EXPECT_NEAR(m.window_start, t0 + 0.2 * m0 / w0, 1.5 * dt);
+  EXPECT_NEAR(m.window_end, t0 + 0.7 * m0 / w0, 1.5 * dt);
+  EXPECT_TRUE(m.window_closed_by_fraction);
+  EXPECT_NEAR(m.discharged_mass, m0, w0 * dt);
+  EXPECT_EQ(m.block_rates.size(), 5u);
+  EXPECT_TRUE(m.warnings.empty());
+  // a start time later than the start fraction's opens the window itself
+  const calibration::DischargeMeasurement late =
+    calibration::measure_discharge(t, w, m0, {.start_fraction = 0.05, .start_time = 1.0});
+  EXPECT_NEAR(late.window_start, 1.0, 1.5 * dt);
+  EXPECT_NEAR(late.window_end, t0 + 0.7 * m0 / w0, 1.5 * dt);
+  EXPECT_DOUBLE_EQ(late.rate, w0);
+  // ... and one earlier changes nothing
+  EXPECT_NEAR(calibration::measure_discharge(t, w, m0, {.start_time = 0.1}).window_start,
+              t0 + 0.2 * m0 / w0, 1.5 * dt);
+}
+
+// White noise of standard deviation σ on w0, N samples in the window: the block averages' standard
+// error estimates σ/√N. Over 400 records, the mean squared error estimate is σ²/N within 10 %, the
+// scatter of the measured rates about w0 is σ/√N within 10 %, and the t-statistic
+// (W − w0)/error, with 4 degrees of freedom, lies within ±1 for P(|t₄| < 1) = 62.6 % of them
+// (within 5 %).
+TEST(DischargeMeasurement, BlockAverageErrorMatchesWhiteNoise)
+{
+  const double w0 = 0.1, sigma = 0.05, m0 = 0.2, t0 = 0.2, dt = 2e-3;
+  std::mt19937 rng(2);
+  std::vector<double> t, w;
+  double mean_var = 0.0, scatter = 0.0, inside = 0.0;
+  std::size_t n_samples = 0;
+  const int records = 400;
+  for (int r = 0; r < records; ++r)
+    {
+      discharge_record(w0, sigma, m0, t0, dt, 3.0, rng, t, w);
+      const calibration::DischargeMeasurement m = calibration::measure_discharge(t, w, m0);
+      n_samples = m.samples;
+      mean_var += m.uncertainty * m.uncertainty / records;
+      scatter += (m.rate - w0) * (m.rate - w0) / records;
+      inside += std::abs(m.rate - w0) < m.uncertainty ? 1.0 / records : 0.0;
+    }
+  // the window holds 50 % of m0 at w0: 0.5 m0/w0/dt samples, the noise moves its ends a little
+  EXPECT_NEAR(double(n_samples), 0.5 * m0 / w0 / dt, 0.1 * 0.5 * m0 / w0 / dt);
+  const double expected = sigma * sigma / double(n_samples);
+  EXPECT_NEAR(mean_var / expected, 1.0, 0.1);
+  EXPECT_NEAR(scatter / expected, 1.0, 0.15);
+  EXPECT_NEAR(inside, 0.626, 0.05);
+}
+
+// A rate that falls by a quarter per second is reported as not steady; a run too short for a
+// window, a record of mismatched lengths, times that go back and bad settings are refused.
+TEST(DischargeMeasurement, DriftWarnsAndBadRecordsAreRefused)
+{
+  std::vector<double> t, w;
+  for (int i = 0; i < 2000; ++i)
+    {
+      t.push_back(i * 1e-3);
+      w.push_back(0.2 * (1.0 - 0.5 * i / 2000.0));
+    }
+  const calibration::DischargeMeasurement m = calibration::measure_discharge(t, w, 0.5);
+  EXPECT_FALSE(m.window_closed_by_fraction); // 0.3 kg of 0.5 passed: the record ends first
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_NE(m.warnings[0].find("drifts"), std::string::npos);
+  // the white-noise records of the test above: a steady rate; |t₃| > 4 in 2.8 % of them
+  std::mt19937 rng(3);
+  std::vector<double> tn, wn;
+  int warned = 0;
+  for (int r = 0; r < 100; ++r)
+    {
+      discharge_record(0.1, 0.05, 0.2, 0.2, 2e-3, 3.0, rng, tn, wn);
+      warned += !calibration::measure_discharge(tn, wn, 0.2).warnings.empty();
+    }
+  EXPECT_LE(warned, 8);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 10.0), dem::InvalidParameter); // jammed
+  std::vector<double> shorter(w.begin(), w.end() - 1);
+  EXPECT_THROW(calibration::measure_discharge(t, shorter, 0.4), dem::InvalidParameter);
+  std::vector<double> back = t;
+  back[10] = back[9];
+  EXPECT_THROW(calibration::measure_discharge(back, w, 0.4), dem::InvalidParameter);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.0), dem::InvalidParameter);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.4, {.start_fraction = 0.5, .end_fraction = 0.4}),
+               dem::InvalidParameter);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.4, {.end_fraction = 1.5}),
+               dem::InvalidParameter);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.4, {.blocks = 1}), dem::InvalidParameter);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.4, {.start_time = -1.0}), dem::InvalidParameter);
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.4, {.start_time = 5.0}), dem::InvalidParameter);
+  // 0.2 .. 0.201 of 0.4 kg pass in 2 ms: 3 samples, fewer than 2 per block
+  EXPECT_THROW(calibration::measure_discharge(t, w, 0.4, {.start_fraction = 0.2, .end_fraction = 0.201}),
+               dem::InvalidParameter);
+}

@@ -152,4 +152,53 @@ namespace calibration
   BeverlooFit fit_beverloo(std::span<const double> orifice_diameters,
                            std::span<const double> mass_flow_rates, double particle_diameter,
                            double bulk_density, double g = 9.81);
+
+  /// Settings of measure_discharge(): the steady window and its blocks.
+  struct DischargeSettings
+  {
+    /// The window opens when this share of the inventory has passed the plane (the start
+    /// transient: the fill settling and the flow setting up before it), 0 <= start < end.
+    double start_fraction = 0.2;
+    /// ... and not before this time [s], >= 0: a fill that starts with the orifice open
+    /// collapses onto the floor first, and a large orifice passes its start fraction during the
+    /// collapse.
+    double start_time = 0.0;
+    /// It closes when this share has passed (or at the record's end, if earlier): a
+    /// flat-bottomed hopper's rate falls once the bed is shallower than about its orifice,
+    /// start < end <= 1.
+    double end_fraction = 0.7;
+    unsigned int blocks = 5; ///< block averages over the window, >= 2
+  };
+
+  /// What measure_discharge() read off a mass-flow record.
+  struct DischargeMeasurement
+  {
+    double rate = 0.0;        ///< steady discharge rate W: the mean of the block rates [kg/s]
+    double uncertainty = 0.0; ///< standard error of the block rates [kg/s]
+    std::vector<double> block_rates;       ///< [kg/s]
+    double window_start = 0.0, window_end = 0.0; ///< the steady window [s]
+    bool window_closed_by_fraction = false; ///< false: the record ended before end_fraction
+    double discharged_mass = 0.0;  ///< ∫ W dt over the whole record (trapezoidal) [kg]
+    std::size_t samples = 0;       ///< samples inside the window
+    std::vector<std::string> warnings;
+  };
+
+  /**
+   * The steady discharge rate of a hopper from the mass flow W(t_i) through a plane below its
+   * orifice (a `mass_flow` probe's rows). The discharged mass Q(t) = ∫ W dt (trapezoidal rule)
+   * sets the steady window: from Q = start_fraction·inventory (or t = start_time if later) to
+   * Q = end_fraction·inventory (or the last sample). The window's samples are cut into `blocks` consecutive blocks of equal
+   * count; the rate is the mean of the block means and its uncertainty their standard error
+   * s/√n (block averaging: blocks longer than the flow's correlation time make the block means
+   * independent). A warning when the block rates have a trend (a least-squares slope over the block index
+   * beyond four of its standard errors: with 5 blocks a steady rate's noise
+   * passes that in 2.8 % of records, P(|t₃| > 4)) that changes the rate by more than 5 % over the window
+   * (a rate that is not steady). Throws dem::InvalidParameter for spans of different
+   * length, times not increasing, a non-positive inventory, settings out of range, a record that
+   * never reaches start_fraction of the inventory or start_time (a jammed orifice or too short a run), or
+   * fewer than two samples per block.
+   */
+  DischargeMeasurement measure_discharge(std::span<const double> times,
+                                         std::span<const double> mass_flow, double inventory,
+                                         const DischargeSettings &settings = {});
 } // namespace calibration
