@@ -2,6 +2,7 @@
 /// The `demfem` command: a thin dispatcher over the app library.
 
 #include <app/calibrate.h>
+#include <app/hopper.h>
 #include <app/input_error.h>
 #include <app/keyword_deck.h>
 #include <app/output.h>
@@ -31,6 +32,7 @@ namespace
       "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
       "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
       "       demfem sweep <config.prm>       (one numerical setting: speed against error)\n"
+      "       demfem hopper <config.prm>      (hopper discharge against orifice size, Beverloo fit)\n"
       "       demfem --print-parameters\n"
       "       demfem --help\n"
       "exit status: 0 success, 1 bad input or failed output, 2 bad command line, 3 blow-up,\n"
@@ -243,7 +245,7 @@ int dispatch(int argc, char **argv)
         return check(rest);
       if (command == "import")
         return import(rest);
-      if (command == "calibrate" || command == "sweep")
+      if (command == "calibrate" || command == "sweep" || command == "hopper")
         {
           if (rest.size() != 1)
             throw UsageError(command + " needs exactly one configuration file");
@@ -251,6 +253,8 @@ int dispatch(int argc, char **argv)
           std::error_code ec;
           const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
           const std::filesystem::path exe = ec ? std::filesystem::path(argv[0]) : self;
+          if (command == "hopper")
+            return app::hopper(rest[0], exe, std::cerr);
           return command == "calibrate" ? app::calibrate(rest[0], exe, std::cerr)
                                         : app::sweep(rest[0], exe, std::cerr);
         }
