@@ -412,6 +412,19 @@ namespace app
     const std::vector<double> &t = column(flow, "time", ff);
     r.discharge = calibration::measure_discharge(t, column(flow, "mass_flow_kg_per_s", ff),
                                                  r.inventory, spec.discharge);
+    {
+      const std::vector<double> &th = column(hopper, "time", hf);
+      auto nearest = [&](const double time) {
+        return std::size_t(std::min_element(th.begin(), th.end(),
+                                            [&](const double a, const double b) {
+                                              return std::abs(a - time) < std::abs(b - time);
+                                            }) -
+                           th.begin());
+      };
+      const std::size_t i0 = nearest(r.discharge.window_start), i1 = nearest(r.discharge.window_end);
+      if (i1 > i0)
+        r.silo_rate = -(mass[i1] - mass[i0]) / (th[i1] - th[i0]);
+    }
     const auto bulk = read_columns(bf);
     const std::vector<double> &tb = column(bulk, "time", bf);
     const std::vector<double> &mb = column(bulk, "mass_kg", bf);
@@ -490,7 +503,8 @@ namespace app
           {
             HopperRun r = measure_hopper_run(jobs[k].directory, scenes[k], cfg.spec, D);
             log << "  D = " << format(D * 1e3) << " mm: W = " << format(r.discharge.rate) << " +- "
-                << format(r.discharge.uncertainty) << " kg/s over t = "
+                << format(r.discharge.uncertainty) << " kg/s (the silo's loss: "
+                << format(r.silo_rate) << " kg/s) over t = "
                 << format(r.discharge.window_start, "%.3f") << " .. "
                 << format(r.discharge.window_end, "%.3f") << " s; rho_b = "
                 << format(r.bulk_density, "%.1f") << " kg/m^3; " << format(r.remaining)
@@ -510,7 +524,7 @@ namespace app
       std::ostringstream csv;
       csv << "orifice_diameter_m,rate_kg_per_s,rate_error_kg_per_s,window_start_s,window_end_s,"
              "bulk_density_kg_per_m3,particle_diameter_m,inventory_kg,remaining_kg,"
-             "discharged_by_probe_kg\n";
+             "discharged_by_probe_kg,silo_loss_rate_kg_per_s\n";
       for (const HopperRun &r : measured)
         csv << format(r.orifice_diameter, "%.17g") << ',' << format(r.discharge.rate, "%.17g")
             << ',' << format(r.discharge.uncertainty, "%.17g") << ','
@@ -518,7 +532,8 @@ namespace app
             << format(r.discharge.window_end, "%.17g") << ',' << format(r.bulk_density, "%.17g")
             << ',' << format(r.particle_diameter, "%.17g") << ',' << format(r.inventory, "%.17g")
             << ',' << format(r.remaining, "%.17g") << ','
-            << format(r.discharge.discharged_mass, "%.17g") << '\n';
+            << format(r.discharge.discharged_mass, "%.17g") << ','
+            << format(r.silo_rate, "%.17g") << '\n';
       write_file_atomically(cfg.output / "discharge.csv", csv.str());
     }
     if (measured.size() < 2)
@@ -566,13 +581,14 @@ namespace app
        << " kg/m^3 (mean over the orifices, measured in the silo) and d = "
        << format(d * 1e3, "%.4g") << " mm (mass-equivalent mean diameter); RMS misfit "
        << format(100.0 * fit.rms_relative, "%.2f") << " %.\n\n![Beverloo](beverloo.png)\n\n"
-       << "| D [mm] | D/d | W [kg/s] | +- | window [s] | rho_b [kg/m^3] | inventory [kg] | left "
-          "[kg] | passed the probe [kg] |\n|---|---|---|---|---|---|---|---|---|\n";
+       << "| D [mm] | D/d | W [kg/s] | +- | the silo's loss rate [kg/s] | window [s] | rho_b "
+          "[kg/m^3] | inventory [kg] | left [kg] | passed the probe [kg] |\n"
+          "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const HopperRun &r : measured)
       md << "| " << format(r.orifice_diameter * 1e3, "%.4g") << " | "
          << format(r.orifice_diameter / r.particle_diameter, "%.3g") << " | "
          << format(r.discharge.rate, "%.5g") << " | " << format(r.discharge.uncertainty, "%.2g")
-         << " | " << format(r.discharge.window_start, "%.3f") << " .. "
+         << " | " << format(r.silo_rate, "%.5g") << " | " << format(r.discharge.window_start, "%.3f") << " .. "
          << format(r.discharge.window_end, "%.3f") << (r.discharge.window_closed_by_fraction ? "" : " (run ended)")
          << " | " << format(r.bulk_density, "%.1f") << " | " << format(r.inventory, "%.4g")
          << " | " << format(r.remaining, "%.4g") << " | "

@@ -114,7 +114,8 @@ TEST(Hopper, OrificePlateHasTheHolesArea)
 //   top through the orifice's area A = π D²/4);
 // - the mass that passed the probe plane, ∫ W dt, is the mass the silo lost, inventory minus
 //   what remains less the spheres in flight between the floor and the plane, to 2 % plus the
-//   mass of 2 spheres (the slab estimator's own noise);
+//   mass of 2 spheres (the slab estimator's own noise), and the silo's loss rate over the
+//   window is W;
 // - the inventory is the 700 spheres' mass, ρ (4/3) π r³ each.
 TEST(Hopper, TinySiloDischargesWithAMassBalance)
 {
@@ -165,10 +166,14 @@ TEST(Hopper, TinySiloDischargesWithAMassBalance)
     if (x.z() < 0.0 && x.z() > z_probe)
       in_flight += m1;
   EXPECT_NEAR(r.discharge.discharged_mass, lost - in_flight, 0.02 * lost + 2.0 * m1);
+  // the silo's own loss rate over the window is the probe's W, within 3 of W's errors and the
+  // mass of 3 spheres in flight over the window's length
+  const double span = r.discharge.window_end - r.discharge.window_start;
+  EXPECT_NEAR(r.silo_rate, w, 3.0 * r.discharge.uncertainty + 3.0 * m1 / span);
   std::printf("W = %g +- %g kg/s (free-fall bound %g), rho_b = %g kg/m^3, passed the probe %g kg, "
-              "silo lost %g kg, %g kg in flight\n",
+              "silo lost %g kg, %g kg in flight, silo's loss rate %g kg/s\n",
               w, r.discharge.uncertainty, bound, r.bulk_density, r.discharge.discharged_mass, lost,
-              in_flight);
+              in_flight, r.silo_rate);
 }
 
 // `demfem hopper` with one orifice is refused before any run, naming the entry and its line.

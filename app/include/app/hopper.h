@@ -35,15 +35,16 @@
 /// infinite cylinder wall (the silo) of the silo diameter along z. The fill is a random
 /// `fill_cylinder` insertion of `Particles` spheres in the silo between z = 0 and the fill
 /// height, at t = 0, with the orifice open: the bed collapses onto the floor while the first
-/// particles leave, and the start fraction of the window leaves that transient out (the rate of a
-/// flat-bottomed silo does not depend on the head once the bed is deeper than about the silo
-/// diameter, Beverloo 1961, so no gate is needed). Probes: `flow` (mass flow through
+/// particles leave, and the window's start time and fraction leave that transient out (the rate
+/// of a flat-bottomed silo depends little on the head while the bed is deeper than the orifice
+/// is wide: Beverloo's law has no height in it, so no gate is needed). Probes: `flow` (mass flow through
 /// z = −(D/2 + 4 r_max), slab 4 r_max), `hopper` (the mass of the centres above the floor) and
 /// `bulk` (the mass in the silo's cross-section between a quarter and half of the expected bed
 /// height: the bulk density). An outlet removes the particles below z = −(D + 20 r_max).
-/// Gravity must point along −z. Unless the scene sets them, each run has one thread (the orifices
-/// run in parallel processes) and a Verlet skin of 0.6 r_max (the falling fill). The walls take the coupling card (and material) of the scene
-/// file's first wall, or its particle card when it has no wall.
+/// Gravity must point along −z. Unless the scene sets them, each run has one thread (the
+/// orifices run in parallel processes) and a Verlet skin of 0.6 r_max (the falling fill). The
+/// walls take the coupling card (and material) of the scene file's first wall, or its particle
+/// card when it has no wall.
 
 #include <app/scene.h>
 
@@ -104,6 +105,10 @@ namespace app
     calibration::DischargeMeasurement discharge; ///< W and its window
     double inventory = 0.0;        ///< mass in the silo at t = 0 [kg]
     double remaining = 0.0;        ///< mass in the silo at the run's end [kg]
+    /// The silo's own loss rate over the steady window, −ΔM/Δt of the `hopper` probe's mass
+    /// between the rows nearest to the window's ends [kg/s]: an independent check of W (the
+    /// two differ by the change of the mass in flight between the floor and the probe plane).
+    double silo_rate = 0.0;
     double particle_diameter = 0.0; ///< mass-equivalent mean diameter of the fill [m]
     double bulk_density = 0.0;      ///< ρ_b over the first quarter of the window [kg/m³]
     double bulk_density_error = 0.0; ///< its standard deviation over those samples [kg/m³]
@@ -115,7 +120,7 @@ namespace app
    * `bulk` probe CSVs in `directory`: the inventory and the mean particle mass (so the
    * mass-equivalent diameter (6 m̄/(π ρ))^{1/3}, ρ of the fill's material) from the first
    * `hopper` row, W from `flow` by
-   * measure_discharge(), ρ_b as the `bulk` box's mass over its volume π (D_s/2)² Δz. Throws
+   * measure_discharge(), the silo's loss rate over the same window from `hopper`, ρ_b as the `bulk` box's mass over its volume π (D_s/2)² Δz. Throws
    * std::runtime_error naming the file for a missing or malformed CSV, dem::InvalidParameter
    * from measure_discharge() (a jammed orifice, too short a run).
    */
