@@ -194,3 +194,72 @@ TEST(Hopper, OneOrificeIsRefused)
   EXPECT_NE(err.str().find("hopper.prm:3: Hopper/Orifice diameters"), std::string::npos) << err.str();
   EXPECT_FALSE(fs::exists(dir / "output")) << "nothing is written for a refused configuration";
 }
+
+// `demfem hopper` end to end on two orifices of a 45 mm silo: exit 0, one discharge.csv row per
+// orifice, and the reported C and k, with the ρ_b and d of discharge.csv, put Beverloo's curve
+// through both measured rates (two points determine the line exactly: the report, the CSV and
+// the fit agree);
+// a second call finds both runs cached.
+TEST(Hopper, CommandFitsTwoOrificesAndCachesItsRuns)
+{
+  demfem_test::UniqueDir dir;
+  std::ofstream(dir / "material.prm") << material_scene;
+  std::ofstream(dir / "hopper.prm") << R"(subsection Hopper
+  set Output directory  = out
+  set Scene             = material.prm
+  set Orifice diameters = 0.02, 0.025
+  set Silo diameter     = 0.045
+  set Particles         = 700
+  set Fill height       = 0.1
+  set End time          = 0.6
+  set Probe interval    = 10
+  set Start time        = 0.25
+  set Start fraction    = 0.05
+end
+)";
+  auto run = [&](std::string &err) {
+    const std::string cmd = "cd '" + dir.path().string() + "' && '" +
+                            demfem_executable().string() + "' hopper hopper.prm 2> err.txt";
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(dir / "err.txt");
+    std::stringstream s;
+    s << in.rdbuf();
+    err = s.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  std::string err;
+  ASSERT_EQ(run(err), 0) << err;
+  EXPECT_NE(err.find("2 orifices, 0 cached, 2 to run"), std::string::npos) << err;
+  // C and k as the report states them
+  std::ifstream report(dir / "out" / "report.md");
+  std::stringstream md;
+  md << report.rdbuf();
+  const std::string text = md.str();
+  const std::size_t c_at = text.find("**C = "), k_at = text.find(", k = ", c_at);
+  ASSERT_NE(c_at, std::string::npos) << text;
+  ASSERT_NE(k_at, std::string::npos) << text;
+  const double c = std::stod(text.substr(c_at + 6)), k = std::stod(text.substr(k_at + 6));
+  // the rows: D, W, ..., rho_b (column 6), d (column 7)
+  std::ifstream csv(dir / "out" / "discharge.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(csv, line))
+    {
+      std::vector<double> v;
+      std::stringstream s(line);
+      for (std::string x; std::getline(s, x, ',');)
+        v.push_back(std::stod(x));
+      rows.push_back(v);
+    }
+  ASSERT_EQ(rows.size(), 2u);
+  const double rho_b = 0.5 * (rows[0][5] + rows[1][5]), d = 0.5 * (rows[0][6] + rows[1][6]);
+  for (const auto &row : rows)
+    {
+      const double beverloo = c * rho_b * std::sqrt(9.81) * std::pow(row[0] - k * d, 2.5);
+      EXPECT_NEAR(beverloo / row[1], 1.0, 0.01) << "D = " << row[0];
+    }
+  EXPECT_TRUE(fs::exists(dir / "out" / "beverloo.gp"));
+  ASSERT_EQ(run(err), 0) << err;
+  EXPECT_NE(err.find("2 orifices, 2 cached, 0 to run"), std::string::npos) << err;
+}
