@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -103,6 +104,7 @@ namespace app
     {
       fs::path output = "output/hopper";
       unsigned int jobs = 2;
+      unsigned int seeds = 1; ///< replicates per orifice, seeds Random seed, +1, ...
       fs::path scene;
       HopperSpec spec;
     };
@@ -114,7 +116,7 @@ namespace app
       std::set<std::string> known;
       for (const char *e : {"Output directory", "Jobs", "Scene", "Orifice diameters",
                             "Silo diameter", "Particles", "Fill height", "End time",
-                            "Probe interval", "VTU interval", "Start time", "Start fraction", "End fraction",
+                            "Probe interval", "VTU interval", "Seeds", "Start time", "Start fraction", "End fraction",
                             "Blocks"})
         known.insert(h + e);
       const PrmConfig t(file, sections, known);
@@ -126,6 +128,7 @@ namespace app
         throw InputError(name, t.line(h + "Output directory"), h + "Output directory", "",
                          "empty", "a directory, relative to the working directory");
       cfg.jobs = unsigned(t.integer(h + "Jobs", 2, 1, 64, "1 <= Jobs <= 64"));
+      cfg.seeds = unsigned(t.integer(h + "Seeds", 1, 1, 100, "1 <= Seeds <= 100"));
       const std::string scene = t.text(h + "Scene", "");
       if (scene.empty())
         throw InputError(name, t.line(h + "Scene"), h + "Scene", "", "not set",
@@ -469,31 +472,43 @@ namespace app
                                material.gravity.y * material.gravity.y +
                                material.gravity.z * material.gravity.z);
 
-    // one run per orifice, every scene checked before any run starts
+    // one run per orifice and seed, every scene checked before any run starts
     std::vector<runs::Job> jobs;
     std::vector<Scene> scenes;
+    std::vector<double> run_orifice;
+    std::vector<std::uint64_t> run_seed;
     const fs::path plates = fs::absolute(cfg.output / "plates");
     for (const double D : cfg.spec.orifice_diameters)
       {
         const fs::path stl = plates / ("plate-D" + format(D * 1e3, "%.4g") + "mm.stl");
         write_orifice_plate_stl(stl, 0.5 * cfg.spec.silo_diameter + 2.0 * largest_radius(material), D);
-        const Scene s = hopper_scene(material, cfg.spec, D, stl);
-        scenes.push_back(s);
-        jobs.push_back(runs::make_job(s, cfg.output / "runs", "hopper",
-                                      "orifice D = " + format(D) + " m"));
+        for (unsigned int k = 0; k < cfg.seeds; ++k)
+          {
+            Scene s = hopper_scene(material, cfg.spec, D, stl);
+            s.seed = material.seed + k;
+            scenes.push_back(s);
+            run_orifice.push_back(D);
+            run_seed.push_back(s.seed);
+            jobs.push_back(runs::make_job(s, cfg.output / "runs", "hopper",
+                                          "orifice D = " + format(D) + " m" +
+                                            (cfg.seeds > 1 ? ", seed " + std::to_string(s.seed) : "")));
+          }
       }
     const std::size_t cached = std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
-    log << "demfem hopper: " << jobs.size() << " orifices, " << cached << " cached, "
+    log << "demfem hopper: " << cfg.spec.orifice_diameters.size() << " orifices"
+        << (cfg.seeds > 1 ? " x " + std::to_string(cfg.seeds) + " seeds" : "") << ", " << cached
+        << " cached, "
         << jobs.size() - cached << " to run, " << cfg.jobs << " at once; " << cfg.spec.particles
         << " particles, " << format(cfg.spec.end_time) << " s each\n";
     if (runs::run_jobs(jobs, exe, cfg.jobs, "hopper", log) == 130)
       return 130;
 
-    std::vector<HopperRun> measured;
+    std::vector<HopperRun> each; // every measured run
+    std::vector<std::uint64_t> each_seed;
     std::vector<std::string> failures, warnings;
     for (std::size_t k = 0; k < jobs.size(); ++k)
       {
-        const double D = cfg.spec.orifice_diameters[k];
+        const double D = run_orifice[k];
         if (jobs[k].failed)
           {
             failures.push_back("D = " + format(D) + " m: " + jobs[k].failure);
@@ -502,7 +517,8 @@ namespace app
         try
           {
             HopperRun r = measure_hopper_run(jobs[k].directory, scenes[k], cfg.spec, D);
-            log << "  D = " << format(D * 1e3) << " mm: W = " << format(r.discharge.rate) << " +- "
+            log << "  D = " << format(D * 1e3) << " mm"
+                << (cfg.seeds > 1 ? ", seed " + std::to_string(run_seed[k]) : "") << ": W = " << format(r.discharge.rate) << " +- "
                 << format(r.discharge.uncertainty) << " kg/s (the silo's loss: "
                 << format(r.silo_rate) << " kg/s) over t = "
                 << format(r.discharge.window_start, "%.3f") << " .. "
@@ -511,7 +527,8 @@ namespace app
                 << " of " << format(r.inventory) << " kg left in the silo\n";
             for (const std::string &w : r.discharge.warnings)
               warnings.push_back("D = " + format(D) + " m: " + w);
-            measured.push_back(r);
+            each.push_back(r);
+            each_seed.push_back(run_seed[k]);
           }
         catch (const std::exception &e)
           {
@@ -519,13 +536,54 @@ namespace app
             log << "demfem hopper: warning: " << failures.back() << "\n";
           }
       }
+    // per orifice: one run as measured, or the replicates' means with W's error their standard
+    // error s/√n (the scatter between seeds, which the block averages of one run do not see)
+    std::vector<HopperRun> measured;
+    std::vector<unsigned int> replicates;
+    for (const double D : cfg.spec.orifice_diameters)
+      {
+        std::vector<const HopperRun *> of;
+        for (const HopperRun &r : each)
+          if (r.orifice_diameter == D)
+            of.push_back(&r);
+        if (of.empty())
+          continue;
+        HopperRun m = *of.front();
+        const double n = double(of.size());
+        if (of.size() > 1)
+          {
+            m.discharge.rate = m.silo_rate = m.bulk_density = m.remaining = m.particle_diameter = 0.0;
+            m.discharge.discharged_mass = 0.0;
+            for (const HopperRun *r : of)
+              {
+                m.discharge.rate += r->discharge.rate / n;
+                m.silo_rate += r->silo_rate / n;
+                m.bulk_density += r->bulk_density / n;
+                m.remaining += r->remaining / n;
+                m.particle_diameter += r->particle_diameter / n;
+                m.discharge.discharged_mass += r->discharge.discharged_mass / n;
+                m.discharge.window_start = std::min(m.discharge.window_start, r->discharge.window_start);
+                m.discharge.window_end = std::max(m.discharge.window_end, r->discharge.window_end);
+                m.discharge.window_closed_by_fraction =
+                  m.discharge.window_closed_by_fraction && r->discharge.window_closed_by_fraction;
+              }
+            double ss = 0.0;
+            for (const HopperRun *r : of)
+              ss += std::pow(r->discharge.rate - m.discharge.rate, 2);
+            m.discharge.uncertainty = std::sqrt(ss / (n - 1.0) / n);
+          }
+        measured.push_back(m);
+        replicates.push_back(unsigned(of.size()));
+      }
     fs::create_directories(cfg.output);
     {
       std::ostringstream csv;
       csv << "orifice_diameter_m,rate_kg_per_s,rate_error_kg_per_s,window_start_s,window_end_s,"
              "bulk_density_kg_per_m3,particle_diameter_m,inventory_kg,remaining_kg,"
-             "discharged_by_probe_kg,silo_loss_rate_kg_per_s\n";
-      for (const HopperRun &r : measured)
+             "discharged_by_probe_kg,silo_loss_rate_kg_per_s,seed\n";
+      for (std::size_t i = 0; i < each.size(); ++i)
+        {
+        const HopperRun &r = each[i];
         csv << format(r.orifice_diameter, "%.17g") << ',' << format(r.discharge.rate, "%.17g")
             << ',' << format(r.discharge.uncertainty, "%.17g") << ','
             << format(r.discharge.window_start, "%.17g") << ','
@@ -533,7 +591,8 @@ namespace app
             << ',' << format(r.particle_diameter, "%.17g") << ',' << format(r.inventory, "%.17g")
             << ',' << format(r.remaining, "%.17g") << ','
             << format(r.discharge.discharged_mass, "%.17g") << ','
-            << format(r.silo_rate, "%.17g") << '\n';
+            << format(r.silo_rate, "%.17g") << ',' << each_seed[i] << '\n';
+        }
       write_file_atomically(cfg.output / "discharge.csv", csv.str());
     }
     if (measured.size() < 2)
@@ -574,7 +633,12 @@ namespace app
        << format(100 * cfg.spec.discharge.start_fraction) << " % (and t >= "
        << format(cfg.spec.discharge.start_time) << " s) to "
        << format(100 * cfg.spec.discharge.end_fraction)
-       << " % of the inventory discharged; +- the block averages' standard error.\n\n"
+       << " % of the inventory discharged; +- "
+       << (cfg.seeds > 1 ? "the standard error of the rates of " + std::to_string(cfg.seeds) +
+                             " seeds (random fills) per orifice, their means in the table (an "
+                             "orifice with one successful run: its block averages' standard error)"
+                         : std::string("the block averages' standard error"))
+       << ".\n\n"
        << "## Beverloo fit\n\nW = C rho_b sqrt(g) (D - k d)^(5/2): **C = " << format(fit.c, "%.4f")
        << " +- " << format(fit.c_error, "%.4f") << ", k = " << format(fit.k, "%.3f") << " +- "
        << format(fit.k_error, "%.3f") << "**, with rho_b = " << format(rho_b, "%.1f")
@@ -582,9 +646,12 @@ namespace app
        << format(d * 1e3, "%.4g") << " mm (mass-equivalent mean diameter); RMS misfit "
        << format(100.0 * fit.rms_relative, "%.2f") << " %.\n\n![Beverloo](beverloo.png)\n\n"
        << "| D [mm] | D/d | W [kg/s] | +- | the silo's loss rate [kg/s] | window [s] | rho_b "
-          "[kg/m^3] | inventory [kg] | left [kg] | passed the probe [kg] |\n"
-          "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const HopperRun &r : measured)
+          "[kg/m^3] | inventory [kg] | left [kg] | passed the probe [kg] |"
+       << (cfg.seeds > 1 ? " runs |" : "") << "\n|---|---|---|---|---|---|---|---|---|---|"
+       << (cfg.seeds > 1 ? "---|" : "") << "\n";
+    for (std::size_t i = 0; i < measured.size(); ++i)
+      {
+      const HopperRun &r = measured[i];
       md << "| " << format(r.orifice_diameter * 1e3, "%.4g") << " | "
          << format(r.orifice_diameter / r.particle_diameter, "%.3g") << " | "
          << format(r.discharge.rate, "%.5g") << " | " << format(r.discharge.uncertainty, "%.2g")
@@ -592,7 +659,9 @@ namespace app
          << format(r.discharge.window_end, "%.3f") << (r.discharge.window_closed_by_fraction ? "" : " (run ended)")
          << " | " << format(r.bulk_density, "%.1f") << " | " << format(r.inventory, "%.4g")
          << " | " << format(r.remaining, "%.4g") << " | "
-         << format(r.discharge.discharged_mass, "%.4g") << " |\n";
+         << format(r.discharge.discharged_mass, "%.4g") << " |"
+         << (cfg.seeds > 1 ? " " + std::to_string(replicates[i]) + " |" : "") << "\n";
+      }
     if (!failures.empty() || !warnings.empty())
       {
         md << "\n## Failures and warnings\n\n";

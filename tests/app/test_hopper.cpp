@@ -198,8 +198,8 @@ TEST(Hopper, OneOrificeIsRefused)
 // `demfem hopper` end to end on two orifices of a 45 mm silo: exit 0, one discharge.csv row per
 // orifice, and the reported C and k, with the ρ_b and d of discharge.csv, put Beverloo's curve
 // through both measured rates (two points determine the line exactly: the report, the CSV and
-// the fit agree);
-// a second call finds both runs cached.
+// the fit agree); a second call finds both runs cached; a third with two seeds runs only the
+// new seed's and reports the replicates' mean and standard error.
 TEST(Hopper, CommandFitsTwoOrificesAndCachesItsRuns)
 {
   demfem_test::UniqueDir dir;
@@ -262,4 +262,42 @@ end
   EXPECT_TRUE(fs::exists(dir / "out" / "beverloo.gp"));
   ASSERT_EQ(run(err), 0) << err;
   EXPECT_NE(err.find("2 orifices, 2 cached, 0 to run"), std::string::npos) << err;
+
+  // a second seed per orifice: the first seed's runs are the cached ones, W is the mean of the
+  // two replicates, ± their standard error |W1 − W2| / 2
+  {
+    std::ifstream in(dir / "hopper.prm");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string t = text.str();
+    t.replace(t.find("end\n"), 4, "  set Seeds = 2\nend\n");
+    std::ofstream(dir / "hopper.prm") << t;
+  }
+  ASSERT_EQ(run(err), 0) << err;
+  EXPECT_NE(err.find("2 orifices x 2 seeds, 2 cached, 2 to run"), std::string::npos) << err;
+  std::ifstream csv2(dir / "out" / "discharge.csv");
+  std::getline(csv2, line);
+  std::vector<std::vector<double>> runs;
+  while (std::getline(csv2, line))
+    {
+      std::vector<double> v;
+      std::stringstream s(line);
+      for (std::string x; std::getline(s, x, ',');)
+        v.push_back(std::stod(x));
+      runs.push_back(v);
+    }
+  ASSERT_EQ(runs.size(), 4u); // D1 seeds 4, 5; D2 seeds 4, 5
+  EXPECT_EQ(runs[0][1], rows[0][1]); // the cached run of seed 4 measures as before
+  EXPECT_EQ(runs[0][11], 4.0);
+  EXPECT_EQ(runs[1][11], 5.0);
+  EXPECT_NE(runs[1][1], runs[0][1]); // another random fill, another rate
+  std::ifstream report2(dir / "out" / "report.md");
+  std::stringstream md2;
+  md2 << report2.rdbuf();
+  const double w_mean = 0.5 * (runs[0][1] + runs[1][1]);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "| 20 | %.3g | %.5g | %.2g |",
+                0.02 / (0.5 * (runs[0][6] + runs[1][6])), w_mean,
+                0.5 * std::abs(runs[0][1] - runs[1][1]));
+  EXPECT_NE(md2.str().find(expected), std::string::npos) << expected << "\n" << md2.str();
 }

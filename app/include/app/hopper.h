@@ -22,6 +22,7 @@
 ///   set End time          = 3               # [s] of each run
 ///   set Probe interval    = 20              # steps between mass-flow samples, >= 1
 ///   set VTU interval      = 0               # [s] snapshots for viewing; 0: the last only
+///   set Seeds             = 1               # replicates per orifice (seeds Random seed, +1, ...)
 ///   set Start time        = 0               # [s]: the window opens after this time ...
 ///   set Start fraction    = 0.2             # ... and this share of the inventory passed
 ///   set End fraction      = 0.7             # ... and closes
@@ -129,8 +130,9 @@ namespace app
 
   /**
    * Runs the experiment of `config`, starting each orifice's run as `demfem_executable run ...`;
-   * `log` gets the progress, each orifice's measurement and the fit. Writes report.md,
-   * discharge.csv (one row per orifice), beverloo.png (W^{2/5} against D with the fitted line,
+   * `log` gets the progress, each run's measurement and the fit. With several seeds an
+   * orifice's W is the mean of its replicates, ± their standard error s/√n. Writes report.md,
+   * discharge.csv (one row per run), beverloo.png (W^{2/5} against D with the fitted line,
    * by gnuplot) into the output directory. Returns 0 with the fit reported, 1 when fewer than 2
    * orifices gave a rate. Throws InputError for a bad configuration or scene (before any run).
    */
