@@ -107,6 +107,7 @@ namespace app
       unsigned int seeds = 1; ///< replicates per orifice, seeds Random seed, +1, ...
       fs::path scene;
       HopperSpec spec;
+      std::map<std::string, std::size_t> lines; ///< of the entries hopper_scene() may refuse
     };
 
     Config read_config(const fs::path &file)
@@ -133,6 +134,8 @@ namespace app
       if (scene.empty())
         throw InputError(name, t.line(h + "Scene"), h + "Scene", "", "not set",
                          "a scene file (.prm or .json) with the material, relative to this file");
+      for (const char *e : {"Scene", "Silo diameter", "Fill height"})
+        cfg.lines[h + e] = t.line(h + e);
       cfg.scene = fs::path(scene).is_absolute() ? fs::path(scene) : file.parent_path() / scene;
       HopperSpec &s = cfg.spec;
       if (t.text(h + "Orifice diameters").empty())
@@ -279,7 +282,7 @@ namespace app
     const double R = 0.5 * spec.silo_diameter;
     if (!(orifice_diameter + 8.0 * r_max < spec.silo_diameter))
       throw InputError(src, 0, "Hopper/Silo diameter", format(spec.silo_diameter),
-                       "leaves less than 4 particle diameters beside the orifice of " +
+                       "leaves less than 2 particle diameters on each side of the orifice of " +
                          format(orifice_diameter) + " m",
                        "> D + 8 r_max = " + format(orifice_diameter + 8.0 * r_max) + " m");
     if (!(spec.fill_height > 4.0 * r_max))
@@ -481,6 +484,19 @@ namespace app
     for (const double D : cfg.spec.orifice_diameters)
       {
         const fs::path stl = plates / ("plate-D" + format(D * 1e3, "%.4g") + "mm.stl");
+        try
+          {
+            hopper_scene(material, cfg.spec, D, stl); // refuses a silo too narrow for D first
+          }
+        catch (const InputError &e)
+          {
+            // the template names the configuration's entry; give its line too
+            const auto line = cfg.lines.find(e.parameter());
+            if (e.line() != 0 || line == cfg.lines.end())
+              throw;
+            throw InputError(e.file(), line->second, e.parameter(), e.value(), e.problem(),
+                             e.valid_range());
+          }
         write_orifice_plate_stl(stl, 0.5 * cfg.spec.silo_diameter + 2.0 * largest_radius(material), D);
         for (unsigned int k = 0; k < cfg.seeds; ++k)
           {

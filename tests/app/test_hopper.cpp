@@ -176,7 +176,8 @@ TEST(Hopper, TinySiloDischargesWithAMassBalance)
               in_flight, r.silo_rate);
 }
 
-// `demfem hopper` with one orifice is refused before any run, naming the entry and its line.
+// `demfem hopper` with one orifice is refused before any run, naming the entry and its line; so
+// is a silo too narrow for an orifice, with the bound.
 TEST(Hopper, OneOrificeIsRefused)
 {
   demfem_test::UniqueDir dir;
@@ -192,6 +193,21 @@ TEST(Hopper, OneOrificeIsRefused)
   std::stringstream err;
   err << in.rdbuf();
   EXPECT_NE(err.str().find("hopper.prm:3: Hopper/Orifice diameters"), std::string::npos) << err.str();
+  EXPECT_FALSE(fs::exists(dir / "output")) << "nothing is written for a refused configuration";
+
+  // a silo too narrow for its largest orifice: refused before a plate or a run is written
+  std::ofstream(dir / "hopper.prm") << "subsection Hopper\n  set Scene = material.prm\n"
+                                       "  set Orifice diameters = 0.02, 0.025\n"
+                                       "  set Silo diameter = 0.03\nend\n";
+  const int narrow = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(narrow));
+  EXPECT_EQ(WEXITSTATUS(narrow), 1);
+  std::ifstream in2(dir / "err.txt");
+  std::stringstream err2;
+  err2 << in2.rdbuf();
+  EXPECT_NE(err2.str().find("hopper.prm:4: Hopper/Silo diameter = 0.03"), std::string::npos)
+    << err2.str();
+  EXPECT_NE(err2.str().find("> D + 8 r_max = 0.036 m"), std::string::npos) << err2.str();
   EXPECT_FALSE(fs::exists(dir / "output")) << "nothing is written for a refused configuration";
 }
 
