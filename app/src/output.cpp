@@ -36,6 +36,12 @@ namespace app
       ~LineWriter() { flush(); }
       LineWriter &operator<<(const double v) { return put(v); }
       LineWriter &operator<<(const std::uint64_t v) { return put(v); }
+      /// "x y z"
+      LineWriter &operator<<(const Vec3 &v)
+      {
+        (put(v.x()).space() << v.y()).space();
+        return put(v.z());
+      }
       LineWriter &space() { return put(' '); }
       LineWriter &end_line() { return put('\n'); }
       void flush()
@@ -69,19 +75,30 @@ namespace app
       std::size_t used_ = 0;
     };
 
-    void vec3_array(std::ostream &o, const char *name, const std::vector<Vec3> &values)
+    /// One ASCII <DataArray> of a snapshot: `n` items, item i written by `item(w, i)` on a line
+    /// of its own.
+    template <class Item>
+    void data_array(std::ostream &o, const char *type, const char *name,
+                    const unsigned int components, const std::size_t n, const Item &item)
     {
-      o << "        <DataArray type=\"Float64\" Name=\"" << name
-        << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      o << "        <DataArray type=\"" << type << "\" Name=\"" << name << "\"";
+      if (components > 1)
+        o << " NumberOfComponents=\"" << components << "\"";
+      o << " format=\"ascii\">\n";
       {
         LineWriter w(o);
-        for (const Vec3 &v : values)
-          {
-            (w << v.x()).space() << v.y();
-            (w.space() << v.z()).end_line();
-          }
+        for (std::size_t i = 0; i < n; ++i)
+          item(w, i).end_line();
       }
       o << "        </DataArray>\n";
+    }
+
+    void vec3_array(std::ostream &o, const char *name, const std::vector<Vec3> &values)
+    {
+      data_array(o, "Float64", name, 3, values.size(),
+                 [&](LineWriter &w, const std::size_t i) -> LineWriter & {
+                   return w << values[i];
+                 });
     }
 
     /// Polygons collected for the walls file.
@@ -159,57 +176,30 @@ namespace app
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
       << "      <Points>\n";
     vec3_array(o, "position", p.position);
-    o << "      </Points>\n      <Cells>\n"
-         "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    {
-      LineWriter w(o);
-      for (std::size_t i = 0; i < n; ++i)
-        (w << std::uint64_t(i)).end_line();
-    }
-    o << "        </DataArray>\n"
-         "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    {
-      LineWriter w(o);
-      for (std::size_t i = 0; i < n; ++i)
-        (w << std::uint64_t(i + 1)).end_line();
-    }
-    o << "        </DataArray>\n"
-         "        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-    {
-      LineWriter w(o);
-      for (std::size_t i = 0; i < n; ++i)
-        (w << std::uint64_t(1)).end_line(); // VTK_VERTEX
-    }
-    o << "        </DataArray>\n      </Cells>\n"
-         "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
-         "        <DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n";
-    {
-      LineWriter w(o);
-      for (const auto id : p.id)
-        (w << std::uint64_t(id)).end_line();
-    }
-    o << "        </DataArray>\n"
-         "        <DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-    {
-      LineWriter w(o);
-      for (const double r : p.radius)
-        (w << r).end_line();
-    }
-    o << "        </DataArray>\n";
+    o << "      </Points>\n      <Cells>\n";
+    // one VTK_VERTEX (type 1) per particle
+    using W = LineWriter;
+    const auto integer = [](W &w, const std::uint64_t v) -> W & { return w << v; };
+    data_array(o, "Int64", "connectivity", 1, n,
+               [&](W &w, const std::size_t i) -> W & { return integer(w, i); });
+    data_array(o, "Int64", "offsets", 1, n,
+               [&](W &w, const std::size_t i) -> W & { return integer(w, i + 1); });
+    data_array(o, "UInt8", "types", 1, n, [&](W &w, std::size_t) -> W & { return integer(w, 1); });
+    o << "      </Cells>\n"
+         "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+    data_array(o, "Int64", "id", 1, n,
+               [&](W &w, const std::size_t i) -> W & { return integer(w, p.id[i]); });
+    data_array(o, "Float64", "radius", 1, n,
+               [&](W &w, const std::size_t i) -> W & { return w << p.radius[i]; });
     vec3_array(o, "velocity", p.velocity);
     vec3_array(o, "angular_velocity", p.angular_velocity);
     vec3_array(o, "force", p.force);
     vec3_array(o, "torque", p.torque);
-    o << "        <DataArray type=\"Int32\" Name=\"material\" format=\"ascii\">\n";
-    {
-      LineWriter w(o);
-      for (const unsigned m : p.material)
-        (w << std::uint64_t(m)).end_line();
-    }
-    o << "        </DataArray>\n      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n"
+    data_array(o, "Int32", "material", 1, n,
+               [&](W &w, const std::size_t i) -> W & { return integer(w, p.material[i]); });
+    o << "      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n"
          "</VTKFile>\n";
   }
-
 
   std::string walls_vtu(const dem::System &system, const Vec3 &lo, const Vec3 &hi)
   {
