@@ -918,20 +918,20 @@ namespace app
           "displacement, sag: the Name of the structure"));
       f.push_back(vector<P>(
           "", "Point", [](P & p) -> auto & { return p.point; }, "m",
-          "displacement: where; sag: the line's start; mass_flow: a point of the plane; region: "
-          "a corner of the box"));
+          "Kind = displacement, sag, mass_flow, region: where (displacement), the line's start "
+          "(sag), a point of the plane (mass_flow), a corner of the box (region)"));
       f.push_back(vector<P>(
           "", "End point", [](P & p) -> auto & { return p.end_point; }, "m",
-          "sag: the line's end; region: the opposite corner of the box"));
+          "Kind = sag, region: the line's end (sag), the opposite corner of the box (region)"));
       f.push_back(vector<P>(
           "", "Normal", [](P & p) -> auto & { return p.normal; }, "",
-          "mass_flow: the plane's normal, the direction counted positive", true));
+          "Kind = mass_flow: the plane's normal, the direction counted positive", true));
       f.push_back(real<P>(
           "", "Thickness", [](P & p) -> auto & { return p.thickness; }, non_negative, "m",
-          "mass_flow: slab thickness h of the estimate (1/h) sum m v.n; a few diameters"));
+          "Kind = mass_flow: slab thickness h of the estimate (1/h) sum m v.n; a few diameters"));
       f.push_back(integer<P>(
           "", "Points", [](P & p) -> auto & { return p.n_points; }, 2, 100000,
-          "sag: points along the line"));
+          "Kind = sag: points along the line"));
       return f;
     }
 
@@ -1535,14 +1535,15 @@ namespace app
       /// same), and the default's; empty functions for top-level fields.
       std::function<std::string(const std::string &)> normalised;
       std::string default_value;
-      /// "normal" for an entry documented "Kind = normal: ..." (read only with that Kind of its
-      /// own subsection), else "".
-      std::string only_for_kind;
+      /// {"normal"} for an entry documented "Kind = normal: ..." (read only with that Kind of
+      /// its own subsection; "Kind = sag, region: ..." for several), else empty.
+      std::vector<std::string> only_for_kinds;
     };
 
-    /// The Kind an entry's documentation says it belongs to ("Kind = pour: when it starts" →
-    /// "pour"), or "" for an entry every Kind reads.
-    std::string kind_of_documentation(const std::string &doc)
+    /// The Kinds an entry's documentation says it belongs to ("Kind = pour: when it starts" →
+    /// {"pour"}, "Kind = sag, region: ..." → {"sag", "region"}), or none for an entry every Kind
+    /// reads.
+    std::vector<std::string> kinds_of_documentation(const std::string &doc)
     {
       static const std::string prefix = "Kind = ";
       if (!doc.starts_with(prefix))
@@ -1550,8 +1551,15 @@ namespace app
       const std::size_t colon = doc.find(':');
       if (colon == std::string::npos)
         return {};
-      const std::string kind = doc.substr(prefix.size(), colon - prefix.size());
-      return kind.find_first_of(" ,|") == std::string::npos ? kind : std::string();
+      std::vector<std::string> kinds;
+      for (const std::string &part : split(doc.substr(prefix.size(), colon - prefix.size()), ','))
+        {
+          const std::string kind = trim(part);
+          if (kind.empty() || kind.find_first_of(" |") != std::string::npos)
+            return {};
+          kinds.push_back(kind);
+        }
+      return kinds;
     }
 
     template <class T> void declare(ParameterHandler &prm, const std::vector<Field<T>> &fields)
@@ -1603,8 +1611,9 @@ namespace app
       std::string current;
       for (const Field<T> &f : fields)
         {
-          if (const std::string only = kind_of_documentation(f.documentation);
-              !only.empty() && kind_of.count(f.subsection) && kind_of.at(f.subsection) != only)
+          if (const std::vector<std::string> only = kinds_of_documentation(f.documentation);
+              !only.empty() && kind_of.count(f.subsection) &&
+              std::find(only.begin(), only.end(), kind_of.at(f.subsection)) == only.end())
             continue;
           if (f.subsection != current)
             {
@@ -2118,7 +2127,7 @@ namespace app
                                                    f.set(scratch, v);
                                                    return f.get(scratch);
                                                  },
-                                                 f.get(T{}), kind_of_documentation(f.documentation)};
+                                                 f.get(T{}), kinds_of_documentation(f.documentation)};
               }
           }
       });
@@ -2161,8 +2170,8 @@ namespace app
       for (const auto &[path, where] : scan.entries)
         {
           const Checker &entry = entries.at(path);
-          if (entry.only_for_kind.empty() ||
-              entry.normalised(where.value) == entry.default_value)
+          const std::vector<std::string> &only = entry.only_for_kinds;
+          if (only.empty() || entry.normalised(where.value) == entry.default_value)
             continue;
           const std::string kind_path = parent_of(path).empty() ? "Kind" : parent_of(path) + "/Kind";
           const auto kind_entry = entries.find(kind_path);
@@ -2172,15 +2181,20 @@ namespace app
           const std::string kind = given != scan.entries.end()
                                      ? kind_entry->second.normalised(given->second.value)
                                      : kind_entry->second.default_value;
-          if (kind != entry.only_for_kind)
-            throw InputError(file, where.line, path, where.value,
-                             "only Kind = " + entry.only_for_kind + " reads this entry, and " +
-                               kind_path + " is " + kind + " (given" +
-                               (given != scan.entries.end()
-                                  ? " on line " + std::to_string(given->second.line)
-                                  : std::string(" by default")) +
-                               "): it would be ignored",
-                             "remove it, or " + kind_path + " = " + entry.only_for_kind);
+          if (std::find(only.begin(), only.end(), kind) == only.end())
+            {
+              std::string kinds = only.front(); // "sag", "sag or region", "a, b or c"
+              for (std::size_t k = 1; k < only.size(); ++k)
+                kinds += (k + 1 == only.size() ? " or " : ", ") + only[k];
+              throw InputError(file, where.line, path, where.value,
+                               "only Kind = " + kinds + " reads this entry, and " + kind_path +
+                                 " is " + kind + " (given" +
+                                 (given != scan.entries.end()
+                                    ? " on line " + std::to_string(given->second.line)
+                                    : std::string(" by default")) +
+                                 "): it would be ignored",
+                               "remove it, or " + kind_path + " = " + kinds);
+            }
         }
 
       // Every value is valid now: let ParameterHandler read the file.

@@ -258,6 +258,20 @@ namespace
                 "  set Inlet v = 2, 0, 0\n  set Inlet half u = 0.1\n  set Inlet half v = 0.1\n"
                 "  set Rate = 100\n  set Stop time = 1\nend\n",
          {"@:10: Insertion 1/Inlet v = 2, 0, 0: parallel to Inlet u: the inlet has no area"}},
+        {"a mass-flow entry in a region probe (ignored otherwise)",
+         base + two_particles +
+             "subsection Probe 1\n  set Name = p\n  set Kind = region\n  set End point = 1, 1, 1\n"
+             "  set Thickness = 0.05\nend\n",
+         {"@:16: Probe 1/Thickness = 0.05: only Kind = mass_flow reads this entry, and Probe 1/Kind "
+          "is region (given on line 14): it would be ignored; valid: remove it, or Probe 1/Kind = "
+          "mass_flow"}},
+        {"an end point in a mass-flow probe (an entry of two other Kinds)",
+         base + two_particles +
+             "subsection Probe 1\n  set Name = p\n  set Kind = mass_flow\n  set End point = 1, 1, 1\n"
+             "end\n",
+         {"@:15: Probe 1/End point = 1, 1, 1: only Kind = sag or region reads this entry, and "
+          "Probe 1/Kind is mass_flow (given on line 14): it would be ignored; valid: remove it, or "
+          "Probe 1/Kind = sag or region"}},
         {"probe without ids",
          base + two_particles + "subsection Probe 1\n  set Name = p\nend\n",
          {"@:12: Probe 1/Ids: a probe of particles needs particle ids; valid: at least one id"}},
