@@ -27,7 +27,7 @@ namespace
   constexpr const char *usage =
       "usage: demfem run <scene.prm|scene.json|deck.k> [--restart <checkpoint>] "
       "[--progress|--quiet]\n"
-      "                  [--output-dir <directory>] [--end-time <seconds>]\n"
+      "                  [--output-dir <directory>] [--end-time <seconds>] [--threads <n>]\n"
       "       demfem check <scene.prm|scene.json|deck.k>\n"
       "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
       "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
@@ -79,6 +79,7 @@ namespace
     app::RunOptions options;
     std::string file;
     double end_time = 0.0; // 0: the scene's
+    long threads = -1;     // -1: the scene's Time/Threads
     for (std::size_t i = 0; i < args.size(); ++i)
       {
         const std::string &a = args[i];
@@ -100,6 +101,16 @@ namespace
               throw UsageError("--end-time " + v + ": valid: a time > 0 in seconds (it replaces "
                                "the scene's Time/End time, e.g. for a shorter run)");
           }
+        else if (a == "--threads")
+          {
+            const std::string v = value();
+            char *end = nullptr;
+            threads = std::strtol(v.c_str(), &end, 10);
+            if (end == v.c_str() || *end != '\0' || threads < 0 || threads > 1024)
+              throw UsageError("--threads " + v + ": valid: an integer 0 ... 1024 (it replaces "
+                               "the scene's Time/Threads; 0: automatic; results do not depend "
+                               "on it)");
+          }
         else if (a == "--progress")
           options.progress = app::ProgressMode::always;
         else if (a == "--quiet")
@@ -117,6 +128,8 @@ namespace
     app::Scene scene = load(file, source);
     if (end_time > 0.0)
       scene.time.end_time = end_time;
+    if (threads >= 0)
+      scene.time.n_threads = static_cast<unsigned int>(threads);
     start_mpi_for(scene);
     app::RunResult r;
     try

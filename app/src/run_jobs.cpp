@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -17,6 +18,7 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 extern char **environ;
 
@@ -38,11 +40,17 @@ namespace app::runs
       return h;
     }
 
-    /// Starts `exe run scene --quiet [--restart checkpoint]` with stdout and stderr in run.log.
-    pid_t start(const fs::path &exe, const Job &job)
+    /// Starts `exe run scene --quiet [--threads n] [--restart checkpoint]` with stdout and
+    /// stderr in run.log; `threads` > 0 replaces an automatic thread count.
+    pid_t start(const fs::path &exe, const Job &job, const unsigned int threads)
     {
       std::vector<std::string> args = {exe.string(), "run", (job.directory / "scene.prm").string(),
                                        "--quiet"};
+      if (job.automatic_threads && threads > 0)
+        {
+          args.push_back("--threads");
+          args.push_back(std::to_string(threads));
+        }
       if (fs::exists(job.directory / "checkpoint.bin"))
         {
           args.push_back("--restart");
@@ -98,6 +106,7 @@ namespace app::runs
     write_scene_file(scene, final_text);
     read_scene_text(final_text.str(), (job.directory / "scene.prm").string()); // refused here
     job.scene_text = final_text.str();
+    job.automatic_threads = scene.time.n_threads == 0;
     if (std::ifstream finished(job.directory / "finished"); finished)
       {
         job.cached = true;
@@ -112,6 +121,12 @@ namespace app::runs
     std::size_t to_do = 0;
     for (const Job &j : list)
       to_do += !j.cached;
+    // runs side by side share the cores: each of `jobs` runs with an automatic thread count
+    // gets cores / jobs threads (one run alone keeps the automatic count)
+    const unsigned int cores = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned int side_by_side =
+        static_cast<unsigned int>(std::min<std::size_t>(std::max(1u, jobs), to_do));
+    const unsigned int threads = side_by_side > 1 ? std::max(1u, cores / side_by_side) : 0;
     std::map<pid_t, std::size_t> active;
     std::size_t next = 0, finished = 0;
     int result = 0;
@@ -124,7 +139,7 @@ namespace app::runs
               {
                 fs::create_directories(j.directory);
                 write_file_atomically(j.directory / "scene.prm", j.scene_text);
-                active[start(exe, j)] = next;
+                active[start(exe, j, threads)] = next;
               }
             ++next;
           }

@@ -23,6 +23,9 @@ namespace app::runs
     bool failed = false;
     std::string failure;             ///< why, for the report
     double cpu_seconds = 0.0;        ///< user + system time of the run's process [s]
+    /// The scene leaves its thread count automatic (Time/Threads = 0): run_jobs then gives the
+    /// run its share of the cores (`--threads`), so that parallel runs do not oversubscribe them.
+    bool automatic_threads = false;
   };
 
   /// Makes the scene's file names (STL, CSV, structure meshes) absolute from the folder of

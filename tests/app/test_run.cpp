@@ -268,6 +268,23 @@ TEST(Command, SigintWritesACheckpointThatRestartsBitwise)
   expect_same_files(dir / "whole", dir / "pieces");
 }
 
+// --threads replaces the scene's Time/Threads (what `demfem calibrate`, `sweep` and `hopper`
+// pass to runs side by side); the results do not depend on it: one and two threads write the
+// same files, checkpoint included.
+TEST(Command, ThreadsOptionWritesTheSameFiles)
+{
+  const demfem_test::UniqueDir dir("threads");
+  const fs::path scene = dir / "scene.prm";
+  std::ofstream(scene) << scene_text;
+  ASSERT_EQ(command({"run", scene.string(), "--quiet", "--threads", "1", "--output-dir",
+                     (dir / "one").string()}),
+            0);
+  ASSERT_EQ(command({"run", scene.string(), "--quiet", "--threads", "2", "--output-dir",
+                     (dir / "two").string()}),
+            0);
+  expect_same_files(dir / "one", dir / "two");
+}
+
 TEST(Command, ExitCodesAndMessages)
 {
   const demfem_test::UniqueDir dir("exit_codes");
@@ -275,6 +292,9 @@ TEST(Command, ExitCodesAndMessages)
   EXPECT_EQ(command({}, &err), 2);
   EXPECT_NE(err.find("usage: demfem run"), std::string::npos);
   EXPECT_EQ(command({"frobnicate"}, &err), 2);
+  EXPECT_EQ(command({"run", "x.prm", "--threads", "two"}, &err), 2);
+  EXPECT_NE(err.find("--threads two: valid: an integer 0 ... 1024"), std::string::npos) << err;
+  EXPECT_EQ(command({"run", "x.prm", "--threads", "-1"}, &err), 2);
 
   std::ofstream(dir / "bad.prm") << "subsection Output\n  set Directory = "
                                  << (dir / "never").string()
