@@ -1,6 +1,7 @@
 /// @file
-/// Run on 2 MPI ranks (CTest: fem_plugin_test_two_ranks_mpi_2_ranks): a plate distributed over
-/// both ranks against the same plate solved by each rank alone (MPI_COMM_SELF). The coupled
+/// Run on 2 MPI ranks (CTest: fem_plugin_test_two_ranks_mpi_2_ranks): a plate (and a troughed
+/// belt on rolls) distributed over both ranks against the same solid solved by each rank alone
+/// (MPI_COMM_SELF). The coupled
 /// surface must be identical (nodes and faces, bit for bit) and the solution equal to round-off
 /// (the ranks sum shared-dof contributions in another order): positions to 1e-10 of the largest
 /// displacement, velocities to 1e-8 of the largest velocity, after 300 steps.
@@ -128,6 +129,71 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
       EXPECT_NEAR(two.reaction.z(), one.reaction.z(), 1e-9 * std::abs(one.reaction.z()));
       EXPECT_NEAR(two.energy.strain, one.energy.strain, 1e-9 * one.energy.strain);
     }
+}
+
+// A troughed belt from the generator (30°, Q2 St. Venant–Kirchhoff, thickness mass scaling along
+// the wings' normals) pressed by gravity and a load onto compression-only rolls under its whole
+// bottom, its ends held: on 2 ranks as on 1 — the same surface, the same solution to round-off
+// (as the plate above), the same roll reaction and strain energy (with the rolls' share).
+TEST(TwoRanks, TroughedBeltOnRollsAsOnOneRank)
+{
+  SolidParameters p;
+  p.mesh.kind = MeshSource::Kind::belt;
+  p.mesh.belt.length = 1.0;
+  p.mesh.belt.width = 0.5;
+  p.mesh.belt.thickness = 0.02;
+  p.mesh.belt.centre_width = 0.2;
+  p.mesh.belt.trough_angle = 30.0 * M_PI / 180.0;
+  p.mesh.belt.cells_along = 12;
+  p.mesh.belt.cells_centre = 2;
+  p.mesh.belt.cells_wing = 2;
+  p.degree = 2;
+  SolidMaterial m;
+  m.youngs_modulus = 1e8;
+  m.poisson_ratio = 0.33;
+  m.density = 2700.0;
+  m.law = ElasticLaw::st_venant_kirchhoff;
+  p.materials = {m};
+  p.dirichlet = {{0, DirichletKind::fixed, {true, true, true}, {}},
+                 {1, DirichletKind::fixed, {true, true, true}, {}}};
+  p.roll_supports = {{4, 1e8}};
+  p.coupled_boundaries = {5};
+  p.body_acceleration = dem::Vec3(0, 0, -9.81);
+  p.rayleigh_stiffness = 1e-7;
+  p.thickness_mass_scaling.added_mass = 7.0;
+  const double dt = 0.8 * ExplicitSolid(p, MPI_COMM_SELF).stable_time_step();
+  const Snapshot one = run(p, MPI_COMM_SELF, dt, 300);
+  const Snapshot two = run(p, MPI_COMM_WORLD, dt, 300);
+  EXPECT_NEAR(two.limit, one.limit, 1e-9 * one.limit);
+  ASSERT_EQ(two.faces.size(), one.faces.size());
+  for (std::size_t f = 0; f < one.faces.size(); ++f)
+    EXPECT_EQ(two.faces[f].nodes, one.faces[f].nodes);
+  const std::vector<dem::Vec3> X = ExplicitSolid(p, MPI_COMM_SELF).node_reference_positions();
+  double u_max = 0.0, dx = 0.0, dv = 0.0, v_max = 0.0;
+  for (std::size_t i = 0; i < one.x.size(); ++i)
+    {
+      u_max = std::max(u_max, (one.x[i] - X[i]).norm());
+      v_max = std::max(v_max, one.v[i].norm());
+      dx = std::max(dx, (two.x[i] - one.x[i]).norm());
+      dv = std::max(dv, (two.v[i] - one.v[i]).norm());
+    }
+  ExplicitSolid a(p, MPI_COMM_SELF), b(p, MPI_COMM_WORLD);
+  a.step(300);
+  b.step(300);
+  const dem::Vec3 ra = a.reaction(4), rb = b.reaction(4);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank == 0)
+    std::printf("troughed belt on rolls: largest displacement %.3e m; 2 ranks vs 1: |dx| %.1e m, "
+                "|dv| %.1e m/s; roll reaction %.6e vs %.6e N\n",
+                u_max, dx, dv, rb.z(), ra.z());
+  EXPECT_GT(u_max, 1e-6); // it did sink into the rolls and sag
+  EXPECT_LT(dx, 1e-10 * u_max);
+  EXPECT_LT(dv, 1e-8 * v_max);
+  EXPECT_GT(ra.z(), 0.0); // the rolls carry it
+  EXPECT_NEAR(rb.z(), ra.z(), 1e-9 * ra.z());
+  EXPECT_NEAR(rb.y(), ra.y(), 1e-9 * ra.z());
+  EXPECT_NEAR(two.energy.strain, one.energy.strain, 1e-9 * one.energy.strain);
 }
 
 // A plate four cells thick: the coarse cells are partitioned in their lexicographic order
