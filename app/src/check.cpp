@@ -263,6 +263,37 @@ namespace app
             << (t.law == StructureLaw::st_venant_kirchhoff ? "St. Venant-Kirchhoff" : "linear")
             << (t.pretension > 0 ? ", pretension " + g(t.pretension) + " N" : std::string())
             << "\n";
+        if (t.mesh_kind == StructureSpec::MeshKind::belt)
+          {
+            const double centre = t.centre_width > 0 ? t.centre_width : t.belt_width / 3.0;
+            out << "belt             " << g(t.belt_length) << " m long, " << g(t.belt_width)
+                << " m wide, " << g(t.belt_thickness) << " m thick; "
+                << (t.trough_angle > 0 && centre < t.belt_width
+                        ? "troughed at " + g(t.trough_angle) + " deg on a " + g(centre) +
+                              " m centre roll"
+                        : std::string("flat"))
+                << "; " << t.idler_positions.size() << " idler station(s)";
+            for (std::size_t k = 0; k < t.idler_positions.size(); ++k)
+              out << (k == 0 ? " at x = " : ", ") << g(t.idler_positions[k]);
+            out << (t.idler_positions.empty() ? "" : " m (ids 6 + 3k centre, 7 + 3k and 8 + 3k "
+                                                     "wings)")
+                << "\n";
+          }
+        {
+          std::string held, rolls;
+          for (const SupportSpec &q : t.supports)
+            {
+              std::string &list = q.roll ? rolls : held;
+              list += (list.empty() ? "" : ", ") + std::to_string(q.boundary_id);
+            }
+          if (!held.empty() || !rolls.empty())
+            out << "supports         " << (held.empty() ? "" : "fixed components on ids " + held)
+                << (!held.empty() && !rolls.empty() ? "; " : "")
+                << (rolls.empty() ? ""
+                                  : "rolls (compression only, along each face's normal, k = " +
+                                        g(t.roll_stiffness) + " Pa/m) on ids " + rolls)
+                << "\n";
+        }
         if (t.model == StructureSpec::Model::deformable)
           {
             // the coupled stable step for every size the run will hold

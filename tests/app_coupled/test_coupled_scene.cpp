@@ -816,6 +816,15 @@ TEST(CoupledScene, BeltOnRollsReportsItsWeightAsTheRollReaction)
   replace("set End time = 3e-4", "set End time = 2e-3");
   replace("set Diagnostics interval = 1e-5", "set Diagnostics interval = 1e-4");
   replace("0.05 0.05 0.0092 0.005 0 0 -2", "0 0 1 0.005 0 0 0");
+  const std::string check = check_text(text); // what `demfem check` says of belt and rolls
+  EXPECT_NE(check.find("belt             0.1 m long, 0.1 m wide, 0.004 m thick; flat; 0 idler "
+                       "station(s)\n"),
+            std::string::npos)
+      << check;
+  EXPECT_NE(check.find("supports         rolls (compression only, along each face's normal, "
+                       "k = 1e+09 Pa/m) on ids 4\n"),
+            std::string::npos)
+      << check;
   const demfem_test::UniqueDir dir;
   const CoupledRun r = run(dir, text);
   const double weight = rho * g * h * area;
