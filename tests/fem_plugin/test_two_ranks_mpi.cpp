@@ -39,7 +39,8 @@ namespace
     std::vector<dem::Vec3> x, v;
     std::vector<double> m;
     double limit;
-    dem::Vec3 reaction;
+    dem::Vec3 reaction;      ///< of the held ends, ids 0 and 1
+    dem::Vec3 roll_reaction; ///< of the roll supports, if any
     SolidEnergies energy;
   };
 
@@ -63,8 +64,31 @@ namespace
     s.node_velocities(out.v);
     s.node_masses(out.m);
     out.reaction = s.reaction(0) + s.reaction(1);
+    out.roll_reaction = dem::Vec3::Zero();
+    for (const RollSupport &r : p.roll_supports)
+      out.roll_reaction += s.reaction(r.boundary_id);
     out.energy = s.energies();
     return out;
+  }
+
+  /// How far the 2-rank run is from the 1-rank one: the largest displacement and velocity of the
+  /// 1-rank run (from the reference positions X) and the largest differences.
+  struct Deviation
+  {
+    double u_max = 0.0, v_max = 0.0, dx = 0.0, dv = 0.0;
+  };
+
+  Deviation deviation(const Snapshot &one, const Snapshot &two, const std::vector<dem::Vec3> &X)
+  {
+    Deviation d;
+    for (std::size_t i = 0; i < one.x.size(); ++i)
+      {
+        d.u_max = std::max(d.u_max, (one.x[i] - X[i]).norm());
+        d.v_max = std::max(d.v_max, one.v[i].norm());
+        d.dx = std::max(d.dx, (two.x[i] - one.x[i]).norm());
+        d.dv = std::max(d.dv, (two.v[i] - one.v[i]).norm());
+      }
+    return d;
   }
 } // namespace
 
@@ -102,14 +126,11 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
           EXPECT_EQ(two.faces[f].id, one.faces[f].id);
         }
       ASSERT_EQ(two.x.size(), one.x.size());
-      double u_max = 0.0, dx = 0.0, dv = 0.0, v_max = 0.0, dm = 0.0;
-      const std::vector<dem::Vec3> X = ExplicitSolid(p, MPI_COMM_SELF).node_reference_positions();
+      const auto [u_max, v_max, dx, dv] =
+          deviation(one, two, ExplicitSolid(p, MPI_COMM_SELF).node_reference_positions());
+      double dm = 0.0;
       for (std::size_t i = 0; i < one.x.size(); ++i)
         {
-          u_max = std::max(u_max, (one.x[i] - X[i]).norm());
-          v_max = std::max(v_max, one.v[i].norm());
-          dx = std::max(dx, (two.x[i] - one.x[i]).norm());
-          dv = std::max(dv, (two.v[i] - one.v[i]).norm());
           if (std::isinf(one.m[i])) // a clamped node
             EXPECT_TRUE(std::isinf(two.m[i]));
           else
@@ -168,19 +189,10 @@ TEST(TwoRanks, TroughedBeltOnRollsAsOnOneRank)
   ASSERT_EQ(two.faces.size(), one.faces.size());
   for (std::size_t f = 0; f < one.faces.size(); ++f)
     EXPECT_EQ(two.faces[f].nodes, one.faces[f].nodes);
-  const std::vector<dem::Vec3> X = ExplicitSolid(p, MPI_COMM_SELF).node_reference_positions();
-  double u_max = 0.0, dx = 0.0, dv = 0.0, v_max = 0.0;
-  for (std::size_t i = 0; i < one.x.size(); ++i)
-    {
-      u_max = std::max(u_max, (one.x[i] - X[i]).norm());
-      v_max = std::max(v_max, one.v[i].norm());
-      dx = std::max(dx, (two.x[i] - one.x[i]).norm());
-      dv = std::max(dv, (two.v[i] - one.v[i]).norm());
-    }
-  ExplicitSolid a(p, MPI_COMM_SELF), b(p, MPI_COMM_WORLD);
-  a.step(300);
-  b.step(300);
-  const dem::Vec3 ra = a.reaction(4), rb = b.reaction(4);
+  ASSERT_EQ(two.x.size(), one.x.size());
+  const auto [u_max, v_max, dx, dv] =
+      deviation(one, two, ExplicitSolid(p, MPI_COMM_SELF).node_reference_positions());
+  const dem::Vec3 ra = one.roll_reaction, rb = two.roll_reaction;
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   if (rank == 0)
