@@ -7,6 +7,8 @@
 #include <dem/system/time_step.h>
 #include <dem/walls/mesh_wall.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -53,47 +55,76 @@ namespace coupling
   StaggeredScheme::StaggeredScheme(dem::System &system, StructurePlugin &plugin,
                                    const dem::StepperOptions &dem_options,
                                    const StaggeredOptions &options)
-      : system_(system), plugin_(plugin), time_(system.time)
+      : StaggeredScheme(system, std::span<StructurePlugin *const>(std::array{&plugin}),
+                        dem_options, std::span<const StaggeredOptions>(&options, 1))
   {
-    const std::size_t n = plugin.n_nodes();
-    if (n == 0 || plugin.n_faces() == 0)
-      throw dem::InvalidParameter("structure surface", "the plugin reports no node or no face");
-    faces_.resize(plugin.n_faces());
-    plugin.faces(faces_);
-    x_.resize(n);
-    v_.resize(n);
-    x_next_.resize(n);
-    plugin.node_positions(x_);
-    plugin.node_velocities(v_);
-    sum_load_.assign(n, dem::Vec3::Zero());
-    average_load_.assign(n, dem::Vec3::Zero());
+  }
 
-    // the surface becomes a mesh wall of the DEM system (or is one already)
-    const bool appended = options.existing_wall < 0;
-    if (appended)
-      {
-        system.walls.meshes.push_back(surface_wall(plugin, options));
-        mesh_index_ = system.walls.meshes.size() - 1;
-      }
-    else
-      {
-        mesh_index_ = static_cast<std::size_t>(options.existing_wall);
-        if (mesh_index_ >= system.walls.meshes.size() ||
-            system.walls.meshes[mesh_index_].node_position.size() != n ||
-            system.walls.meshes[mesh_index_].faces.size() != faces_.size())
-          throw dem::InvalidParameter("existing surface wall", options.existing_wall,
-                                      "the index of a mesh wall with the plugin's " +
-                                          std::to_string(n) + " nodes and " +
-                                          std::to_string(faces_.size()) + " faces");
-        dem::MeshWall &wall = system.walls.meshes[mesh_index_];
-        wall.prescribed_motion = false;
-        wall.node_position = x_;
-        wall.node_velocity = v_;
-        wall.mark_nodes_moved();
-      }
+  StaggeredScheme::StaggeredScheme(dem::System &system,
+                                   const std::span<StructurePlugin *const> plugins,
+                                   const dem::StepperOptions &dem_options,
+                                   const std::span<const StaggeredOptions> options)
+      : system_(system), time_(system.time)
+  {
+    if (plugins.empty() || plugins.size() != options.size())
+      throw dem::InvalidParameter("coupled structures", double(plugins.size()),
+                                  "at least one plugin, with one StaggeredOptions each (" +
+                                      std::to_string(options.size()) + " given)");
+    const std::size_t meshes_before = system.walls.meshes.size();
+    // the surfaces become mesh walls of the DEM system (or are ones already)
     try
       {
-        // Δt_d: the DEM's own step, of the scene that now includes the surface
+        for (std::size_t k = 0; k < plugins.size(); ++k)
+          {
+            StructurePlugin &plugin = *plugins[k];
+            const StaggeredOptions &o = options[k];
+            const std::size_t n = plugin.n_nodes();
+            if (n == 0 || plugin.n_faces() == 0)
+              throw dem::InvalidParameter("structure surface",
+                                          "the plugin reports no node or no face");
+            Coupled c;
+            c.plugin = &plugin;
+            c.faces.resize(plugin.n_faces());
+            plugin.faces(c.faces);
+            c.x.resize(n);
+            c.v.resize(n);
+            c.x_next.resize(n);
+            plugin.node_positions(c.x);
+            plugin.node_velocities(c.v);
+            c.sum_load.assign(n, dem::Vec3::Zero());
+            c.average_load.assign(n, dem::Vec3::Zero());
+            if (o.existing_wall < 0)
+              {
+                system.walls.meshes.push_back(surface_wall(plugin, o));
+                c.mesh_index = system.walls.meshes.size() - 1;
+              }
+            else
+              {
+                c.mesh_index = static_cast<std::size_t>(o.existing_wall);
+                if (c.mesh_index >= meshes_before ||
+                    system.walls.meshes[c.mesh_index].node_position.size() != n ||
+                    system.walls.meshes[c.mesh_index].faces.size() != c.faces.size())
+                  throw dem::InvalidParameter("existing surface wall", o.existing_wall,
+                                              "the index of a mesh wall with the plugin's " +
+                                                  std::to_string(n) + " nodes and " +
+                                                  std::to_string(c.faces.size()) + " faces");
+                for (const Coupled &other : coupled_)
+                  if (other.mesh_index == c.mesh_index)
+                    throw dem::InvalidParameter("existing surface wall", o.existing_wall,
+                                                "a mesh wall no other structure stands for");
+              }
+            coupled_.push_back(std::move(c));
+          }
+        for (Coupled &c : coupled_)
+          {
+            dem::MeshWall &wall = system.walls.meshes[c.mesh_index];
+            wall.prescribed_motion = false;
+            wall.node_position = c.x;
+            wall.node_velocity = c.v;
+            wall.mark_nodes_moved();
+          }
+
+        // Δt_d: the DEM's own step, of the scene that now includes the surfaces
         system.validate();
         const bool empty = system.particles.n_particles() == 0;
         double dt_d = dem_options.time_step;
@@ -109,39 +140,51 @@ namespace coupling
             dt_d = dem_options.time_step_fraction * critical.limit;
           }
 
-        // Δt_s: given, or the plugin's, or one DEM step for a surface without a limit of its own
-        const double own = plugin.stable_time_step();
-        if (options.structure_step > 0.0)
-          structure_step_ = options.structure_step;
-        else
+        // Δt_s: the smallest asked for; each structure's is given, or its fraction of its own
+        // stable step, or one DEM step for a surface without a limit of its own
+        structure_step_ = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < plugins.size(); ++k)
           {
-            dem::require_in_range("structure step fraction", options.structure_step_fraction, 1e-12,
-                                  1.0, "0 < fraction <= 1 of the structure's stable step");
-            structure_step_ = std::isfinite(own) ? options.structure_step_fraction * own : dt_d;
+            const double own = plugins[k]->stable_time_step();
+            double asked = options[k].structure_step;
+            if (!(asked > 0.0))
+              {
+                dem::require_in_range("structure step fraction",
+                                      options[k].structure_step_fraction, 1e-12, 1.0,
+                                      "0 < fraction <= 1 of the structure's stable step");
+                asked = std::isfinite(own) ? options[k].structure_step_fraction * own : dt_d;
+              }
+            if (!(asked > 0.0) || !std::isfinite(asked))
+              throw dem::InvalidParameter("structure time step", asked, "dt_s > 0 [s]");
+            if (asked > own)
+              throw dem::InvalidParameter("structure time step", asked,
+                                          "0 < dt_s <= " + seconds(own) +
+                                              ", the structure's own stable step");
+            structure_step_ = std::min(structure_step_, asked);
           }
-        if (!(structure_step_ > 0.0) || !std::isfinite(structure_step_))
-          throw dem::InvalidParameter("structure time step", structure_step_, "dt_s > 0 [s]");
-        if (structure_step_ > own)
-          throw dem::InvalidParameter("structure time step", structure_step_,
-                                      "0 < dt_s <= " + seconds(own) +
-                                          ", the structure's own stable step");
 
-        coupled_ = coupling::coupled_stable_step(options.size_probe ? *options.size_probe : system,
-                                                 plugin, options.surface, options.surface_material,
-                                                 options.hertz_reference_overlap);
-        if (structure_step_ > coupled_.limit)
+        const StaggeredOptions &common = options[0];
+        for (std::size_t k = 0; k < plugins.size(); ++k)
           {
+            Coupled &c = coupled_[k];
+            c.stable_step = coupling::coupled_stable_step(
+                common.size_probe ? *common.size_probe : system, *c.plugin, options[k].surface,
+                options[k].surface_material, common.hertz_reference_overlap);
+            if (structure_step_ <= c.stable_step.limit)
+              continue;
             std::ostringstream range;
             range.precision(6);
-            range << "0 < dt_s <= " << coupled_.limit << " s, the coupled stable step ("
-                  << coupled_.governing << "); dt_s is " << structure_step_ / coupled_.limit
-                  << " times the limit";
-            if (options.over_limit == OverLimit::refuse)
+            range << "0 < dt_s <= " << c.stable_step.limit << " s, the coupled stable step";
+            if (plugins.size() > 1)
+              range << " of '" << options[k].surface_name << "'";
+            range << " (" << c.stable_step.governing << "); dt_s is "
+                  << structure_step_ / c.stable_step.limit << " times the limit";
+            if (common.over_limit == OverLimit::refuse)
               throw dem::InvalidParameter("structure time step", structure_step_, range.str());
-            const std::string message = "warning: structure time step " + seconds(structure_step_) +
-                                        " exceeds " + range.str();
-            if (options.warning)
-              options.warning(message);
+            const std::string message = "warning: structure time step " +
+                                        seconds(structure_step_) + " exceeds " + range.str();
+            if (options[k].warning)
+              options[k].warning(message);
             else
               std::cerr << message << '\n';
           }
@@ -156,7 +199,7 @@ namespace coupling
       }
     catch (...)
       {
-        if (appended)
+        while (system.walls.meshes.size() > meshes_before)
           system.walls.meshes.pop_back();
         throw;
       }
@@ -183,92 +226,103 @@ namespace coupling
 
   StaggeredScheme::~StaggeredScheme() = default;
 
-  dem::MeshWall &StaggeredScheme::surface()
+  dem::MeshWall &StaggeredScheme::surface(const std::size_t k)
   {
-    return system_.walls.meshes[mesh_index_];
+    return system_.walls.meshes[coupled_.at(k).mesh_index];
   }
 
-  const dem::MeshWall &StaggeredScheme::surface() const
+  const dem::MeshWall &StaggeredScheme::surface(const std::size_t k) const
   {
-    return system_.walls.meshes[mesh_index_];
+    return system_.walls.meshes[coupled_.at(k).mesh_index];
   }
 
-  dem::Vec3 StaggeredScheme::total_average_load() const
+  dem::Vec3 StaggeredScheme::total_average_load(const std::size_t k) const
   {
-    return total_load(average_load_);
+    return total_load(coupled_.at(k).average_load);
   }
 
   void StaggeredScheme::advance(const unsigned long n_steps)
   {
-    const std::size_t n = x_.size();
     const double dt_d = structure_step_ / double(n_substeps_);
     for (unsigned long s = 0; s < n_steps; ++s)
       {
-        // 1. the surface state x^n, v^n
-        plugin_.node_positions(x_);
-        plugin_.node_velocities(v_);
-        for (std::size_t i = 0; i < n; ++i)
-          sum_load_[i].setZero();
+        // 1. the surface states x^n, v^n
+        for (Coupled &c : coupled_)
+          {
+            c.plugin->node_positions(c.x);
+            c.plugin->node_velocities(c.v);
+            for (dem::Vec3 &l : c.sum_load)
+              l.setZero();
+            c.energy.step_work_on_particles = 0.0;
+          }
 
         // 2. m DEM sub-steps; sub-step k (1 ≤ k ≤ m) evaluates its forces at t^n + kΔt_d, after
-        //    the drift, so the surface is put there first: x^n + v^n·kΔt_d (the stepper rebuilds
-        //    the mesh's broad phase after its drift)
-        double w_particles = 0.0;
+        //    the drift, so the surfaces are put there first: x^n + v^n·kΔt_d (the stepper
+        //    rebuilds the meshes' broad phase after its drift)
         if (!stepper_)
           {
-            // no particles yet: the surface follows the structure, the other walls move on
+            // no particles yet: the surfaces follow the structures, the other walls move on
             const double dt = structure_step_;
             for (auto &w : system_.walls.planes)
               w.advance(dt);
             for (auto &w : system_.walls.cylinders)
               w.advance(dt);
             for (std::size_t m = 0; m < system_.walls.meshes.size(); ++m)
-              if (m != mesh_index_)
+              if (std::none_of(coupled_.begin(), coupled_.end(),
+                               [m](const Coupled &c) { return c.mesh_index == m; }))
                 system_.walls.meshes[m].advance(dt);
             system_.time += dt;
           }
         for (unsigned long k = 1; stepper_ && k <= n_substeps_; ++k)
           {
-            dem::MeshWall &wall = surface();
             const double tau = double(k) * dt_d;
-            for (std::size_t i = 0; i < n; ++i)
+            for (Coupled &c : coupled_)
               {
-                wall.node_position[i] = x_[i] + tau * v_[i];
-                wall.node_velocity[i] = v_[i];
+                dem::MeshWall &wall = system_.walls.meshes[c.mesh_index];
+                for (std::size_t i = 0; i < c.x.size(); ++i)
+                  {
+                    wall.node_position[i] = c.x[i] + tau * c.v[i];
+                    wall.node_velocity[i] = c.v[i];
+                  }
               }
             stepper_->step(1);
-            const dem::MeshWall &after = surface();
-            double power = 0.0; // of the faces on the particles
-            for (std::size_t i = 0; i < n; ++i)
+            for (Coupled &c : coupled_)
               {
-                sum_load_[i] += after.node_load[i];
-                power -= after.node_load[i].dot(v_[i]);
+                const dem::MeshWall &after = system_.walls.meshes[c.mesh_index];
+                double power = 0.0; // of the faces on the particles
+                for (std::size_t i = 0; i < c.x.size(); ++i)
+                  {
+                    c.sum_load[i] += after.node_load[i];
+                    power -= after.node_load[i].dot(c.v[i]);
+                  }
+                c.energy.step_work_on_particles += power * dt_d;
               }
-            w_particles += power * dt_d;
           }
 
-        // 3. the averaged loads to the structure; 4. it advances
-        for (std::size_t i = 0; i < n; ++i)
-          average_load_[i] = sum_load_[i] / double(n_substeps_);
-        plugin_.set_node_loads(average_load_);
-        load_impulse_ += total_load(average_load_) * structure_step_;
-        plugin_.advance(structure_step_);
-        plugin_.node_positions(x_next_);
-        if (!stepper_)
+        // 3. the averaged loads to each structure; 4. it advances
+        for (Coupled &c : coupled_)
           {
-            dem::MeshWall &wall = surface();
-            wall.node_position = x_next_;
-            plugin_.node_velocities(wall.node_velocity);
-            wall.mark_nodes_moved();
+            const std::size_t n = c.x.size();
+            for (std::size_t i = 0; i < n; ++i)
+              c.average_load[i] = c.sum_load[i] / double(n_substeps_);
+            c.plugin->set_node_loads(c.average_load);
+            c.load_impulse += total_load(c.average_load) * structure_step_;
+            c.plugin->advance(structure_step_);
+            c.plugin->node_positions(c.x_next);
+            if (!stepper_)
+              {
+                dem::MeshWall &wall = system_.walls.meshes[c.mesh_index];
+                wall.node_position = c.x_next;
+                c.plugin->node_velocities(wall.node_velocity);
+                wall.mark_nodes_moved();
+              }
+            double w_structure = 0.0;
+            for (std::size_t i = 0; i < n; ++i)
+              w_structure += c.average_load[i].dot(c.x_next[i] - c.x[i]);
+            c.energy.step_work_on_structure = w_structure;
+            c.energy.work_on_particles += c.energy.step_work_on_particles;
+            c.energy.work_on_structure += w_structure;
           }
-        double w_structure = 0.0;
-        for (std::size_t i = 0; i < n; ++i)
-          w_structure += average_load_[i].dot(x_next_[i] - x_[i]);
-
-        energy_.step_work_on_particles = w_particles;
-        energy_.step_work_on_structure = w_structure;
-        energy_.work_on_particles += w_particles;
-        energy_.work_on_structure += w_structure;
         ++n_steps_;
         time_ += structure_step_;
       }
@@ -277,7 +331,8 @@ namespace coupling
   namespace
   {
     constexpr char scheme_state_magic[] = "demfem-staggered-scheme";
-    constexpr std::uint32_t scheme_state_version = 1;
+    // 2: several structures
+    constexpr std::uint32_t scheme_state_version = 2;
   } // namespace
 
   std::string StaggeredScheme::save_state() const
@@ -290,11 +345,15 @@ namespace coupling
     io::write(out, time_);
     io::write(out, structure_step_);
     io::write<std::uint64_t>(out, n_substeps_);
-    for (const double w : {energy_.work_on_particles, energy_.work_on_structure,
-                           energy_.step_work_on_particles, energy_.step_work_on_structure})
-      io::write(out, w);
-    io::write_vec3(out, load_impulse_);
-    io::write_array(out, average_load_);
+    io::write<std::uint64_t>(out, coupled_.size());
+    for (const Coupled &c : coupled_)
+      {
+        for (const double w : {c.energy.work_on_particles, c.energy.work_on_structure,
+                               c.energy.step_work_on_particles, c.energy.step_work_on_structure})
+          io::write(out, w);
+        io::write_vec3(out, c.load_impulse);
+        io::write_array(out, c.average_load);
+      }
     return out.str();
   }
 
@@ -310,7 +369,8 @@ namespace coupling
         if (io::read_string(in, "magic") != scheme_state_magic)
           throw refuse("it was not written by StaggeredScheme::save_state()");
         if (const auto v = io::read<std::uint32_t>(in, "version"); v != scheme_state_version)
-          throw refuse("version " + std::to_string(v));
+          throw refuse("version " + std::to_string(v) + ", this build reads " +
+                       std::to_string(scheme_state_version));
         const auto n_steps = io::read<std::uint64_t>(in, "step count");
         const double time = io::read<double>(in, "time");
         const double step = io::read<double>(in, "structure step");
@@ -319,12 +379,21 @@ namespace coupling
           throw refuse("it was written with a structure step of " + std::to_string(step) +
                        " s in " + std::to_string(m) + " sub-steps, this scheme runs " +
                        std::to_string(structure_step_) + " s in " + std::to_string(n_substeps_));
-        for (double *w : {&energy_.work_on_particles, &energy_.work_on_structure,
-                          &energy_.step_work_on_particles, &energy_.step_work_on_structure})
-          *w = io::read<double>(in, "interface works");
-        load_impulse_ = io::read_vec3(in, "load impulse");
-        io::read_array(in, average_load_, "averaged loads",
-                       static_cast<std::int64_t>(x_.size()));
+        const auto n = io::read<std::uint64_t>(in, "structure count");
+        if (n != coupled_.size())
+          throw refuse("it holds " + std::to_string(n) + " structures, this scheme couples " +
+                       std::to_string(coupled_.size()));
+        std::vector<Coupled> restored = coupled_;
+        for (Coupled &c : restored)
+          {
+            for (double *w : {&c.energy.work_on_particles, &c.energy.work_on_structure,
+                              &c.energy.step_work_on_particles, &c.energy.step_work_on_structure})
+              *w = io::read<double>(in, "interface works");
+            c.load_impulse = io::read_vec3(in, "load impulse");
+            io::read_array(in, c.average_load, "averaged loads",
+                           static_cast<std::int64_t>(c.x.size()));
+          }
+        coupled_ = std::move(restored);
         n_steps_ = n_steps;
         time_ = time;
       }
@@ -342,11 +411,20 @@ namespace coupling
 
   void StaggeredScheme::write_csv_row(std::ostream &out) const
   {
-    const dem::Vec3 f = total_average_load();
+    dem::Vec3 f = dem::Vec3::Zero();
+    InterfaceEnergy e;
+    for (const Coupled &c : coupled_)
+      {
+        f += total_load(c.average_load);
+        e.work_on_particles += c.energy.work_on_particles;
+        e.work_on_structure += c.energy.work_on_structure;
+        e.step_work_on_particles += c.energy.step_work_on_particles;
+        e.step_work_on_structure += c.energy.step_work_on_structure;
+      }
     const auto precision = out.precision(12);
     out << time_ << ',' << structure_step_ << ',' << n_substeps_ << ',' << f.x() << ',' << f.y()
-        << ',' << f.z() << ',' << energy_.work_on_particles << ',' << energy_.work_on_structure
-        << ',' << energy_.error() << ',' << energy_.step_error() << '\n';
+        << ',' << f.z() << ',' << e.work_on_particles << ',' << e.work_on_structure << ','
+        << e.error() << ',' << e.step_error() << '\n';
     out.precision(precision);
   }
 } // namespace coupling

@@ -149,9 +149,24 @@ namespace coupling
   class StaggeredScheme
   {
   public:
+    /// One structure: its plugin and how its surface couples.
     StaggeredScheme(dem::System &system, StructurePlugin &plugin,
                     const dem::StepperOptions &dem_options = {},
                     const StaggeredOptions &options = {});
+    /**
+     * Several structures on one DEM (two belts at a transfer point, a hopper above a plate):
+     * plugins[k] couples through its surface wall as options[k] says. All of them advance with
+     * one structure step, the smallest of the steps each one asks for (its structure_step, or
+     * its fraction of its own stable step); a structure that would allow a longer step runs at
+     * that common step, which only lowers its error. Each is checked against its own stable
+     * step and its own coupled stable step at the common step. Every entry of options must agree
+     * on the scheme-wide fields (over_limit, hertz_reference_overlap, size_probe); the first
+     * one's are used. The structures' loads and works are kept apart; their surfaces are mesh
+     * walls of the one System and the one Stepper.
+     */
+    StaggeredScheme(dem::System &system, std::span<StructurePlugin *const> plugins,
+                    const dem::StepperOptions &dem_options,
+                    std::span<const StaggeredOptions> options);
     ~StaggeredScheme();
     StaggeredScheme(const StaggeredScheme &) = delete;
     StaggeredScheme &operator=(const StaggeredScheme &) = delete;
@@ -159,6 +174,8 @@ namespace coupling
     /// Advances by n structure steps.
     void advance(const unsigned long n_steps = 1);
 
+    /// The structures coupled, in the order given.
+    std::size_t n_structures() const { return coupled_.size(); }
     double structure_step() const { return structure_step_; }
     /// m: DEM sub-steps per structure step.
     unsigned long n_substeps() const { return n_substeps_; }
@@ -169,15 +186,26 @@ namespace coupling
     /// Structure time t^n = t⁰ + n Δt_s [s] (the DEM system's time agrees to round-off).
     double time() const { return time_; }
 
-    const CoupledStableStep &coupled_stable_step() const { return coupled_; }
-    const InterfaceEnergy &energy() const { return energy_; }
-    /// L̄ of the last structure step [N], one per surface node.
-    const std::vector<dem::Vec3> &average_loads() const { return average_load_; }
-    /// Σ_i L̄_i of the last structure step [N].
-    dem::Vec3 total_average_load() const;
-    /// Σ over the structure steps taken of Σ_i L̄_i Δt_s [N s]: the impulse the particles
-    /// handed to the structure, equal and opposite to the momentum they lost to it.
-    const dem::Vec3 &load_impulse() const { return load_impulse_; }
+    /// The coupled stable step of structure k.
+    const CoupledStableStep &coupled_stable_step(const std::size_t k = 0) const
+    {
+      return coupled_[k].stable_step;
+    }
+    /// The interface works of structure k.
+    const InterfaceEnergy &energy(const std::size_t k = 0) const { return coupled_[k].energy; }
+    /// L̄ of the last structure step on structure k [N], one per surface node.
+    const std::vector<dem::Vec3> &average_loads(const std::size_t k = 0) const
+    {
+      return coupled_[k].average_load;
+    }
+    /// Σ_i L̄_i of the last structure step on structure k [N].
+    dem::Vec3 total_average_load(const std::size_t k = 0) const;
+    /// Σ over the structure steps taken of Σ_i L̄_i Δt_s on structure k [N s]: the impulse the
+    /// particles handed to it, equal and opposite to the momentum they lost to it.
+    const dem::Vec3 &load_impulse(const std::size_t k = 0) const
+    {
+      return coupled_[k].load_impulse;
+    }
 
     /// Whether there are particles, hence a stepper (see the class comment).
     bool has_stepper() const { return stepper_ != nullptr; }
@@ -186,40 +214,49 @@ namespace coupling
     /// Adds particles between structure steps (Stepper::insert; the first batch of a scheme
     /// made without particles makes the stepper). Returns their stable ids.
     std::vector<dem::ParticleId> insert(std::span<const dem::NewParticle> particles);
-    /// The mesh wall standing for the surface (in system.walls.meshes).
-    dem::MeshWall &surface();
-    const dem::MeshWall &surface() const;
-    std::size_t surface_index() const { return mesh_index_; }
-    const std::vector<SurfaceFace> &faces() const { return faces_; }
+    /// The mesh wall standing for the surface of structure k (in system.walls.meshes).
+    dem::MeshWall &surface(const std::size_t k = 0);
+    const dem::MeshWall &surface(const std::size_t k = 0) const;
+    std::size_t surface_index(const std::size_t k = 0) const { return coupled_[k].mesh_index; }
+    const std::vector<SurfaceFace> &faces(const std::size_t k = 0) const
+    {
+      return coupled_[k].faces;
+    }
 
-    /// The scheme's own state (step count, time, interface works, load impulse, the last
-    /// averaged loads) as bytes, for checkpoints; the stepper, the System and the plugin save
-    /// theirs separately.
+    /// The scheme's own state (step count, time, and per structure the interface works, load
+    /// impulse and last averaged loads) as bytes, for checkpoints; the stepper, the System and
+    /// the plugins save theirs separately.
     std::string save_state() const;
-    /// Restores save_state() of a scheme of the same surface; throws dem::InvalidParameter for
+    /// Restores save_state() of a scheme of the same surfaces; throws dem::InvalidParameter for
     /// a state of another.
     void load_state(const std::string &blob);
-    /// The diagnostics CSV: header line and one row for the current state (after advance()).
+    /// The diagnostics CSV: header line and one row for the current state (after advance());
+    /// loads and works are summed over the structures.
     static void write_csv_header(std::ostream &out);
     void write_csv_row(std::ostream &out) const;
 
   private:
+    /// What the scheme keeps of one structure.
+    struct Coupled
+    {
+      StructurePlugin *plugin = nullptr;
+      std::size_t mesh_index = 0;
+      std::vector<SurfaceFace> faces;
+      CoupledStableStep stable_step;
+      InterfaceEnergy energy;
+      std::vector<dem::Vec3> x, v, x_next, sum_load, average_load;
+      dem::Vec3 load_impulse = dem::Vec3::Zero();
+    };
     void make_stepper();
 
     dem::System &system_;
-    StructurePlugin &plugin_;
-    std::size_t mesh_index_ = 0;
-    std::vector<SurfaceFace> faces_;
+    std::vector<Coupled> coupled_;
     std::unique_ptr<dem::Stepper> stepper_;
     dem::StepperOptions stepper_options_; ///< with the sub-step as its absolute time step
     double structure_step_ = 0.0;
     unsigned long n_substeps_ = 1;
     unsigned long n_steps_ = 0;
     double time_ = 0.0;
-    CoupledStableStep coupled_;
-    InterfaceEnergy energy_;
-    std::vector<dem::Vec3> x_, v_, x_next_, sum_load_, average_load_;
-    dem::Vec3 load_impulse_ = dem::Vec3::Zero();
   };
 
   /**
