@@ -47,13 +47,20 @@ namespace app
   void check_scene(const Scene &scene, const std::filesystem::path &scene_file,
                    const SourceMap *source, std::ostream &out)
   {
-    std::unique_ptr<BuiltStructure> structure;
-    if (!scene.structures.empty())
-      structure = std::make_unique<BuiltStructure>(
-          build_structure(scene.structures[0], "Structure 1", scene, scene_file, source));
-    BuiltScene built = build_scene(scene, scene_file, source,
-                                   structure ? std::vector<dem::MeshWall>{structure->surface}
-                                             : std::vector<dem::MeshWall>{});
+    std::vector<BuiltStructure> structures;
+    std::vector<dem::MeshWall> surfaces;
+    // the structures' common step (coupling::StaggeredScheme): the smallest they ask for
+    double common_step = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < scene.structures.size(); ++k)
+      {
+        structures.push_back(build_structure(scene.structures[k],
+                                             "Structure " + std::to_string(k + 1), scene,
+                                             scene_file, source));
+        surfaces.push_back(structures.back().surface);
+        if (scene.structures[k].model == StructureSpec::Model::deformable)
+          common_step = std::min(common_step, structures.back().options.structure_step);
+      }
+    BuiltScene built = build_scene(scene, scene_file, source, std::move(surfaces));
     const dem::System &s = built.system;
     const double scale = scene.coarse_graining.scale_factor;
 
@@ -250,8 +257,9 @@ namespace app
     const double per_particle = 5 * 24 + 4 * 8 + 4 + 8 + 2 * 24 + 24.0 * s.walls.n_walls() + 8 * 64;
     out << "memory estimate  about " << g(n * per_particle / 1048576.0) << " MiB for "
         << std::llround(n) << " particles (" << g(per_particle) << " bytes each)\n";
-    if (structure)
+    for (const BuiltStructure &built_structure : structures)
       {
+        const BuiltStructure *structure = &built_structure;
         const StructureSpec &t = *structure->spec;
         const fem_plugin::ExplicitSolid &solid = *structure->solid;
         const fem_plugin::StableStep &st = solid.stable_step();
@@ -299,9 +307,12 @@ namespace app
             // the coupled stable step for every size the run will hold
             const coupling::CoupledStableStep c = coupling::coupled_stable_step(
                 probe, solid, structure->options.surface, structure->options.surface_material);
-            const double dt_s = structure->options.structure_step;
+            const double own_step = structure->options.structure_step, dt_s = common_step;
             const double dt_d = built.options.time_step;
             const double m = std::max(1.0, std::ceil(dt_s / dt_d * (1.0 - 1e-12)));
+            if (own_step != dt_s)
+              out << "common step      " << g(dt_s) << " s: another structure asks for less "
+                  << "than this one's " << g(own_step) << " s, and all advance together\n";
             out << "structure step   " << g(dt_s) << " s = " << g(dt_s / st.limit)
                 << " x its stable step " << g(st.limit) << " s (Lanczos, " << st.n_iterations
                 << " products; element wave speed " << g(st.wave_speed)
@@ -317,9 +328,9 @@ namespace app
             if (dt_s > c.limit)
               {
                 // refused as `demfem run` refuses it
-                const std::string entry = "Structure 1/" + std::string(t.time_step > 0
-                                                                           ? "Time step"
-                                                                           : "Time step fraction");
+                const std::string entry =
+                    structure->section + "/" +
+                    (t.time_step > 0 ? "Time step" : "Time step fraction");
                 throw InputError(scene_file.string(), source ? source->line_of(entry) : 0, entry,
                                  g(t.time_step > 0 ? t.time_step : t.time_step_fraction),
                                  "the structure step " + g(dt_s) +

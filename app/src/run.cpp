@@ -124,8 +124,10 @@ namespace app
       double inserted_energy = 0.0; ///< kinetic + potential energy the inserted particles brought
       double removed_energy = 0.0;  ///< kinetic + potential energy the outlets took away
       std::uint64_t n_removed = 0;  ///< particles the outlets took away
-      /// A deformable structure: its staggered scheme's and its solid's own state.
-      std::string scheme_state, solid_state;
+      /// Deformable structures: their staggered scheme's state and each solid's own, in the
+      /// scene's order of the deformable structures.
+      std::string scheme_state;
+      std::vector<std::string> solid_states;
       std::vector<AddedParticle> added;
       std::uint64_t vtu_index = 0, diagnostics_index = 0, checkpoint_index = 0;
       std::vector<std::pair<double, std::string>> particle_snapshots, wall_snapshots;
@@ -134,8 +136,9 @@ namespace app
     };
 
     constexpr char state_magic[] = "demfem-run-state";
-    // 2: outlets (removed energy and count); 3: the state of a deformable structure
-    constexpr std::uint32_t state_version = 3;
+    // 2: outlets (removed energy and count); 3: the state of a deformable structure;
+    // 4: several structures
+    constexpr std::uint32_t state_version = 4;
 
     /// The blob is the serialised state followed by its own length. A restart reads it with
     /// dem::read_checkpoint_info() before it has a System to restore into: it needs the
@@ -154,7 +157,9 @@ namespace app
       io::write(out, s.removed_energy);
       io::write(out, s.n_removed);
       io::write_string(out, s.scheme_state);
-      io::write_string(out, s.solid_state);
+      io::write<std::uint64_t>(out, s.solid_states.size());
+      for (const std::string &solid : s.solid_states)
+        io::write_string(out, solid);
       io::write_array(out, s.added);
       io::write(out, s.vtu_index);
       io::write(out, s.diagnostics_index);
@@ -203,7 +208,11 @@ namespace app
           s.removed_energy = io::read<double>(in, "removed energy");
           s.n_removed = io::read<std::uint64_t>(in, "removed count");
           s.scheme_state = io::read_string(in, "scheme state");
-          s.solid_state = io::read_string(in, "structure state");
+          const auto n_solids = io::read<std::uint64_t>(in, "structure count");
+          if (n_solids > 1024)
+            throw refuse("implausible structure count");
+          for (std::uint64_t k = 0; k < n_solids; ++k)
+            s.solid_states.push_back(io::read_string(in, "structure state"));
           io::read_array(in, s.added, "added particles");
           s.vtu_index = io::read<std::uint64_t>(in, "vtu index");
           s.diagnostics_index = io::read<std::uint64_t>(in, "diagnostics index");
@@ -309,17 +318,23 @@ namespace app
       Runner(const Scene &scene, const std::filesystem::path &scene_file, const SourceMap *source,
              const RunOptions &options, std::ostream &log)
           : scene_(scene), scene_file_(scene_file), options_(options), log_(log),
-            source_(source), structure_(make_structure(scene, scene_file, source)),
-            built_(build_scene(scene, scene_file, source, surfaces(structure_.get()))),
+            source_(source), structures_(make_structures(scene, scene_file, source)),
+            built_(build_scene(scene, scene_file, source, surfaces(structures_))),
             s_(built_.system)
       {
         dt_ = built_.options.time_step;
         built_.options.energy = dem::EnergyTracking::on;
-        if (structure_ && structure_->spec->model == StructureSpec::Model::deformable)
+        for (std::size_t k = 0; k < structures_.size(); ++k)
+          if (structures_[k].spec->model == StructureSpec::Model::deformable)
+            deformable_.push_back(k);
+        if (!deformable_.empty())
           {
-            // the run's step is the structure step; a restart makes the scheme once the
-            // particles of the checkpoint are back (see restart())
-            dt_ = structure_->options.structure_step;
+            // the run's step is the structure step, the smallest the structures ask for (see
+            // coupling::StaggeredScheme); a restart makes the scheme once the particles of the
+            // checkpoint are back (see restart())
+            dt_ = std::numeric_limits<double>::infinity();
+            for (const std::size_t k : deformable_)
+              dt_ = std::min(dt_, structures_[k].options.structure_step);
             if (options.restart.empty())
               couple();
           }
@@ -331,8 +346,8 @@ namespace app
         state_.probe_csv.resize(scene.probes.size());
         for (const std::string &w : built_.warnings)
           log_ << "demfem: warning: " << w << "\n";
-        if (structure_)
-          for (const std::string &w : mass_scaling_warnings(*structure_, built_.critical.limit))
+        for (const BuiltStructure &b : structures_)
+          for (const std::string &w : mass_scaling_warnings(b, built_.critical.limit))
             log_ << "demfem: warning: " << w << "\n";
       }
 
@@ -469,28 +484,39 @@ namespace app
       const RunOptions &options_;
       std::ostream &log_;
       const SourceMap *source_;
-      std::unique_ptr<BuiltStructure> structure_; ///< the scene's Structure, if any
+      std::vector<BuiltStructure> structures_; ///< the scene's Structure sections, in order
       BuiltScene built_;
       dem::System &s_;
-      std::unique_ptr<dem::Stepper> stepper_;     ///< rigid scenes
-      std::unique_ptr<coupling::StaggeredScheme> scheme_; ///< a deformable structure's scheme
-      std::size_t surface_wall_ = 0;               ///< its mesh wall in s_.walls.meshes
+      std::unique_ptr<dem::Stepper> stepper_; ///< scenes without a deformable structure
+      /// The deformable structures' one scheme; scheme structure j is structures_[deformable_[j]].
+      std::unique_ptr<coupling::StaggeredScheme> scheme_;
+      std::vector<std::size_t> deformable_;
 
-      static std::unique_ptr<BuiltStructure> make_structure(const Scene &scene,
-                                                            const std::filesystem::path &file,
-                                                            const SourceMap *source)
+      static std::vector<BuiltStructure> make_structures(const Scene &scene,
+                                                         const std::filesystem::path &file,
+                                                         const SourceMap *source)
       {
-        if (scene.structures.empty())
-          return nullptr;
-        return std::make_unique<BuiltStructure>(
-            build_structure(scene.structures[0], "Structure 1", scene, file, source));
+        std::vector<BuiltStructure> built;
+        for (std::size_t k = 0; k < scene.structures.size(); ++k)
+          built.push_back(build_structure(scene.structures[k],
+                                          "Structure " + std::to_string(k + 1), scene, file,
+                                          source));
+        return built;
       }
 
-      static std::vector<dem::MeshWall> surfaces(const BuiltStructure *b)
+      static std::vector<dem::MeshWall> surfaces(const std::vector<BuiltStructure> &structures)
       {
-        if (!b)
-          return {};
-        return {b->surface};
+        std::vector<dem::MeshWall> walls;
+        for (const BuiltStructure &b : structures)
+          walls.push_back(b.surface);
+        return walls;
+      }
+
+      /// The index in s_.walls.meshes of structure k's surface: build_scene put the surfaces
+      /// last, in the structures' order.
+      std::size_t surface_wall(const std::size_t k) const
+      {
+        return s_.walls.meshes.size() - structures_.size() + k;
       }
 
       /// The stepper of the run: the scheme's when coupled (null until the first particle).
@@ -505,45 +531,63 @@ namespace app
       /// structure step Δt_s, each with m DEM sub-steps of at most the scene's DEM step.
       void couple()
       {
-        const SourceMap *source = source_;
-        const std::string sec = structure_->section;
-        auto blame = [&](const std::string &entry, const std::string &value,
-                         const std::string &problem, const std::string &range) {
-          const std::string path = sec + "/" + entry;
-          return InputError(scene_file_.string(), source ? source->line_of(path) : 0, path, value,
-                            problem, range);
-        };
-        if (structure_->solid->n_mpi_ranks() > 1)
-          throw std::runtime_error(
-              "a run with a deformable structure runs on one MPI rank for now: every rank would "
-              "run the whole DEM and write the same files (the distributed DEM is issue 16's "
-              "work); run `demfem run` without mpirun");
-        surface_wall_ = s_.walls.meshes.size() - 1; // build_scene put the surface last
+        for (const std::size_t k : deformable_)
+          if (structures_[k].solid->n_mpi_ranks() > 1)
+            throw std::runtime_error(
+                "a run with a deformable structure runs on one MPI rank for now: every rank "
+                "would run the whole DEM and write the same files (the distributed DEM is issue "
+                "16's work); run `demfem run` without mpirun");
         // the coupled stable step must cover every size the run will hold
         dem::System sizes = s_;
         for (const BuiltScene::PourRadius &r : built_.pour_radii)
           sizes.add_particle(Vec3(1e9 + 10.0 * double(sizes.particles.n_particles()), 1e9, 1e9),
                              r.radius, r.material, Vec3::Zero(), r.convention);
-        coupling::StaggeredOptions o = structure_->options;
-        o.existing_wall = static_cast<long>(surface_wall_);
-        o.size_probe = &sizes;
-        o.over_limit = coupling::OverLimit::refuse;
+        std::vector<coupling::StructurePlugin *> plugins;
+        std::vector<coupling::StaggeredOptions> options;
+        for (const std::size_t k : deformable_)
+          {
+            coupling::StaggeredOptions o = structures_[k].options;
+            o.existing_wall = static_cast<long>(surface_wall(k));
+            o.size_probe = &sizes;
+            o.over_limit = coupling::OverLimit::refuse;
+            plugins.push_back(structures_[k].solid.get());
+            options.push_back(o);
+          }
         try
           {
-            scheme_ = std::make_unique<coupling::StaggeredScheme>(s_, *structure_->solid,
-                                                                  built_.options, o);
+            scheme_ = std::make_unique<coupling::StaggeredScheme>(s_, plugins, built_.options,
+                                                                  options);
           }
         catch (const dem::InvalidParameter &e)
           {
-            const std::string entry =
-                structure_->spec->time_step > 0 ? "Time step" : "Time step fraction";
-            throw blame(entry,
-                        short_number(structure_->spec->time_step > 0
-                                         ? structure_->spec->time_step
-                                         : structure_->spec->time_step_fraction),
-                        e.what(), "a structure step below the coupled stable step");
+            // the structure to blame: the first whose coupled stable step the common step
+            // exceeds, else the one that asked for the common step
+            std::size_t blamed = deformable_.front();
+            for (const std::size_t k : deformable_)
+              if (structures_[k].options.structure_step == dt_)
+                {
+                  blamed = k;
+                  break;
+                }
+            for (const std::size_t k : deformable_)
+              if (coupling::coupled_stable_step(sizes, *structures_[k].solid,
+                                                structures_[k].options.surface,
+                                                structures_[k].options.surface_material)
+                      .limit < dt_)
+                {
+                  blamed = k;
+                  break;
+                }
+            const BuiltStructure &b = structures_[blamed];
+            const std::string entry = b.spec->time_step > 0 ? "Time step" : "Time step fraction";
+            const std::string path = b.section + "/" + entry;
+            throw InputError(scene_file_.string(), source_ ? source_->line_of(path) : 0, path,
+                             short_number(b.spec->time_step > 0 ? b.spec->time_step
+                                                                : b.spec->time_step_fraction),
+                             e.what(), "a structure step below the coupled stable step");
           }
-        scheme_->surface().surface_velocity = structure_->surface.surface_velocity;
+        for (std::size_t j = 0; j < deformable_.size(); ++j)
+          scheme_->surface(j).surface_velocity = structures_[deformable_[j]].surface.surface_velocity;
       }
       RunState state_;
       double dt_ = 0.0;
@@ -846,9 +890,9 @@ namespace app
             lo -= margin;
             hi += margin;
           }
-        if (scheme_)
-          structure_->solid->write_output(directory_, structure_->spec->name,
-                                          static_cast<unsigned int>(k));
+        for (const std::size_t j : deformable_)
+          structures_[j].solid->write_output(directory_, structures_[j].spec->name,
+                                             static_cast<unsigned int>(k));
         std::snprintf(name, sizeof name, "walls_%06zu.vtu", k);
         write_file_atomically(directory_ / name, walls_vtu(s_, lo, hi));
         state_.wall_snapshots.emplace_back(s_.time, name);
@@ -897,52 +941,66 @@ namespace app
 
       // ---------------------------------------------------------- structures
 
+      /// Per deformable structure its energies, interface error, load impulse and reactions;
+      /// then the interface error of all of them and the coupled balance.
       std::string structure_header() const
       {
-        const std::string n = column_name(structure_->spec->name);
         std::string h;
-        for (const char *q : {"kinetic", "strain", "prestress_work", "body_force_work",
-                              "load_work", "damping_dissipated", "support_work", "balance"})
-          h += "," + n + "_" + q;
-        h += ",interface_energy_error,coupled_energy_balance";
-        for (const char *q : {"x", "y", "z"})
-          h += "," + n + "_load_impulse_" + q;
-        for (const unsigned int id : structure_->support_ids)
-          for (const char *q : {"x", "y", "z"})
-            h += "," + n + "_reaction_" + std::to_string(id) + "_" + q;
-        return h;
+        for (const std::size_t k : deformable_)
+          {
+            const std::string n = column_name(structures_[k].spec->name);
+            for (const char *q : {"kinetic", "strain", "prestress_work", "body_force_work",
+                                  "load_work", "damping_dissipated", "support_work", "balance",
+                                  "interface_energy_error"})
+              h += "," + n + "_" + q;
+            for (const char *q : {"x", "y", "z"})
+              h += "," + n + "_load_impulse_" + q;
+            for (const unsigned int id : structures_[k].support_ids)
+              for (const char *q : {"x", "y", "z"})
+                h += "," + n + "_reaction_" + std::to_string(id) + "_" + q;
+          }
+        return h + ",interface_energy_error,coupled_energy_balance";
       }
 
-      /// The structure's energies, the interface error, the coupled balance and the reactions.
-      /// The coupled balance is the particles' (`dem_balance`, which books the faces' work on
-      /// them) plus the structure's (which books the particles' loads on it), with both
-      /// interface works taken out: constant up to the integration and staggering error.
+      /// The columns of structure_header(). The coupled balance is the particles'
+      /// (`dem_balance`, which books the faces' work on them) plus each structure's (which
+      /// books the particles' loads on it), with both interface works taken out: constant up
+      /// to the integration and staggering error.
       std::string structure_row(const double dem_balance) const
       {
-        const fem_plugin::SolidEnergies e = structure_->solid->energies();
-        const coupling::InterfaceEnergy &i = scheme_->energy();
-        const double coupled = dem_balance + i.work_on_particles + e.balance() + e.external_work;
         std::string row;
-        for (const double v : {e.kinetic, e.strain, e.initial_stress_work, e.body_force_work,
-                               e.external_work, e.damping_dissipation, e.prescribed_work,
-                               e.balance(), i.error(), coupled})
-          row += "," + number(v);
-        const Vec3 &J = scheme_->load_impulse();
-        row += "," + number(J.x()) + "," + number(J.y()) + "," + number(J.z());
-        for (const unsigned int id : structure_->support_ids)
+        double coupled = dem_balance, interface_error = 0.0;
+        for (std::size_t j = 0; j < deformable_.size(); ++j)
           {
-            const Vec3 r = structure_->solid->reaction(id);
-            row += "," + number(r.x()) + "," + number(r.y()) + "," + number(r.z());
+            const BuiltStructure &b = structures_[deformable_[j]];
+            const fem_plugin::SolidEnergies e = b.solid->energies();
+            const coupling::InterfaceEnergy &i = scheme_->energy(j);
+            coupled += i.work_on_particles + e.balance() + e.external_work;
+            interface_error += i.error();
+            for (const double v : {e.kinetic, e.strain, e.initial_stress_work, e.body_force_work,
+                                   e.external_work, e.damping_dissipation, e.prescribed_work,
+                                   e.balance(), i.error()})
+              row += "," + number(v);
+            const Vec3 &J = scheme_->load_impulse(j);
+            row += "," + number(J.x()) + "," + number(J.y()) + "," + number(J.z());
+            for (const unsigned int id : b.support_ids)
+              {
+                const Vec3 r = b.solid->reaction(id);
+                row += "," + number(r.x()) + "," + number(r.y()) + "," + number(r.z());
+              }
           }
-        return row;
+        return row + "," + number(interface_error) + "," + number(coupled);
       }
 
-      /// The displacement of the probe's structure at X [m]; a rigid one does not move.
-      Vec3 structure_displacement(const Vector3 &X) const
+      /// The displacement of structure `name` at X [m]; a rigid one does not move.
+      Vec3 structure_displacement(const std::string &name, const Vector3 &X) const
       {
-        if (!scheme_)
-          return Vec3::Zero();
-        return structure_->solid->displacement_at(Vec3(X.x, X.y, X.z));
+        for (const BuiltStructure &b : structures_)
+          if (b.spec->name == name)
+            return b.spec->model == StructureSpec::Model::deformable
+                       ? b.solid->displacement_at(Vec3(X.x, X.y, X.z))
+                       : Vec3::Zero();
+        throw std::logic_error("probe of an unknown structure '" + name + "'");
       }
 
       // ---------------------------------------------------------- outlets
@@ -1033,7 +1091,7 @@ namespace app
           {
             case ProbeSpec::Kind::displacement:
               {
-                const Vec3 u = structure_displacement(q.point);
+                const Vec3 u = structure_displacement(q.structure, q.point);
                 return "," + number(u.x()) + "," + number(u.y()) + "," + number(u.z());
               }
             case ProbeSpec::Kind::sag:
@@ -1047,7 +1105,7 @@ namespace app
                 for (unsigned int j = 0; j < q.n_points; ++j)
                   {
                     const Vec3 x = a + (b - a) * (double(j) / double(q.n_points - 1));
-                    const double d = structure_displacement({x.x(), x.y(), x.z()}).dot(g);
+                    const double d = structure_displacement(q.structure, {x.x(), x.y(), x.z()}).dot(g);
                     const double w = (j == 0 || j + 1 == q.n_points) ? 0.5 : 1.0;
                     mean += w * d / double(q.n_points - 1);
                     lo = std::min(lo, d);
@@ -1126,7 +1184,9 @@ namespace app
         if (scheme_)
           {
             state_.scheme_state = scheme_->save_state();
-            state_.solid_state = structure_->solid->save_state();
+            state_.solid_states.clear();
+            for (const std::size_t k : deformable_)
+              state_.solid_states.push_back(structures_[k].solid->save_state());
           }
         dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper(), encode(state_));
         last_checkpoint_time_ = s_.time;
@@ -1148,7 +1208,7 @@ namespace app
                                          "the particles it holds do not follow this scene's "
                                          "insertions");
           }
-        if (structure_ && structure_->spec->model == StructureSpec::Model::deformable)
+        if (!deformable_.empty())
           couple(); // with the checkpoint's particles, so that the scheme makes its stepper
         else
           stepper_or_null();
@@ -1158,14 +1218,21 @@ namespace app
         dem::read_checkpoint(file, s_, *stepper());
         if (scheme_)
           {
-            if (state.scheme_state.empty() || state.solid_state.empty())
+            if (state.scheme_state.empty() || state.solid_states.empty())
               throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
                                          "it holds no structure state: it was written by a run "
                                          "without this scene's deformable structure");
+            if (state.solid_states.size() != deformable_.size())
+              throw dem::CheckpointError(
+                  dem::CheckpointError::Reason::scene_mismatch, file,
+                  "it holds the state of " + std::to_string(state.solid_states.size()) +
+                      " deformable structures, this scene has " +
+                      std::to_string(deformable_.size()));
             try
               {
                 scheme_->load_state(state.scheme_state);
-                structure_->solid->load_state(state.solid_state);
+                for (std::size_t j = 0; j < deformable_.size(); ++j)
+                  structures_[deformable_[j]].solid->load_state(state.solid_states[j]);
               }
             catch (const dem::InvalidParameter &e)
               {

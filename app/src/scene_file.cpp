@@ -1789,12 +1789,6 @@ namespace app
           }
 
         std::set<std::string> structures;
-        if (s.structures.size() > 1)
-          fail(section("Structure", 1), "",
-               "a scene with " + std::to_string(s.structures.size()) +
-                   " structures: one staggered scheme per structure on the same DEM is not "
-                   "built yet",
-               "one Structure section");
         for (std::size_t i = 0; i < s.structures.size(); ++i)
           {
             const StructureSpec &t = s.structures[i];

@@ -245,12 +245,82 @@ namespace
   }
 } // namespace
 
+namespace
+{
+  /// Runs `scene` once to the end, and once interrupted after `steps` steps (as SIGINT would:
+  /// checkpoint, outputs, exit) and restarted from its checkpoint: every file of the two output
+  /// folders must be byte-identical, and hold `expected` among them. Returns the uninterrupted
+  /// run's diagnostics.
+  std::map<std::string, std::vector<double>> expect_restart_writes_the_same_files(
+      const std::string &scene, const std::uint64_t steps,
+      const std::vector<std::string> &expected)
+  {
+    const demfem_test::UniqueDir dir;
+    const auto file = dir / "scene.prm";
+    std::ofstream(file) << scene;
+    app::SourceMap source;
+    const app::Scene parsed = app::read_scene_file(file, &source);
+    std::ostringstream log;
+    app::RunOptions whole;
+    whole.output_directory = dir / "whole";
+    whole.progress = app::ProgressMode::never;
+    EXPECT_EQ(app::run_scene(parsed, file, &source, whole, log).status,
+              app::RunResult::Status::finished)
+        << log.str();
+
+    app::RunOptions first = whole;
+    first.output_directory = dir / "interrupted";
+    first.interrupt_after_steps = steps;
+    const app::RunResult stopped = app::run_scene(parsed, file, &source, first, log);
+    EXPECT_EQ(stopped.status, app::RunResult::Status::interrupted) << stopped.message;
+    EXPECT_EQ(stopped.steps, first.interrupt_after_steps);
+    app::RunOptions second_part = whole;
+    second_part.output_directory = dir / "interrupted";
+    second_part.restart = dir / "interrupted" / "checkpoint.bin";
+    EXPECT_EQ(app::run_scene(parsed, file, &source, second_part, log).status,
+              app::RunResult::Status::finished)
+        << log.str();
+
+    const auto a = files_of(dir / "whole"), b = files_of(dir / "interrupted");
+    EXPECT_EQ(a.size(), b.size());
+    // Byte-identical only if no file holds the wall-clock time: a run that crossed a second
+    // would differ (deal.II stamps its VTU and PVTU files with the date unless told not to).
+    const std::time_t now = std::time(nullptr);
+    char today[16];
+    std::strftime(today, sizeof today, "%Y/%m/%d", std::localtime(&now));
+    for (const auto &[name, bytes] : a)
+      EXPECT_EQ(bytes.find(today), std::string::npos) << name << " holds today's date " << today;
+    for (const auto &[name, bytes] : a)
+      {
+        if (b.count(name) != 1)
+          {
+            ADD_FAILURE() << name << " is missing after the restart";
+            continue;
+          }
+        if (b.at(name) != bytes && name.ends_with(".csv"))
+          {
+            // the first row that differs, for the message
+            std::istringstream x(bytes), y(b.at(name));
+            std::string lx, ly;
+            while (std::getline(x, lx) && std::getline(y, ly) && lx == ly)
+              ;
+            ADD_FAILURE() << name << " differs after the restart, first at\n  " << lx << "\n  "
+                          << ly;
+          }
+        else
+          EXPECT_TRUE(b.at(name) == bytes) << name << " differs after the restart";
+      }
+    for (const std::string &name : expected)
+      EXPECT_EQ(a.count(name), 1u) << name;
+    return read_csv(dir / "whole" / "diagnostics.csv");
+  }
+} // namespace
+
 TEST(CoupledScene, RestartWritesTheFilesOfAnUninterruptedRun)
 {
   // The plate scene with snapshots, a checkpoint interval, and a pour of small spheres that
-  // starts after the first contact. Run once to the end; run again, interrupted after 200
-  // structure steps (as SIGINT would: checkpoint, outputs, exit), then restarted from its
-  // checkpoint: every file of the two output folders must be byte-identical.
+  // starts after the first contact, interrupted after 200 structure steps, while the sphere
+  // presses the plate.
   const std::string scene = plate_scene(
       {},
       "subsection Insertion 2\n  set Kind = pour\n  set Material = steel\n"
@@ -260,60 +330,110 @@ TEST(CoupledScene, RestartWritesTheFilesOfAnUninterruptedRun)
       "  set Insertion interval = 5e-5\n"
       "  subsection Size distribution\n    set Radius = 0.002\n  end\nend\n",
       "  set VTU interval = 5e-5\n  set Checkpoint interval = 1e-4\n");
-  const demfem_test::UniqueDir dir;
-  const auto file = dir / "scene.prm";
-  std::ofstream(file) << scene;
-  app::SourceMap source;
-  const app::Scene parsed = app::read_scene_file(file, &source);
-  std::ostringstream log;
-  app::RunOptions whole;
-  whole.output_directory = dir / "whole";
-  whole.progress = app::ProgressMode::never;
-  ASSERT_EQ(app::run_scene(parsed, file, &source, whole, log).status,
-            app::RunResult::Status::finished)
-      << log.str();
-
-  app::RunOptions first = whole;
-  first.output_directory = dir / "interrupted";
-  first.interrupt_after_steps = 200; // while the sphere presses the plate
-  const app::RunResult stopped = app::run_scene(parsed, file, &source, first, log);
-  ASSERT_EQ(stopped.status, app::RunResult::Status::interrupted) << stopped.message;
-  EXPECT_EQ(stopped.steps, first.interrupt_after_steps);
-  app::RunOptions second_part = whole;
-  second_part.output_directory = dir / "interrupted";
-  second_part.restart = dir / "interrupted" / "checkpoint.bin";
-  ASSERT_EQ(app::run_scene(parsed, file, &source, second_part, log).status,
-            app::RunResult::Status::finished)
-      << log.str();
-
-  const auto a = files_of(dir / "whole"), b = files_of(dir / "interrupted");
-  ASSERT_EQ(a.size(), b.size());
-  // Byte-identical only if no file holds the wall-clock time: a run that crossed a second
-  // would differ (deal.II stamps its VTU and PVTU files with the date unless told not to).
-  const std::time_t now = std::time(nullptr);
-  char today[16];
-  std::strftime(today, sizeof today, "%Y/%m/%d", std::localtime(&now));
-  for (const auto &[name, bytes] : a)
-    EXPECT_EQ(bytes.find(today), std::string::npos) << name << " holds today's date " << today;
-  EXPECT_GT(a.count("plate.pvd"), 0u);
-  for (const auto &[name, bytes] : a)
-    {
-      ASSERT_EQ(b.count(name), 1u) << name;
-      if (b.at(name) != bytes && name.ends_with(".csv"))
-        {
-          // the first row that differs, for the message
-          std::istringstream x(bytes), y(b.at(name));
-          std::string lx, ly;
-          while (std::getline(x, lx) && std::getline(y, ly) && lx == ly)
-            ;
-          ADD_FAILURE() << name << " differs after the restart, first at\n  " << lx << "\n  "
-                        << ly;
-        }
-      else
-        EXPECT_TRUE(b.at(name) == bytes) << name << " differs after the restart";
-    }
-  const auto d = read_csv(dir / "whole" / "diagnostics.csv");
+  const auto d = expect_restart_writes_the_same_files(scene, 200, {"plate.pvd", "diagnostics.csv"});
   EXPECT_GT(d.at("n_particles").back(), 1.0) << "the pour added spheres";
+}
+
+// ------------------------------------------------------------------ several structures
+
+namespace
+{
+  /// The plate scene with a second structure: a 6 mm 'shelf' of the same aluminium beside it
+  /// (x from 0.2 to 0.3 m, clamped on its edges) under a second sphere, 0.2 mm above its centre
+  /// at 2 m/s downwards. Probe 'sphere' sees the first sphere, 'sphere_b' the second.
+  std::string two_plates_scene(const std::string &extra = "", const std::string &output = "")
+  {
+    std::string s = plate_scene({}, "", output);
+    auto replace = [&](const std::string &from, const std::string &to) {
+      const std::size_t at = s.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      s.replace(at, from.size(), to);
+    };
+    replace("  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2\n",
+            "  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2; 0.25 0.05 0.0112 0.005 0 0 -2\n");
+    replace("  set End point = 1, 1, 1\n", "  set End point = 0.15, 1, 1\n");
+    return s +
+           "subsection Structure 2\n"
+           "  set Name = shelf\n"
+           "  subsection Mesh\n    set Kind = box\n    set Lower = 0.2, 0, 0\n"
+           "    set Upper = 0.3, 0.1, 0.006\n    set Cells = 4, 4, 1\n  end\n"
+           "  subsection Material\n    set Young modulus = 7e10\n    set Poisson ratio = 0.33\n"
+           "    set Density = 2700\n  end\n"
+           "  set Supports = 0-3: xyz\n"
+           "  set Coupled boundaries = 5\n"
+           "  subsection Coupling\n    set NDAMP = 0.3\n  end\n"
+           "end\n"
+           "subsection Probe 2\n  set Name = sphere_b\n  set Kind = region\n"
+           "  set Point = 0.15, -1, -1\n  set End point = 1, 1, 1\n  set Every n steps = 10\n"
+           "end\n" +
+           extra;
+  }
+} // namespace
+
+// Two plates, one sphere on each, coupled by one scheme. Each plate's load impulse is the
+// momentum its own sphere lost (1e-12, as for one plate), and the first plate, whose stable
+// step is the smaller and so sets the common step, behaves as it does alone: its columns agree
+// with the one-plate run's to 1e-12 of their range (its sphere never comes near the shelf).
+// The coupled balance takes in both structures and stays closed (1e-2 of the impact energy,
+// as for one plate).
+TEST(CoupledScene, TwoStructuresEachTakeTheMomentumOfTheirOwnSphere)
+{
+  const demfem_test::UniqueDir dir, alone_dir;
+  const std::string text = two_plates_scene();
+  CoupledRun r = run(dir, text);
+  ASSERT_EQ(r.result.status, app::RunResult::Status::finished) << r.result.message;
+  const auto sphere_b = read_csv(dir / "out" / "sphere_b.csv");
+  for (const auto &[name, sphere] :
+       {std::pair{std::string("plate"), r.sphere}, std::pair{std::string("shelf"), sphere_b}})
+    {
+      const double p0 = sphere.at("momentum_z").front(), p1 = sphere.at("momentum_z").back();
+      EXPECT_NEAR(p0, -sphere_mass * speed, 1e-15) << name;
+      EXPECT_GT(p1, 0.0) << name << ": the sphere rebounds within the run";
+      const double impulse = r.diagnostics.at(name + "_load_impulse_z").back();
+      EXPECT_NEAR(-impulse, p1 - p0, 1e-12 * std::abs(p1 - p0)) << name;
+      EXPECT_GT(r.diagnostics.at(name + "_strain").back(), 0.0) << name;
+    }
+  const CoupledRun alone = run(alone_dir, plate_scene());
+  ASSERT_EQ(alone.result.status, app::RunResult::Status::finished);
+  ASSERT_EQ(alone.diagnostics.at("time").size(), r.diagnostics.at("time").size())
+      << "the first plate sets the common step";
+  for (const char *column : {"plate_kinetic", "plate_strain", "plate_load_impulse_z"})
+    {
+      const auto &x = alone.diagnostics.at(column), &y = r.diagnostics.at(column);
+      const double range = *std::max_element(x.begin(), x.end()) -
+                           *std::min_element(x.begin(), x.end());
+      for (std::size_t i = 0; i < x.size(); ++i)
+        ASSERT_NEAR(x[i], y[i], 1e-12 * range) << column << " row " << i;
+    }
+  const double impact = 2.0 * 0.5 * sphere_mass * speed * speed;
+  const auto &b = r.diagnostics.at("coupled_energy_balance");
+  double worst = 0.0;
+  for (const double v : b)
+    worst = std::max(worst, std::abs(v - b.front()));
+  std::printf("two plates: coupled energy drift %.3g of the impact energy\n", worst / impact);
+  EXPECT_LT(worst / impact, 1e-2);
+  const auto &e = r.diagnostics.at("interface_energy_error");
+  EXPECT_NEAR(e.back(),
+              r.diagnostics.at("plate_interface_energy_error").back() +
+                  r.diagnostics.at("shelf_interface_energy_error").back(),
+              1e-12 * impact);
+}
+
+TEST(CoupledScene, RestartOfTwoStructuresWritesTheFilesOfAnUninterruptedRun)
+{
+  expect_restart_writes_the_same_files(
+      two_plates_scene("", "  set VTU interval = 1e-4\n  set Checkpoint interval = 1e-4\n"), 150,
+      {"plate.pvd", "shelf.pvd", "sphere_b.csv"});
+}
+
+TEST(CoupledScene, CheckReportsEveryStructure)
+{
+  const std::string s = check_text(two_plates_scene());
+  for (const std::string &line :
+       {"structure        'plate' (deformable): 16 cells of Q1, 150 dofs",
+        "structure        'shelf' (deformable): 16 cells of Q1, 150 dofs",
+        "common step      "})
+    EXPECT_NE(s.find(line), std::string::npos) << line << "\n" << s;
 }
 
 // ------------------------------------------------------------------ bad structure input
@@ -497,12 +617,12 @@ namespace
          plate_scene({{"Material", "Young modulus", "<none>"}}), "  subsection Material",
          "Structure 1/Material/Young modulus = 0: a structure needs a stiffness; valid: Young "
          "modulus > 0 [Pa]"},
-        {"two structures",
-         plate_scene({}, "subsection Structure 2\n  set Name = second\n"
+        {"two structures of one name",
+         plate_scene({}, "subsection Structure 2\n  set Name = plate # again\n"
                          "  set Coupled boundaries = 5\nend\n"),
-         "subsection Structure 2",
-         "Structure 2: a scene with 2 structures: one staggered scheme per structure on the same "
-         "DEM is not built yet; valid: one Structure section"},
+         "# again",
+         "Structure 2/Name = plate: a second wall or structure of this name; valid: unique "
+         "names"},
         {"structure named like a wall",
          plate_scene({}, "subsection Plane wall 1\n  set Name = plate\nend\n"),
          "set Name = plate",
