@@ -283,9 +283,13 @@ namespace app
                 << "; " << t.idler_positions.size() << " idler station(s)";
             for (std::size_t k = 0; k < t.idler_positions.size(); ++k)
               out << (k == 0 ? " at x = " : ", ") << g(t.idler_positions[k]);
-            out << (t.idler_positions.empty() ? "" : " m (ids 6 + 3k centre, 7 + 3k and 8 + 3k "
-                                                     "wings)")
-                << "\n";
+            out << (t.idler_positions.empty() ? "" : " m from the tail end (ids 6 + 3k centre, "
+                                                     "7 + 3k and 8 + 3k wings)");
+            const Vector3 &d = t.mesh_shift;
+            if (d.x != 0 || d.y != 0 || d.z != 0)
+              out << "; tail end shifted to (" << g(d.x) << ", " << g(d.y) << ", " << g(d.z)
+                  << ") m";
+            out << "\n";
           }
         {
           std::string held, rolls;
@@ -310,7 +314,7 @@ namespace app
             const double own_step = structure->options.structure_step, dt_s = common_step;
             const double dt_d = built.options.time_step;
             const double m = std::max(1.0, std::ceil(dt_s / dt_d * (1.0 - 1e-12)));
-            if (own_step != dt_s)
+            if (own_step > dt_s * (1.0 + 1e-9))
               out << "common step      " << g(dt_s) << " s: another structure asks for less "
                   << "than this one's " << g(own_step) << " s, and all advance together\n";
             out << "structure step   " << g(dt_s) << " s = " << g(dt_s / st.limit)

@@ -1007,6 +1007,11 @@ namespace app
       f.push_back(vector<T>(
           "Mesh", "Upper", [](T & t) -> auto & { return t.upper; }, "m",
           "Kind = box: upper corner"));
+      f.push_back(vector<T>(
+          "Mesh", "Shift", [](T & t) -> auto & { return t.mesh_shift; }, "m",
+          "Translation of the mesh once built, any Kind (a belt's tail end goes to the shift; "
+          "its Idler positions stay measured from the tail end); Patches, probes and walls are "
+          "in the scene's coordinates"));
       f.push_back(custom<T>(
           "Mesh", "Cells", "three integers >= 1 separated by commas",
           "Kind = box: cells along x, y, z",

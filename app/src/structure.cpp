@@ -140,12 +140,14 @@ namespace app
     std::pair<Vector3, Vector3> bounding_box(const StructureSpec &spec,
                                              const fem_plugin::BeltGeometry &b)
     {
+      const Vector3 &d = spec.mesh_shift;
+      auto shifted = [&](const Vector3 &x) { return Vector3{x.x + d.x, x.y + d.y, x.z + d.z}; };
       if (spec.mesh_kind != StructureSpec::MeshKind::belt)
-        return {spec.lower, spec.upper};
+        return {shifted(spec.lower), shifted(spec.upper)};
       const double wing = 0.5 * (b.width - b.centre_width);
       const double sb = std::sin(b.trough_angle), cb = std::cos(b.trough_angle);
       const double y = 0.5 * b.centre_width + wing * cb + b.thickness * sb;
-      return {{0.0, -y, -b.thickness}, {b.length, y, wing * sb}};
+      return {shifted({0.0, -y, -b.thickness}), shifted({b.length, y, wing * sb})};
     }
   } // namespace
 
@@ -224,6 +226,7 @@ namespace app
         p.mesh.file = mesh;
       }
     p.mesh.global_refinements = spec.global_refinements;
+    p.mesh.shift = dem::Vec3(spec.mesh_shift.x, spec.mesh_shift.y, spec.mesh_shift.z);
     for (const PatchSpec &q : spec.patches)
       p.boundary_patches.push_back({q.boundary_id, dem::Vec3(q.lower.x, q.lower.y, q.lower.z),
                                     dem::Vec3(q.upper.x, q.upper.y, q.upper.z)});

@@ -550,6 +550,10 @@ namespace fem_plugin
     triangulation.refine_global(m.global_refinements);
     if (m.kind == MeshSource::Kind::belt)
       label_idler_stations();
+    if (!m.shift.allFinite())
+      throw dem::InvalidParameter("mesh.shift", "a finite translation [m]");
+    if (m.shift != dem::Vec3::Zero())
+      GridTools::shift(to_point(m.shift), triangulation);
     for (const BoundaryPatch &patch : prm.boundary_patches)
       {
         unsigned int n_faces = 0;

@@ -419,6 +419,39 @@ TEST(CoupledScene, TwoStructuresEachTakeTheMomentumOfTheirOwnSphere)
               1e-12 * impact);
 }
 
+// Mesh/Shift moves a structure without changing its physics: the plate shifted by (1, 2, 3) m
+// under the sphere shifted alike gives the sphere the same rebound and the plate the same
+// energies, to 1e-9 of their range (the coordinates' round-off).
+TEST(CoupledScene, ShiftedStructureBehavesAsTheUnshiftedOne)
+{
+  const demfem_test::UniqueDir dir, shifted_dir;
+  const CoupledRun r = run(dir, plate_scene());
+  std::string text = plate_scene({{"Mesh", "Shift", "1, 2, 3"}});
+  for (const auto &[from, to] :
+       {std::pair<std::string, std::string>{"0.05 0.05 0.0092 0.005", "1.05 2.05 3.0092 0.005"},
+        {"  set Point = -1, -1, -1\n  set End point = 1, 1, 1\n",
+         "  set Point = 0, 1, 2\n  set End point = 2, 3, 4\n"}})
+    {
+      const std::size_t at = text.find(from);
+      ASSERT_NE(at, std::string::npos) << from;
+      text.replace(at, from.size(), to);
+    }
+  const CoupledRun q = run(shifted_dir, text);
+  ASSERT_EQ(q.result.status, app::RunResult::Status::finished) << q.result.message;
+  auto compare = [](const std::vector<double> &x, const std::vector<double> &y,
+                    const std::string &column) {
+    ASSERT_EQ(x.size(), y.size()) << column;
+    const double range =
+        *std::max_element(x.begin(), x.end()) - *std::min_element(x.begin(), x.end());
+    ASSERT_GT(range, 0.0) << column;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      ASSERT_NEAR(x[i], y[i], 1e-9 * range) << column << " row " << i;
+  };
+  compare(r.sphere.at("momentum_z"), q.sphere.at("momentum_z"), "momentum_z");
+  for (const char *column : {"plate_kinetic", "plate_strain", "plate_load_impulse_z"})
+    compare(r.diagnostics.at(column), q.diagnostics.at(column), column);
+}
+
 TEST(CoupledScene, RestartOfTwoStructuresWritesTheFilesOfAnUninterruptedRun)
 {
   expect_restart_writes_the_same_files(

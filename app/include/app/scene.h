@@ -460,6 +460,9 @@ namespace app
     std::vector<double> idler_positions;
     double idler_contact_length = 0.0;
     unsigned int global_refinements = 0;
+    /// Translation of the built mesh, any kind [m] (a belt's tail end goes there; its idler
+    /// positions stay measured from the tail end)
+    Vector3 mesh_shift{0, 0, 0};
     unsigned int degree = 1;           ///< FE_Q degree, 1 or 2
     double young_modulus = 0.0;        ///< E [Pa], > 0
     double poisson_ratio = 0.3;        ///< ν [-], −1 < ν < 0.5

@@ -138,6 +138,9 @@ namespace fem_plugin
     std::filesystem::path file;                         ///< mesh file, for Kind::file
     std::string format;                                 ///< "msh", "abaqus", "ucd"; empty: guess
     unsigned int global_refinements = 0;
+    /// Translation of the mesh once built and refined [m] (after a belt's idler stations are
+    /// labelled, before the boundary patches, which are in the shifted coordinates).
+    dem::Vec3 shift = dem::Vec3::Zero();
   };
 
   /**
