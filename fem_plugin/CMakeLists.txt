@@ -4,6 +4,7 @@
 find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(demfem_fem_plugin
   src/explicit_solid.cc
+  src/mpi_world.cc
 )
 add_library(demfem::fem_plugin ALIAS demfem_fem_plugin)
 set_target_properties(demfem_fem_plugin PROPERTIES EXPORT_NAME fem_plugin OUTPUT_NAME demfem_fem_plugin)

@@ -10,6 +10,7 @@
 #include <app/scene_file.h>
 #include <app/sweep.h>
 #include <fem_plugin/explicit_solid.h>
+#include <fem_plugin/mpi_world.h>
 
 #include <dem/core/error.h>
 
@@ -225,6 +226,11 @@ int main(int argc, char **argv)
   main_argc = &argc;
   main_argv = &argv;
   const int status = dispatch(argc, argv);
+  // on several MPI ranks an error (bad input, a failed output) may have struck this rank alone,
+  // while the others wait for it in a collective: it ends them all (blow-ups and interruptions
+  // strike every rank at the same step and end normally)
+  if (status == 1 || status == 2)
+    fem_plugin::world::abort(status);
   mpi_session.reset(); // MPI ends here, not among the static destructors
   return status;
 }

@@ -5,6 +5,8 @@
 
 #include "structure.h"
 
+#include <fem_plugin/mpi_world.h>
+
 #include <dem/core/error.h>
 #include <dem/system/checkpoint.h>
 #include <dem/system/energy.h>
@@ -365,11 +367,13 @@ namespace app
             for (std::size_t k = 0; k < scene_.probes.size(); ++k)
               state_.probe_csv[k] = probe_header(scene_.probes[k]);
           }
+        // rank 0 makes the folder before any rank writes its piece of a structure's output
         std::error_code ec;
-        std::filesystem::create_directories(directory_, ec);
-        if (ec)
+        if (writes_files_)
+          std::filesystem::create_directories(directory_, ec);
+        if (fem_plugin::world::any(bool(ec)))
           throw std::runtime_error("cannot create the output directory '" + directory_.string() +
-                                   "': " + ec.message());
+                                   "'" + (ec ? ": " + ec.message() : std::string()));
         if (options_.progress != ProgressMode::never)
           log_ << "demfem: " << s_.particles.n_particles()
                << " particles, dt = " << short_number(dt_) << " s (critical "
@@ -396,10 +400,13 @@ namespace app
                 write_due_outputs();
                 if (state_.step >= end_step_)
                   break;
-                const bool asked_to_stop =
+                // on several MPI ranks every rank stops at the same step, and they step in the
+                // same chunks (rank 0's, whose wall clock sets them)
+                const bool asked_to_stop = fem_plugin::world::any(
                     received_signal != 0 ||
                     (options_.interrupt_after_steps > 0 &&
-                     state_.step - first_step >= options_.interrupt_after_steps);
+                     state_.step - first_step >= options_.interrupt_after_steps));
+                chunk = fem_plugin::world::from_rank_0(chunk);
                 if (asked_to_stop)
                   return interrupted();
 
@@ -491,6 +498,9 @@ namespace app
       /// The deformable structures' one scheme; scheme structure j is structures_[deformable_[j]].
       std::unique_ptr<coupling::StaggeredScheme> scheme_;
       std::vector<std::size_t> deformable_;
+      /// Rank 0 writes the files; on several MPI ranks each runs the whole DEM (the same one)
+      /// and its part of the structures, which write their pieces of the VTU themselves.
+      const bool writes_files_ = fem_plugin::world::rank() == 0;
 
       static std::vector<BuiltStructure> make_structures(const Scene &scene,
                                                          const std::filesystem::path &file,
@@ -531,12 +541,6 @@ namespace app
       /// structure step Δt_s, each with m DEM sub-steps of at most the scene's DEM step.
       void couple()
       {
-        for (const std::size_t k : deformable_)
-          if (structures_[k].solid->n_mpi_ranks() > 1)
-            throw std::runtime_error(
-                "a run with a deformable structure runs on one MPI rank for now: every rank "
-                "would run the whole DEM and write the same files (the distributed DEM is issue "
-                "16's work); run `demfem run` without mpirun");
         // the coupled stable step must cover every size the run will hold
         dem::System sizes = s_;
         for (const BuiltScene::PourRadius &r : built_.pour_radii)
@@ -872,10 +876,13 @@ namespace app
         char name[64];
         const std::size_t k = state_.particle_snapshots.size();
         std::snprintf(name, sizeof name, "particles_%06zu.vtu", k);
-        write_file_atomically(directory_ / name,
-                              [this](std::ostream &out) { write_particles_vtu(out, s_); });
         state_.particle_snapshots.emplace_back(s_.time, name);
-        write_file_atomically(directory_ / "particles.pvd", pvd(state_.particle_snapshots));
+        if (writes_files_)
+          {
+            write_file_atomically(directory_ / name,
+                                  [this](std::ostream &out) { write_particles_vtu(out, s_); });
+            write_file_atomically(directory_ / "particles.pvd", pvd(state_.particle_snapshots));
+          }
 
         Vec3 lo = Vec3::Constant(-0.5), hi = Vec3::Constant(0.5);
         if (s_.particles.n_particles() > 0)
@@ -894,13 +901,44 @@ namespace app
           structures_[j].solid->write_output(directory_, structures_[j].spec->name,
                                              static_cast<unsigned int>(k));
         std::snprintf(name, sizeof name, "walls_%06zu.vtu", k);
-        write_file_atomically(directory_ / name, walls_vtu(s_, lo, hi));
         state_.wall_snapshots.emplace_back(s_.time, name);
-        write_file_atomically(directory_ / "walls.pvd", pvd(state_.wall_snapshots));
+        if (writes_files_)
+          {
+            write_file_atomically(directory_ / name, walls_vtu(s_, lo, hi));
+            write_file_atomically(directory_ / "walls.pvd", pvd(state_.wall_snapshots));
+          }
+      }
+
+      /// On several MPI ranks every rank runs the same DEM: any difference between them (a
+      /// reduction that did not give every rank the same bits) would make them take different
+      /// decisions and the run meaningless. Compares a hash of the particles' positions and
+      /// velocities with rank 0's and stops the run on a difference.
+      void check_ranks_agree() const
+      {
+        if (fem_plugin::world::size() == 1)
+          return;
+        std::uint64_t h = 1469598103934665603ull; // FNV-1a over the bits
+        const dem::ParticleStore &p = s_.particles;
+        for (std::size_t i = 0; i < p.n_particles(); ++i)
+          for (const Vec3 *v : {&p.position[i], &p.velocity[i]})
+            for (int c = 0; c < 3; ++c)
+              {
+                std::uint64_t bits;
+                const double x = (*v)[c];
+                std::memcpy(&bits, &x, sizeof bits);
+                h = (h ^ bits) * 1099511628211ull;
+              }
+        if (fem_plugin::world::any(fem_plugin::world::from_rank_0(h) != h))
+          throw std::runtime_error(
+              "the MPI ranks' copies of the DEM differ at t = " + short_number(s_.time) +
+              " s (step " + std::to_string(state_.step) +
+              "): every rank runs the whole DEM on the structures' surfaces, which must reach "
+              "every rank with the same bits; run on one rank and report this");
       }
 
       void append_diagnostics()
       {
+        check_ranks_agree();
         last_diagnostics_step_ = state_.step;
         const dem::ParticleStore &p = s_.particles;
         double kt = 0, kr = 0, pe = 0;
@@ -1157,6 +1195,8 @@ namespace app
 
       void write_csvs()
       {
+        if (!writes_files_)
+          return;
         if (scene_.output.diagnostics_interval > 0)
           write_file_atomically(directory_ / "diagnostics.csv", state_.diagnostics_csv);
         for (std::size_t k = 0; k < scene_.probes.size(); ++k)
@@ -1188,7 +1228,8 @@ namespace app
             for (const std::size_t k : deformable_)
               state_.solid_states.push_back(structures_[k].solid->save_state());
           }
-        dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper(), encode(state_));
+        if (writes_files_) // every rank made its state: the solids' are collective
+          dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper(), encode(state_));
         last_checkpoint_time_ = s_.time;
       }
 
@@ -1309,7 +1350,10 @@ namespace app
   RunResult run_scene(const Scene &scene, const std::filesystem::path &scene_file,
                       const SourceMap *source, const RunOptions &options, std::ostream &log)
   {
-    Runner runner(scene, scene_file, source, options, log);
-    return runner.run();
+    std::ostream silent(nullptr); // on several MPI ranks, rank 0 speaks for all
+    Runner runner(scene, scene_file, source, options, fem_plugin::world::rank() == 0 ? log : silent);
+    const RunResult result = runner.run();
+    fem_plugin::world::barrier(); // rank 0's files are complete before any rank goes on
+    return result;
   }
 } // namespace app
