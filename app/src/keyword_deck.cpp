@@ -36,6 +36,73 @@ namespace app::keyword
                                                   {"N6", 8},
                                                   {"N7", 8},
                                                   {"N8", 8}}};
+    constexpr std::array<Field, 10> solid_layout{{{"EID", 8},
+                                                  {"PID", 8},
+                                                  {"N1", 8},
+                                                  {"N2", 8},
+                                                  {"N3", 8},
+                                                  {"N4", 8},
+                                                  {"N5", 8},
+                                                  {"N6", 8},
+                                                  {"N7", 8},
+                                                  {"N8", 8}}};
+    constexpr std::array<Field, 2> solid_layout_1{{{"EID", 8}, {"PID", 8}}};
+    constexpr std::array<Field, 10> solid_layout_2{{{"N1", 8},
+                                                    {"N2", 8},
+                                                    {"N3", 8},
+                                                    {"N4", 8},
+                                                    {"N5", 8},
+                                                    {"N6", 8},
+                                                    {"N7", 8},
+                                                    {"N8", 8},
+                                                    {"N9", 8},
+                                                    {"N10", 8}}};
+    constexpr std::array<Field, 6> set_layout_1{{{"SID", 10},
+                                                 {"DA1", 10},
+                                                 {"DA2", 10},
+                                                 {"DA3", 10},
+                                                 {"DA4", 10},
+                                                 {"SOLVER", 10}}};
+    constexpr std::array<Field, 8> node_list_layout{{{"NID1", 10},
+                                                     {"NID2", 10},
+                                                     {"NID3", 10},
+                                                     {"NID4", 10},
+                                                     {"NID5", 10},
+                                                     {"NID6", 10},
+                                                     {"NID7", 10},
+                                                     {"NID8", 10}}};
+    constexpr std::array<Field, 8> segment_layout{{{"N1", 10},
+                                                   {"N2", 10},
+                                                   {"N3", 10},
+                                                   {"N4", 10},
+                                                   {"A1", 10},
+                                                   {"A2", 10},
+                                                   {"A3", 10},
+                                                   {"A4", 10}}};
+    constexpr std::array<Field, 8> spc_set_layout{{{"NSID", 10},
+                                                   {"CID", 10},
+                                                   {"DOFX", 10},
+                                                   {"DOFY", 10},
+                                                   {"DOFZ", 10},
+                                                   {"DOFRX", 10},
+                                                   {"DOFRY", 10},
+                                                   {"DOFRZ", 10}}};
+    constexpr std::array<Field, 8> spc_node_layout{{{"NID", 10},
+                                                    {"CID", 10},
+                                                    {"DOFX", 10},
+                                                    {"DOFY", 10},
+                                                    {"DOFZ", 10},
+                                                    {"DOFRX", 10},
+                                                    {"DOFRY", 10},
+                                                    {"DOFRZ", 10}}};
+    constexpr std::array<Field, 8> section_solid_layout{{{"SECID", 10},
+                                                         {"ELFORM", 10},
+                                                         {"AET", 10},
+                                                         {"(unused)", 10},
+                                                         {"(unused)", 10},
+                                                         {"(unused)", 10},
+                                                         {"COHOFF", 10},
+                                                         {"GASKETT", 10}}};
     constexpr std::array<Field, 8> part_layout{{{"PID", 10},
                                                 {"SECID", 10},
                                                 {"MID", 10},
@@ -152,7 +219,15 @@ namespace app::keyword
       KeywordDeck deck_;
       // where each id was defined, to refuse duplicates with both lines
       std::map<long, std::size_t> node_lines_, part_lines_, material_lines_, curve_lines_,
-          section_lines_, shell_lines_;
+          section_lines_, shell_lines_, solid_lines_, node_set_lines_, segment_set_lines_;
+      /// node ids referenced by sets and constraints: (id, line, "*KEYWORD FIELD")
+      struct NodeRef
+      {
+        long node;
+        std::size_t line;
+        std::string parameter;
+      };
+      std::vector<NodeRef> node_refs_;
       /// sphere cards with the last node of their NID..NID2 range, expanded once all nodes are read
       std::vector<std::pair<DeckSphere, long>> sphere_cards_;
       std::size_t discrete_element_line_ = 0;
@@ -272,6 +347,20 @@ namespace app::keyword
           return read_spheres(block, k.ends_with("_VOLUME"));
         if (k == "*ELEMENT_SHELL")
           return read_shells(block);
+        if (k == "*ELEMENT_SOLID")
+          return read_solids(block);
+        if (k.starts_with("*ELEMENT_SOLID_") || k.starts_with("*ELEMENT_TSHELL") ||
+            k.starts_with("*ELEMENT_SHELL_"))
+          throw InputError(deck_.file, block.line, "keyword", k,
+                           "this element option is not supported by demfem's keyword import",
+                           "*ELEMENT_SOLID (8-node hexahedra; the structure is a deal.II solid)");
+        if (k == "*SET_NODE_LIST" || k == "*SET_NODE_LIST_TITLE" || k == "*SET_NODE" ||
+            k == "*SET_NODE_TITLE")
+          return read_node_set(block, k.ends_with("_TITLE"));
+        if (k == "*SET_SEGMENT" || k == "*SET_SEGMENT_TITLE")
+          return read_segment_set(block, k.ends_with("_TITLE"));
+        if (k == "*BOUNDARY_SPC_SET" || k == "*BOUNDARY_SPC_NODE")
+          return read_spc(block, k == "*BOUNDARY_SPC_SET");
         if (k == "*PART")
           return read_part(block);
         if (k == "*MAT_ELASTIC" || k == "*MAT_ELASTIC_TITLE" || k == "*MAT_001" ||
@@ -387,6 +476,153 @@ namespace app::keyword
           }
       }
 
+      void read_solids(const KeywordBlock &block)
+      {
+        for (std::size_t next = 0; next < block.cards.size();)
+          {
+            const Card c = next_card(block, next, solid_layout, "card");
+            DeckSolid e;
+            e.id = c.integer(0, std::nullopt);
+            define_id(solid_lines_, c, 0, e.id, "solid element");
+            e.part = c.integer(1, std::nullopt);
+            bool nodes_blank = true;
+            for (std::size_t k = 2; k < 10; ++k)
+              nodes_blank = nodes_blank && c.is_blank(k);
+            if (nodes_blank)
+              {
+                // the two-card form: EID PID, then N1 ... N10 on the next card
+                const Card n = next_card(block, next, solid_layout_2, "card 2 (N1-N10)");
+                for (std::size_t k = 0; k < 8; ++k)
+                  e.nodes[k] = n.integer(k, std::nullopt);
+                for (std::size_t k = 8; k < 10; ++k)
+                  if (n.integer(k, 0) != 0)
+                    throw n.error(k, "10-node tetrahedra are not supported",
+                                  "blank or 0 (8-node hexahedra)");
+                e.line = n.line();
+              }
+            else
+              {
+                for (std::size_t k = 0; k < 8; ++k)
+                  e.nodes[k] = c.integer(2 + k, std::nullopt);
+                e.line = c.line();
+              }
+            deck_.solids.push_back(e);
+          }
+      }
+
+      /// A set's card 1 (SID DA1-DA4 SOLVER): the id; the attributes are not used.
+      long read_set_header(const KeywordBlock &block, std::size_t &next,
+                           std::map<long, std::size_t> &lines, const std::string &what,
+                           std::size_t &line)
+      {
+        const Card c = next_card(block, next, set_layout_1, "card 1");
+        const long id = c.integer(0, std::nullopt);
+        define_id(lines, c, 0, id, what);
+        warn_unsupported_fields(c, {1, 2, 3, 4}, "set attributes are not used by demfem");
+        if (!c.is_blank(5) && c.text(5) != "MECH")
+          throw c.error(5, "only the mechanical solver is imported", "blank or MECH");
+        line = c.line();
+        return id;
+      }
+
+      void read_node_set(const KeywordBlock &block, const bool titled)
+      {
+        std::size_t next = 0;
+        if (titled)
+          title_of(block, next);
+        DeckNodeSet set;
+        set.id = read_set_header(block, next, node_set_lines_, "node set", set.line);
+        while (next < block.cards.size())
+          {
+            const Card c = next_card(block, next, node_list_layout, "NID card");
+            for (std::size_t k = 0; k < 8; ++k)
+              {
+                const long n = c.integer(k, 0);
+                if (n < 0)
+                  throw c.error(k, "node ids are positive", "> 0, or blank/0 for none");
+                if (n == 0)
+                  continue;
+                node_refs_.push_back({n, c.line(), c.parameter(k)});
+                set.nodes.push_back(n);
+              }
+          }
+        if (set.nodes.empty())
+          throw InputError(deck_.file, set.line, block.keyword + " SID", std::to_string(set.id),
+                           "the node set has no nodes", "cards of NID1-NID8 after card 1");
+        deck_.node_sets.push_back(set);
+      }
+
+      void read_segment_set(const KeywordBlock &block, const bool titled)
+      {
+        std::size_t next = 0;
+        if (titled)
+          title_of(block, next);
+        DeckSegmentSet set;
+        set.id = read_set_header(block, next, segment_set_lines_, "segment set", set.line);
+        while (next < block.cards.size())
+          {
+            const Card c = next_card(block, next, segment_layout, "segment card");
+            std::array<long, 4> seg{};
+            for (std::size_t k = 0; k < 4; ++k)
+              {
+                seg[k] = c.integer(k, k == 3 ? std::optional<long>(0) : std::nullopt);
+                if (seg[k] < 0 || (seg[k] == 0 && k < 3))
+                  throw c.error(k, "node ids are positive", k == 3 ? "> 0 (blank: a triangle)"
+                                                                   : "> 0");
+              }
+            if (seg[3] == 0)
+              seg[3] = seg[2]; // a triangle, as for shells
+            for (std::size_t k = 0; k < 4; ++k)
+              node_refs_.push_back({seg[k], c.line(), c.parameter(k)});
+            warn_unsupported_fields(c, {4, 5, 6, 7}, "segment attributes are not used by demfem");
+            set.segments.push_back(seg);
+            set.segment_lines.push_back(c.line());
+          }
+        if (set.segments.empty())
+          throw InputError(deck_.file, set.line, block.keyword + " SID", std::to_string(set.id),
+                           "the segment set has no segments", "cards of N1-N4 after card 1");
+        deck_.segment_sets.push_back(set);
+      }
+
+      void read_spc(const KeywordBlock &block, const bool is_set)
+      {
+        for (std::size_t next = 0; next < block.cards.size();)
+          {
+            const Card c =
+                next_card(block, next, is_set ? std::span<const Field>(spc_set_layout)
+                                              : std::span<const Field>(spc_node_layout),
+                          "card");
+            DeckSpc spc;
+            spc.is_set = is_set;
+            spc.id = c.integer(0, std::nullopt);
+            if (spc.id <= 0)
+              throw c.error(0, is_set ? "node set ids are positive" : "node ids are positive",
+                            "> 0");
+            if (c.integer(1, 0) != 0)
+              throw c.error(1, "local coordinate systems are not supported", "0 (global)");
+            for (std::size_t d = 0; d < 6; ++d)
+              {
+                const long dof = c.integer(2 + d, 0);
+                if (dof != 0 && dof != 1)
+                  throw c.error(2 + d, "out of range", "0 (free) or 1 (constrained)");
+                if (d < 3)
+                  spc.fixed[d] = dof == 1;
+                else if (dof == 1)
+                  warn(c.line(), c.parameter(2 + d) +
+                                     " = 1 ignored: the nodes of solid elements have no "
+                                     "rotations, a rotational constraint is meaningless for "
+                                     "them");
+              }
+            if (!(spc.fixed[0] || spc.fixed[1] || spc.fixed[2]))
+              warn(c.line(), block.keyword + " " + std::to_string(spc.id) +
+                                 ": DOFX = DOFY = DOFZ = 0 constrains nothing");
+            spc.line = c.line();
+            if (!is_set)
+              node_refs_.push_back({spc.id, c.line(), c.parameter(0)});
+            deck_.spcs.push_back(spc);
+          }
+      }
+
       void read_part(const KeywordBlock &block)
       {
         // *PART is a heading line and one card, repeated.
@@ -483,11 +719,25 @@ namespace app::keyword
         std::size_t next = 0;
         if (titled)
           title_of(block, next);
-        const Card c = next_card(block, next, section_layout, "card 1");
+        const bool solid = block.keyword == "*SECTION_SOLID" ||
+                           block.keyword == "*SECTION_SOLID_TITLE";
+        const Card c = next_card(block, next,
+                                 solid ? std::span<const Field>(section_solid_layout)
+                                       : std::span<const Field>(section_layout),
+                                 "card 1");
         DeckSection s;
         s.id = c.integer(0, std::nullopt);
         define_id(section_lines_, c, 0, s.id, "section");
         s.keyword = block.keyword;
+        if (solid)
+          {
+            s.elform = c.integer(1, 1);
+            if (s.elform == 0) // the manual: 0 means the default
+              s.elform = 1;
+            warn_unsupported_fields(c, {2, 6, 7},
+                                    "ambient element type, cohesive and gasket options do not "
+                                    "apply to demfem's solid");
+          }
         s.line = c.line();
         deck_.sections.push_back(s);
       }
@@ -557,9 +807,12 @@ namespace app::keyword
                          "only a part of spheres can be coupled (node sets, nodes and part "
                          "sets are not supported)",
                          "3 (SLAVE is a part id)");
-        if (s.master_type != 1)
-          throw c1.error(3, "only a shell part can be the surface (part sets are not supported)",
-                         "1 (MASTER is a part id)");
+        if (s.master_type != 1 && s.master_type != 2)
+          throw c1.error(3,
+                         "only a shell part or a segment set of solids can be the surface "
+                         "(part sets are not supported)",
+                         "1 (MASTER is a part of one rigid shell) or 2 (MASTER is a "
+                         "*SET_SEGMENT of solid faces)");
         s.line = c1.line();
         const Card c2 = next_card(block, next, coupling_layout_2, "card 2");
         s.frics = c2.real(0, 0.0);
@@ -752,6 +1005,45 @@ namespace app::keyword
               throw InputError(f, s.line, "*ELEMENT_SHELL PID", std::to_string(s.part),
                                "no *PART with this id", "the id of a part of the deck");
           }
+        for (const DeckSolid &e : deck_.solids)
+          {
+            for (std::size_t k = 0; k < 8; ++k)
+              if (!node_lines_.count(e.nodes[k]))
+                throw InputError(f, e.line, "*ELEMENT_SOLID N" + std::to_string(k + 1),
+                                 std::to_string(e.nodes[k]),
+                                 "no *NODE with this id (element " + std::to_string(e.id) + ")",
+                                 "the id of a node of the deck");
+            if (!part_lines_.count(e.part))
+              throw InputError(f, e.line, "*ELEMENT_SOLID PID", std::to_string(e.part),
+                               "no *PART with this id (element " + std::to_string(e.id) + ")",
+                               "the id of a part of the deck");
+          }
+        for (const NodeRef &r : node_refs_)
+          if (!node_lines_.count(r.node))
+            throw InputError(f, r.line, r.parameter, std::to_string(r.node),
+                             "no *NODE with this id", "the id of a node of the deck");
+        for (const DeckSpc &s : deck_.spcs)
+          if (s.is_set && !node_set_lines_.count(s.id))
+            throw InputError(f, s.line, "*BOUNDARY_SPC_SET NSID", std::to_string(s.id),
+                             "no *SET_NODE_LIST with this id", "the id of a node set of the deck");
+        // a deformable shell: demfem's structures are solids, its walls rigid
+        {
+          std::set<long> elastic_ids;
+          for (const DeckMaterial &m : deck_.materials)
+            elastic_ids.insert(m.id);
+          std::map<long, const DeckPart *> part_of;
+          for (const DeckPart &p : deck_.parts)
+            part_of[p.id] = &p;
+          for (const DeckShell &s : deck_.shells)
+            if (elastic_ids.count(part_of.at(s.part)->material))
+              throw InputError(
+                  f, s.line, "*ELEMENT_SHELL PID", std::to_string(s.part),
+                  "shell element " + std::to_string(s.id) + " is in a part of *MAT_ELASTIC " +
+                      std::to_string(part_of.at(s.part)->material) +
+                      ": deformable shells are not supported (demfem's structures are solids)",
+                  "mesh a deformable plate with *ELEMENT_SOLID hexahedra (two or more through "
+                  "its thickness), or give a fixed wall a *MAT_RIGID part");
+        }
         for (const DeckPart &p : deck_.parts)
           {
             if (!material_lines_.count(p.material))
@@ -769,10 +1061,15 @@ namespace app::keyword
               throw InputError(f, s.line, "*DEFINE_DE_TO_SURFACE_COUPLING SLAVE",
                                std::to_string(s.slave), "no *PART with this id",
                                "the id of a part of spheres");
-            if (!part_lines_.count(s.master))
+            if (s.master_type == 1 && !part_lines_.count(s.master))
               throw InputError(f, s.line, "*DEFINE_DE_TO_SURFACE_COUPLING MASTER",
-                               std::to_string(s.master), "no *PART with this id",
+                               std::to_string(s.master), "no *PART with this id (MTYPE = 1)",
                                "the id of a part of shells");
+            if (s.master_type == 2 && !segment_set_lines_.count(s.master))
+              throw InputError(f, s.line, "*DEFINE_DE_TO_SURFACE_COUPLING MASTER",
+                               std::to_string(s.master),
+                               "no *SET_SEGMENT with this id (MTYPE = 2)",
+                               "the id of a segment set of the deck");
           }
         if (deck_.body_load_z && !curve_lines_.count(deck_.body_load_z->curve))
           throw InputError(f, deck_.body_load_z->line, "*LOAD_BODY_Z LCID",

@@ -4,15 +4,20 @@
 // what was not carried over.
 #include <app/keyword_deck.h>
 
+#include <app/output.h>
+#include <app/scene_file.h>
 #include <dem/system/time_step.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
+#include <stdexcept>
 #include <utility>
 
 namespace app::keyword
@@ -79,6 +84,7 @@ namespace app::keyword
         contact();
         spheres();
         walls();
+        structure();
         gravity();
         time();
         unused_nodes();
@@ -310,6 +316,16 @@ namespace app::keyword
                                "every wall with one card",
                                "one coupling per surface part");
             coupled_sphere_parts_.insert(c.slave);
+            if (c.master_type == 2)
+              continue; // a segment set of solids: the structure's surface (structure())
+            if (solid_parts().count(c.master))
+              throw InputError(deck_.file, c.line, "*DEFINE_DE_TO_SURFACE_COUPLING MASTER",
+                               std::to_string(c.master),
+                               "part " + std::to_string(c.master) +
+                                   " is a part of *ELEMENT_SOLID; demfem couples the faces of a "
+                                   "solid listed in a segment set",
+                               "MTYPE = 2 and MASTER the id of a *SET_SEGMENT of the faces the "
+                               "spheres touch");
             PlaneSpec plane = rectangle_of(c);
             const DeckPart &part = *parts_.at(c.master);
             plane.common.name = !c.title.empty()        ? c.title
@@ -465,6 +481,480 @@ namespace app::keyword
           scene.output.diagnostics_interval = deck_.glstat->dt;
       }
 
+      /// The ids of the parts that have *ELEMENT_SOLID.
+      std::set<long> solid_parts() const
+      {
+        std::set<long> ids;
+        for (const DeckSolid &e : deck_.solids)
+          ids.insert(e.part);
+        return ids;
+      }
+
+      /// The 6 faces of a hexahedron N1..N8 (0-based), each counter-clockwise seen from outside
+      /// for a positive Jacobian.
+      static constexpr std::array<std::array<std::size_t, 4>, 6> hex_faces{{{0, 3, 2, 1},
+                                                                           {4, 5, 6, 7},
+                                                                           {0, 1, 5, 4},
+                                                                           {1, 2, 6, 5},
+                                                                           {2, 3, 7, 6},
+                                                                           {3, 0, 4, 7}}};
+
+      using FaceKey = std::array<long, 4>; ///< the node ids of a face, sorted
+      static FaceKey face_key(std::array<long, 4> nodes)
+      {
+        std::sort(nodes.begin(), nodes.end());
+        return nodes;
+      }
+
+      /// The Jacobian determinant of the trilinear map of a hexahedron at the reference point
+      /// (xi, eta, zeta) in [-1, 1]^3, with the corner signs of N1..N8.
+      static double jacobian(const std::array<Vector3, 8> &x, const double xi, const double eta,
+                             const double zeta)
+      {
+        static constexpr double sx[8] = {-1, 1, 1, -1, -1, 1, 1, -1};
+        static constexpr double sy[8] = {-1, -1, 1, 1, -1, -1, 1, 1};
+        static constexpr double sz[8] = {-1, -1, -1, -1, 1, 1, 1, 1};
+        Vector3 d_xi, d_eta, d_zeta;
+        for (std::size_t a = 0; a < 8; ++a)
+          {
+            // dN_a/dxi etc. of N_a = (1 + xi xi_a)(1 + eta eta_a)(1 + zeta zeta_a) / 8
+            const double gx = sx[a] * (1 + eta * sy[a]) * (1 + zeta * sz[a]) / 8;
+            const double gy = sy[a] * (1 + xi * sx[a]) * (1 + zeta * sz[a]) / 8;
+            const double gz = sz[a] * (1 + xi * sx[a]) * (1 + eta * sy[a]) / 8;
+            d_xi = d_xi + scaled(x[a], gx);
+            d_eta = d_eta + scaled(x[a], gy);
+            d_zeta = d_zeta + scaled(x[a], gz);
+          }
+        return dot(d_xi, cross(d_eta, d_zeta));
+      }
+
+      /// Refuses a hexahedron with a repeated node (a tetrahedron, pyramid or pentahedron written
+      /// as a degenerate hex) or a non-positive Jacobian at a corner or the centre.
+      void check_hexahedron(const DeckSolid &e) const
+      {
+        for (std::size_t k = 1; k < 8; ++k)
+          for (std::size_t j = 0; j < k; ++j)
+            if (e.nodes[k] == e.nodes[j])
+              throw InputError(deck_.file, e.line, "*ELEMENT_SOLID N" + std::to_string(k + 1),
+                               std::to_string(e.nodes[k]),
+                               "element " + std::to_string(e.id) + " repeats node " +
+                                   std::to_string(e.nodes[k]) + " (N" + std::to_string(j + 1) +
+                                   " = N" + std::to_string(k + 1) +
+                                   "): a degenerate hexahedron (tetrahedron, pyramid or "
+                                   "pentahedron) is not supported",
+                               "8 distinct nodes (an 8-node hexahedron)");
+        std::array<Vector3, 8> x;
+        for (std::size_t a = 0; a < 8; ++a)
+          x[a] = position(e.nodes[a]);
+        static constexpr double cx[9] = {-1, 1, 1, -1, -1, 1, 1, -1, 0};
+        static constexpr double cy[9] = {-1, -1, 1, 1, -1, -1, 1, 1, 0};
+        static constexpr double cz[9] = {-1, -1, -1, -1, 1, 1, 1, 1, 0};
+        double size = 0;
+        for (std::size_t a = 1; a < 8; ++a)
+          size = std::max(size, norm(x[a] - x[0]));
+        for (std::size_t c = 0; c < 9; ++c)
+          {
+            const double j = jacobian(x, cx[c], cy[c], cz[c]);
+            if (!(j > 1e-12 * size * size * size))
+              {
+                const std::string where =
+                    c < 8 ? "at corner N" + std::to_string(c + 1) + " (node " +
+                                std::to_string(e.nodes[c]) + ")"
+                          : "at its centre";
+                throw InputError(
+                    deck_.file, e.line, "*ELEMENT_SOLID N1-N8",
+                    [&] {
+                      std::string t;
+                      for (const long n : e.nodes)
+                        t += (t.empty() ? "" : " ") + std::to_string(n);
+                      return t;
+                    }(),
+                    "element " + std::to_string(e.id) + " is inverted or flat: its Jacobian " +
+                        where + " is " + format_number(j) + " m^3 per unit reference volume",
+                    "a hexahedron with a positive Jacobian everywhere: N1-N4 counter-clockwise "
+                    "seen from N5-N8, and a convex shape");
+              }
+          }
+      }
+
+      /// A boundary face of the mesh: its cell, its local face, its vertex ids in outward order.
+      struct BoundaryFace
+      {
+        std::size_t cell;
+        std::array<long, 4> nodes;
+      };
+
+      /// The node ids of SPC card `spc` (its set, or its one node).
+      std::set<long> spc_nodes(const DeckSpc &spc) const
+      {
+        if (!spc.is_set)
+          return {spc.id};
+        for (const DeckNodeSet &set : deck_.node_sets)
+          if (set.id == spc.id)
+            return std::set<long>(set.nodes.begin(), set.nodes.end());
+        return {};
+      }
+
+      /// *ELEMENT_SOLID with its parts, sections, materials, constraints and coupled segments as
+      /// the scene's Structure 1 and its mesh (see read_keyword_deck()).
+      void structure()
+      {
+        const std::string f = deck_.file;
+        if (deck_.solids.empty())
+          {
+            for (const DeckSpc &spc : deck_.spcs)
+              throw InputError(f, spc.line,
+                               spc.is_set ? "*BOUNDARY_SPC_SET NSID" : "*BOUNDARY_SPC_NODE NID",
+                               std::to_string(spc.id),
+                               "the deck has no *ELEMENT_SOLID: demfem's constraints hold the "
+                               "faces of a solid structure (spheres are free, walls fixed)",
+                               "a node set of *ELEMENT_SOLID nodes");
+            for (const DeckSurfaceCoupling &c : deck_.surface_couplings)
+              if (c.master_type == 2)
+                throw InputError(f, c.line, "*DEFINE_DE_TO_SURFACE_COUPLING MASTER",
+                                 std::to_string(c.master),
+                                 "the deck has no *ELEMENT_SOLID whose faces the segment set "
+                                 "could be",
+                                 "MTYPE = 2 with a *SET_SEGMENT of *ELEMENT_SOLID faces");
+            return;
+          }
+
+        // ---- parts, material, sections
+        const DeckMaterial *material = nullptr;
+        const DeckPart *first_part = nullptr;
+        std::set<long> warned_sections;
+        for (const long pid : solid_parts())
+          {
+            const DeckPart &part = *parts_.at(pid);
+            if (sphere_parts_.count(pid))
+              throw InputError(f, part.line, "*PART PID", std::to_string(pid),
+                               "the part has both discrete spheres and solid elements",
+                               "one part for the spheres, another for the solids");
+            const auto elastic = elastic_.find(part.material);
+            if (elastic == elastic_.end())
+              throw InputError(f, part.line, "*PART MID", std::to_string(part.material),
+                               "part " + std::to_string(pid) +
+                                   " has *ELEMENT_SOLID, whose material must be *MAT_ELASTIC (it "
+                                   "is *MAT_RIGID; a rigid solid is not imported)",
+                               "the id of a *MAT_ELASTIC");
+            const DeckMaterial &m = *elastic->second;
+            if (!material)
+              {
+                material = &m;
+                first_part = &part;
+              }
+            else if (m.density != material->density ||
+                     m.young_modulus != material->young_modulus ||
+                     m.poisson_ratio != material->poisson_ratio)
+              throw InputError(f, part.line, "*PART MID", std::to_string(part.material),
+                               "the solid parts " + std::to_string(first_part->id) + " and " +
+                                   std::to_string(pid) +
+                                   " have different materials; demfem's structure has one "
+                                   "material (RO E PR of material " +
+                                   std::to_string(material->id) + ": " +
+                                   format_number(material->density) + " " +
+                                   format_number(material->young_modulus) + " " +
+                                   format_number(material->poisson_ratio) + ")",
+                               "one *MAT_ELASTIC (or equal RO, E, PR) for every solid part");
+            if (part.section == 0)
+              continue;
+            const DeckSection *section = nullptr;
+            for (const DeckSection &sec : deck_.sections)
+              if (sec.id == part.section)
+                section = &sec;
+            if (!section)
+              continue; // check_references() warned
+            if (section->elform == 0)
+              throw InputError(f, part.line, "*PART SECID", std::to_string(part.section),
+                               "part " + std::to_string(pid) + " has *ELEMENT_SOLID but section " +
+                                   std::to_string(part.section) + " is a " + section->keyword,
+                               "the id of a *SECTION_SOLID");
+            if (section->elform != 1 && section->elform != 2 && section->elform != -1 &&
+                section->elform != -2)
+              throw InputError(f, section->line, section->keyword + " ELFORM",
+                               std::to_string(section->elform),
+                               "not an 8-node hexahedron formulation demfem imports",
+                               "1 (constant stress), 2, -1 or -2 (fully integrated)");
+            if (warned_sections.insert(section->id).second)
+              warn(section->line,
+                   section->keyword + " " + std::to_string(section->id) +
+                       " ELFORM = " + std::to_string(section->elform) +
+                       " is not carried over: demfem's structure uses its own finite elements, "
+                       "FE_Q of the scene's Degree (imported as Degree = 1: trilinear on the "
+                       "deck's 8 nodes, full Gauss integration, no hourglass control); a plate "
+                       "one or two elements thick is then too stiff in bending (shear locking): "
+                       "set Degree = 2 in the written scene for such a plate");
+          }
+
+        // ---- cells and vertices
+        StructureMesh mesh;
+        std::map<long, std::size_t> vertex_of;
+        for (const DeckSolid &e : deck_.solids)
+          {
+            check_hexahedron(e);
+            for (const long n : e.nodes)
+              {
+                used_nodes_.insert(n);
+                vertex_of.emplace(n, 0);
+              }
+          }
+        for (auto &[node, index] : vertex_of)
+          {
+            index = mesh.vertices.size();
+            const DeckNode &n = *nodes_.at(node);
+            mesh.vertices.push_back(n.x);
+            mesh.vertex_node_ids.push_back(node);
+          }
+        for (const DeckSolid &e : deck_.solids)
+          {
+            std::array<std::size_t, 8> cell{};
+            for (std::size_t a = 0; a < 8; ++a)
+              cell[a] = vertex_of.at(e.nodes[a]);
+            mesh.cells.push_back(cell);
+            mesh.cell_element_ids.push_back(e.id);
+            mesh.cell_material_ids.push_back(0);
+          }
+
+        // ---- faces: a face of one hexahedron is a boundary face, of two an interior one
+        std::map<FaceKey, std::vector<BoundaryFace>> faces;
+        for (std::size_t c = 0; c < deck_.solids.size(); ++c)
+          for (const auto &local : hex_faces)
+            {
+              const DeckSolid &e = deck_.solids[c];
+              const std::array<long, 4> nodes{e.nodes[local[0]], e.nodes[local[1]],
+                                              e.nodes[local[2]], e.nodes[local[3]]};
+              std::vector<BoundaryFace> &on = faces[face_key(nodes)];
+              on.push_back({c, nodes});
+              if (on.size() > 2)
+                throw InputError(f, e.line, "*ELEMENT_SOLID N1-N8", std::to_string(e.id),
+                                 "element " + std::to_string(e.id) + " shares its face " +
+                                     std::to_string(nodes[0]) + " " + std::to_string(nodes[1]) +
+                                     " " + std::to_string(nodes[2]) + " " +
+                                     std::to_string(nodes[3]) + " with two other elements",
+                                 "a conforming mesh: a face belongs to one or two hexahedra");
+            }
+        std::map<FaceKey, unsigned int> boundary_id; // boundary faces with a nonzero id
+
+        // ---- supports: a node's constrained components are the union over its SPC cards; a
+        // boundary face is held in the components all four of its nodes have
+        std::map<long, unsigned> node_mask;
+        for (const DeckSpc &spc : deck_.spcs)
+          {
+            const unsigned mask = (spc.fixed[0] ? 1u : 0u) | (spc.fixed[1] ? 2u : 0u) |
+                                  (spc.fixed[2] ? 4u : 0u);
+            for (const long n : spc_nodes(spc))
+              node_mask[n] |= mask;
+          }
+        auto mask_of = [&](const long n) {
+          const auto it = node_mask.find(n);
+          return it == node_mask.end() ? 0u : it->second;
+        };
+        // each SPC_SET card, and the SPC_NODE cards of one mask together, must hold a face
+        std::vector<std::pair<std::set<long>, const DeckSpc *>> groups;
+        {
+          std::map<unsigned, std::size_t> node_group;
+          for (const DeckSpc &spc : deck_.spcs)
+            {
+              const unsigned mask = (spc.fixed[0] ? 1u : 0u) | (spc.fixed[1] ? 2u : 0u) |
+                                    (spc.fixed[2] ? 4u : 0u);
+              if (mask == 0)
+                continue;
+              if (spc.is_set)
+                groups.push_back({spc_nodes(spc), &spc});
+              else
+                {
+                  const auto [it, fresh] = node_group.emplace(mask, groups.size());
+                  if (fresh)
+                    groups.push_back({{}, &spc});
+                  groups[it->second].first.insert(spc.id);
+                }
+            }
+        }
+        std::map<unsigned, unsigned int> support_id; // mask -> boundary id
+        std::vector<unsigned> support_masks;
+        for (const auto &[set, spc] : groups)
+          {
+            std::size_t n_faces = 0;
+            std::set<long> on_faces;
+            for (const auto &[key, on] : faces)
+              {
+                if (on.size() != 1)
+                  continue;
+                bool inside = true;
+                for (const long n : key)
+                  inside = inside && set.count(n);
+                if (!inside)
+                  continue;
+                ++n_faces;
+                on_faces.insert(key.begin(), key.end());
+                unsigned mask = 7;
+                for (const long n : key)
+                  mask &= mask_of(n);
+                const auto [it, fresh] =
+                    support_id.emplace(mask, static_cast<unsigned int>(support_id.size() + 1));
+                if (fresh)
+                  support_masks.push_back(mask);
+                boundary_id[key] = it->second;
+              }
+            const std::string field =
+                spc->is_set ? "*BOUNDARY_SPC_SET NSID" : "*BOUNDARY_SPC_NODE NID";
+            const std::string what =
+                spc->is_set ? "node set " + std::to_string(spc->id) + " (" +
+                                  std::to_string(set.size()) + " nodes)"
+                            : "the " + std::to_string(set.size()) +
+                                  " nodes of *BOUNDARY_SPC_NODE with these DOFs";
+            if (n_faces == 0)
+              throw InputError(f, spc->line, field, std::to_string(spc->id),
+                               what + " holds all four nodes of no boundary face of the "
+                                      "*ELEMENT_SOLID mesh; demfem's supports hold boundary "
+                                      "faces",
+                               "a node set that contains every node of at least one boundary "
+                               "face of the solid");
+            const std::size_t n_off = set.size() - on_faces.size();
+            if (n_off > 0)
+              warn(spc->line, field + " " + std::to_string(spc->id) + ": " +
+                                  std::to_string(n_off) + " of the " +
+                                  std::to_string(set.size()) +
+                                  " constrained nodes lie on no boundary face whose four nodes "
+                                  "are all constrained, and are left free (demfem holds faces, "
+                                  "not nodes)");
+          }
+
+        // ---- coupled segment sets
+        StructureSpec spec;
+        const DeckSurfaceCoupling *coupling = nullptr;
+        std::set<long> coupled_sets;
+        unsigned int next_id = static_cast<unsigned int>(support_id.size() + 1);
+        for (const DeckSurfaceCoupling &c : deck_.surface_couplings)
+          {
+            if (c.master_type != 2)
+              continue;
+            if (!coupled_sets.insert(c.master).second)
+              throw InputError(f, c.line, "*DEFINE_DE_TO_SURFACE_COUPLING MASTER",
+                               std::to_string(c.master),
+                               "the segment set is coupled twice; demfem couples every sphere "
+                               "to the structure with one card",
+                               "one coupling per segment set");
+            if (!coupling)
+              coupling = &c;
+            else if (c.frics != coupling->frics || c.fricd != coupling->fricd ||
+                     c.damp != coupling->damp)
+              throw InputError(f, c.line, "*DEFINE_DE_TO_SURFACE_COUPLING FRICS FRICD DAMP",
+                               format_number(c.frics) + " " + format_number(c.fricd) + " " +
+                                   format_number(c.damp),
+                               "the structure has one coupling card; the coupling of line " +
+                                   std::to_string(coupling->line) + " has " +
+                                   format_number(coupling->frics) + " " +
+                                   format_number(coupling->fricd) + " " +
+                                   format_number(coupling->damp),
+                               "the same FRICS, FRICD and DAMP on every segment set of the "
+                               "structure");
+            const DeckSegmentSet *set = nullptr;
+            for (const DeckSegmentSet &s : deck_.segment_sets)
+              if (s.id == c.master)
+                set = &s;
+            const unsigned int id = next_id++;
+            for (std::size_t k = 0; k < set->segments.size(); ++k)
+              {
+                const std::array<long, 4> &seg = set->segments[k];
+                const std::string nodes = std::to_string(seg[0]) + " " + std::to_string(seg[1]) +
+                                          " " + std::to_string(seg[2]) + " " +
+                                          std::to_string(seg[3]);
+                const auto it = faces.find(face_key(seg));
+                std::string problem;
+                if (seg[2] == seg[3])
+                  problem = "a triangular segment is no face of a hexahedron";
+                else if (it == faces.end())
+                  problem = "the segment is no face of any *ELEMENT_SOLID";
+                else if (it->second.size() == 2)
+                  problem = "the segment is an inner face, between elements " +
+                            std::to_string(deck_.solids[it->second[0].cell].id) + " and " +
+                            std::to_string(deck_.solids[it->second[1].cell].id) +
+                            "; spheres cannot touch it";
+                if (!problem.empty())
+                  throw InputError(f, set->segment_lines[k], "*SET_SEGMENT N1-N4", nodes,
+                                   problem + " (segment set " + std::to_string(set->id) + ")",
+                                   "the four nodes of a boundary face of a hexahedron");
+                const auto [b, fresh] = boundary_id.emplace(it->first, id);
+                if (!fresh)
+                  throw InputError(f, set->segment_lines[k], "*SET_SEGMENT N1-N4", nodes,
+                                   b->second < support_id.size() + 1
+                                       ? "the face is also held by a support (*BOUNDARY_SPC); "
+                                         "in demfem a boundary face has one boundary id"
+                                       : "the face is in two coupled segment sets (or twice in "
+                                         "one)",
+                                   "a free boundary face, in one coupled segment set once");
+              }
+            spec.coupled_boundaries.push_back(id);
+          }
+        for (const DeckSegmentSet &s : deck_.segment_sets)
+          if (!coupled_sets.count(s.id))
+            warn(s.line, "*SET_SEGMENT " + std::to_string(s.id) +
+                             " is used by no *DEFINE_DE_TO_SURFACE_COUPLING and is not imported");
+        {
+          std::set<long> spc_sets;
+          for (const DeckSpc &spc : deck_.spcs)
+            if (spc.is_set)
+              spc_sets.insert(spc.id);
+          for (const DeckNodeSet &s : deck_.node_sets)
+            if (!spc_sets.count(s.id))
+              warn(s.line, "*SET_NODE_LIST " + std::to_string(s.id) +
+                               " is used by no *BOUNDARY_SPC_SET and is not imported");
+        }
+        if (!coupling)
+          warn(first_part->line, "the solid structure has no *DEFINE_DE_TO_SURFACE_COUPLING "
+                                 "(MTYPE = 2, a segment set): no sphere touches it");
+
+        for (const auto &[key, on] : faces)
+          if (on.size() == 1)
+            if (const auto b = boundary_id.find(key); b != boundary_id.end())
+              {
+                std::array<std::size_t, 4> face{};
+                for (std::size_t a = 0; a < 4; ++a)
+                  face[a] = vertex_of.at(on[0].nodes[a]);
+                mesh.faces.push_back(face);
+                mesh.face_boundary_ids.push_back(b->second);
+              }
+
+        // ---- the Structure section
+        spec.name = first_part->heading.empty() ? "part " + std::to_string(first_part->id)
+                                                : first_part->heading;
+        for (const PlaneSpec &p : out_.scene.planes)
+          if (p.common.name == spec.name)
+            spec.name += " (part " + std::to_string(first_part->id) + ")";
+        spec.model = StructureSpec::Model::deformable;
+        spec.mesh_kind = StructureSpec::MeshKind::file;
+        spec.mesh_file = std::filesystem::path(deck_.file).stem().string() + ".structure.msh";
+        spec.degree = 1;
+        spec.young_modulus = material->young_modulus;
+        spec.poisson_ratio = material->poisson_ratio;
+        spec.density = material->density;
+        spec.law = StructureLaw::linear;
+        for (const unsigned mask : support_masks)
+          {
+            SupportSpec support;
+            support.boundary_id = support_id.at(mask);
+            support.x = mask & 1u;
+            support.y = mask & 2u;
+            support.z = mask & 4u;
+            spec.supports.push_back(support);
+          }
+        if (coupling)
+          {
+            // as for a rigid wall (walls()): the card's friction, rolling friction and damping,
+            // the particle card's TDAMP, NORMK and SHEARK
+            const DeckDiscreteElementControl &d = deck_.discrete_element;
+            spec.coupling.ndamp = coupling->damp;
+            spec.coupling.tdamp = d.tdamp;
+            spec.coupling.fric = coupling->frics;
+            spec.coupling.fricr = coupling->fricd;
+            spec.coupling.normk = d.normk;
+            spec.coupling.sheark = d.sheark;
+          }
+        out_.scene.structures.push_back(spec);
+        out_.structure_mesh = std::move(mesh);
+      }
+
       void unused_nodes()
       {
         std::size_t n_unused = 0, first_line = 0;
@@ -476,8 +966,8 @@ namespace app::keyword
             }
         if (n_unused > 0)
           warn(first_line, std::to_string(n_unused) +
-                               " *NODE(s) carry no sphere and no coupled shell and are not "
-                               "imported (the first is here)");
+                               " *NODE(s) carry no sphere, no coupled shell and no solid "
+                               "element and are not imported (the first is here)");
       }
     };
   } // namespace
@@ -487,3 +977,56 @@ namespace app::keyword
     return SceneBuilder(deck).build();
   }
 } // namespace app::keyword
+
+namespace app
+{
+  std::string gmsh_text(const StructureMesh &mesh)
+  {
+    // Gmsh 2.2 ASCII: each element is "id type n_tags physical elementary nodes...", type 5 an
+    // 8-node hexahedron and type 3 a 4-node quadrangle, nodes numbered from 1; GridIn takes the
+    // physical tag as the material id of a cell and the boundary id of a face.
+    std::ostringstream out;
+    out.precision(17);
+    out << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << mesh.vertices.size() << "\n";
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+      out << v + 1 << " " << mesh.vertices[v][0] << " " << mesh.vertices[v][1] << " "
+          << mesh.vertices[v][2] << "\n";
+    out << "$EndNodes\n$Elements\n" << mesh.faces.size() + mesh.cells.size() << "\n";
+    std::size_t id = 0;
+    for (std::size_t k = 0; k < mesh.faces.size(); ++k)
+      {
+        out << ++id << " 3 2 " << mesh.face_boundary_ids[k] << " " << mesh.face_boundary_ids[k];
+        for (const std::size_t v : mesh.faces[k])
+          out << " " << v + 1;
+        out << "\n";
+      }
+    for (std::size_t k = 0; k < mesh.cells.size(); ++k)
+      {
+        out << ++id << " 5 2 " << mesh.cell_material_ids[k] << " " << mesh.cell_material_ids[k];
+        for (const std::size_t v : mesh.cells[k])
+          out << " " << v + 1;
+        out << "\n";
+      }
+    out << "$EndElements\n";
+    return out.str();
+  }
+
+  std::filesystem::path write_imported_scene(KeywordImport &imported,
+                                             const std::filesystem::path &scene_file)
+  {
+    std::filesystem::path mesh_file;
+    if (imported.structure_mesh)
+      {
+        if (imported.scene.structures.empty())
+          throw std::logic_error("write_imported_scene: a structure mesh without its structure");
+        const std::string name = scene_file.stem().string() + ".structure.msh";
+        mesh_file = scene_file.parent_path() / name;
+        imported.scene.structures.front().mesh_file = name; // relative to the scene
+        write_file_atomically(mesh_file, gmsh_text(*imported.structure_mesh));
+      }
+    std::ostringstream text;
+    write_scene_file(imported.scene, text);
+    write_file_atomically(scene_file, text.str());
+    return mesh_file;
+  }
+} // namespace app

@@ -68,6 +68,12 @@ namespace
     if (!is_keyword_deck(file))
       return app::read_scene_file(file, &source);
     app::KeywordImport imported = app::import_keyword_deck(file);
+    if (imported.structure_mesh)
+      throw app::InputError(file.string(), 0, "*ELEMENT_SOLID", "",
+                            "a deck with a solid structure is run from its imported scene, which "
+                            "has the structure's mesh beside it",
+                            "demfem import " + file.string() +
+                                " -o <scene>.prm, then demfem run <scene>.prm");
     for (const std::string &w : imported.warnings)
       std::cerr << "demfem: warning: " << w << "\n";
     source.file = file.string();
@@ -202,15 +208,27 @@ namespace
                                 "is the deck being imported: it would be overwritten",
                                 "an output file other than the deck");
       }
-    const app::KeywordImport imported = app::import_keyword_deck(deck);
+    app::KeywordImport imported = app::import_keyword_deck(deck);
+    if (imported.structure_mesh && output == "-")
+      throw app::InputError(deck, 0, "-o", "-",
+                            "the deck has *ELEMENT_SOLID: its mesh is written beside the scene "
+                            "file, so the scene needs a file name",
+                            "-o <scene>.prm (the mesh goes to <scene>.structure.msh)");
     for (const std::string &w : imported.warnings)
       std::cerr << "demfem: warning: " << w << "\n";
-    std::ostringstream text;
-    app::write_scene_file(imported.scene, text);
     if (output == "-")
-      std::cout << text.str();
+      {
+        std::ostringstream text;
+        app::write_scene_file(imported.scene, text);
+        std::cout << text.str();
+      }
     else
-      app::write_file_atomically(output, text.str());
+      {
+        const std::filesystem::path mesh = app::write_imported_scene(imported, output);
+        if (!mesh.empty())
+          std::cerr << "demfem: wrote " << output << " and its structure mesh " << mesh.string()
+                    << "\n";
+      }
     return 0;
   }
 } // namespace

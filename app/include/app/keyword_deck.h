@@ -32,13 +32,48 @@
 
 namespace app
 {
+  /**
+   * The hexahedral mesh of a deck's `*ELEMENT_SOLID`, as the structure's `Mesh/File` will hold
+   * it: vertices numbered from 0 in the order of their `*NODE` ids, cells with the LS-DYNA (and
+   * Gmsh) corner order N1..N8 (N1-N4 one face, counter-clockwise seen from N5-N8), and the
+   * boundary faces that carry a nonzero boundary id (a support or a coupled surface). Every
+   * other boundary face has boundary id 0 (free), every cell material id 0.
+   */
+  struct StructureMesh
+  {
+    std::vector<std::array<double, 3>> vertices;           ///< [m]
+    std::vector<long> vertex_node_ids;                     ///< the *NODE id of each vertex
+    std::vector<std::array<std::size_t, 8>> cells;         ///< vertex indices N1..N8
+    std::vector<long> cell_element_ids;                    ///< the *ELEMENT_SOLID EID of each cell
+    std::vector<unsigned int> cell_material_ids;           ///< all 0: one material per structure
+    std::vector<std::array<std::size_t, 4>> faces;         ///< labelled boundary faces
+    std::vector<unsigned int> face_boundary_ids;           ///< > 0, one per face
+    bool operator==(const StructureMesh &) const = default;
+  };
+
+  /// The mesh as a Gmsh 2.2 ASCII file (hexahedra of physical tag = material id, quadrangles
+  /// of physical tag = boundary id), which deal.II's GridIn::read_msh reads with both ids.
+  std::string gmsh_text(const StructureMesh &mesh);
+
   /// What import_keyword_deck() gives: the scene and what the reader could not carry over.
   struct KeywordImport
   {
     Scene scene;
     /// One line each, "<file>:<line>: <what was not imported and why>", in deck order.
     std::vector<std::string> warnings;
+    /// The structure's mesh when the deck has `*ELEMENT_SOLID` (then scene.structures[0] has
+    /// `Mesh/Kind = file` and must be written with write_imported_scene()).
+    std::optional<StructureMesh> structure_mesh;
   };
+
+  /**
+   * Writes an imported scene to `scene_file` and, when it has a structure, its mesh beside it as
+   * `<scene stem>.structure.msh` (the scene's `Mesh/File` is set to that name, relative to the
+   * scene). Each file is written whole or not at all (write_file_atomically), the mesh first.
+   * Returns the mesh file written, or an empty path.
+   */
+  std::filesystem::path write_imported_scene(KeywordImport &imported,
+                                             const std::filesystem::path &scene_file);
 
   /**
    * Reads the LS-DYNA keyword deck `deck` and turns it into a scene (see
@@ -190,11 +225,51 @@ namespace app
       std::size_t line = 0;
     };
 
-    /// `*SECTION_<type>`: only its id is used (a discrete sphere takes nothing from a section).
+    /// `*SECTION_<type>`: only its id is used (a discrete sphere takes nothing from a section),
+    /// and for `*SECTION_SOLID` (SECID ELFORM AET) the element formulation.
     struct DeckSection
     {
       long id = 0;
       std::string keyword;
+      long elform = 0; ///< `*SECTION_SOLID` ELFORM (default 1); 0 for other sections
+      std::size_t line = 0;
+    };
+
+    /// `*ELEMENT_SOLID`: EID PID N1 ... N8 (8 columns each) on one card, or EID PID on a first
+    /// card and N1 ... N8 on a second (the two-card form).
+    struct DeckSolid
+    {
+      long id = 0;
+      long part = 0;
+      std::array<long, 8> nodes{};
+      std::size_t line = 0; ///< of the card with the nodes
+    };
+
+    /// `*SET_NODE_LIST` (`*SET_NODE`): SID DA1 DA2 DA3 DA4 SOLVER, then NID1 ... NID8 per card.
+    struct DeckNodeSet
+    {
+      long id = 0;
+      std::vector<long> nodes;
+      std::size_t line = 0;
+    };
+
+    /// `*SET_SEGMENT`: SID DA1 DA2 DA3 DA4 SOLVER, then one segment N1 N2 N3 N4 A1 ... A4 per
+    /// card.
+    struct DeckSegmentSet
+    {
+      long id = 0;
+      std::vector<std::array<long, 4>> segments; ///< N4 = N3 for a triangle
+      std::vector<std::size_t> segment_lines;
+      std::size_t line = 0;
+    };
+
+    /// `*BOUNDARY_SPC_SET` (NSID CID DOFX DOFY DOFZ DOFRX DOFRY DOFRZ) or `*BOUNDARY_SPC_NODE`
+    /// (NID and the same fields).
+    struct DeckSpc
+    {
+      bool is_set = true; ///< NSID (a node set) or NID (one node)
+      long id = 0;        ///< NSID or NID
+      std::array<bool, 3> fixed{}; ///< DOFX DOFY DOFZ
       std::size_t line = 0;
     };
 
@@ -224,7 +299,7 @@ namespace app
       long slave = 0;
       long master = 0;
       long slave_type = 0;  ///< STYPE: 0 node set, 1 node, 2 part set, 3 part
-      long master_type = 0; ///< MTYPE: 0 part set, 1 part
+      long master_type = 0; ///< MTYPE: 0 part set, 1 part, 2 segment set (see read_keyword_deck)
       double frics = 0.0;   ///< Coulomb friction against the surface
       double fricd = 0.0;   ///< rolling friction against the surface (the manual's name)
       double damp = 0.0;    ///< fraction of critical damping against the surface
@@ -318,6 +393,10 @@ namespace app
       std::optional<DeckOutputInterval> glstat; ///< `*DATABASE_GLSTAT`
       std::vector<DeckShell> shells;
       std::vector<DeckRigidMaterial> rigid_materials;
+      std::vector<DeckSolid> solids;
+      std::vector<DeckNodeSet> node_sets;
+      std::vector<DeckSegmentSet> segment_sets;
+      std::vector<DeckSpc> spcs;
       std::vector<std::string> warnings;
     };
 
