@@ -245,8 +245,8 @@ namespace
   TEST(KeywordBadInput, WhatCannotBeCarriedOverIsAWarning)
   {
     // an unsupported keyword, with its name and line
-    EXPECT_EQ(import_warnings(deck_with(42, "*BOUNDARY_SPC_NODE\n         1\n*END")),
-              std::vector<std::string>{"bad.k:42: *BOUNDARY_SPC_NODE is not supported by demfem's "
+    EXPECT_EQ(import_warnings(deck_with(42, "*CONTACT_AUTOMATIC_SINGLE_SURFACE\n         1\n*END")),
+              std::vector<std::string>{"bad.k:42: *CONTACT_AUTOMATIC_SINGLE_SURFACE is not supported by demfem's "
                                        "keyword import; its 1 line(s) are not read"});
     // a rigid body LS-DYNA would move, which demfem keeps fixed
     EXPECT_EQ(import_warnings(deck_with(29, "       0.0         0         0")),
