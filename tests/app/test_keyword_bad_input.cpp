@@ -193,6 +193,18 @@ namespace
        "no "
        "end time; valid: ENDTIM > 0",
        2},
+      {"a constraint on a sphere (demfem's spheres are free)", 42,
+       "*BOUNDARY_SPC_NODE\n         1         0         1         1         1\n*END",
+       "bad.k:43: *BOUNDARY_SPC_NODE NID = 1: the deck has no *ELEMENT_SOLID: demfem's "
+       "constraints hold the faces of a solid structure (spheres are free, walls fixed); valid: a "
+       "node set of *ELEMENT_SOLID nodes"},
+      {"a deformable shell as the coupled surface", 27, "*MAT_ELASTIC\n         2    7850.0   "
+       "2.0E+11       0.3",
+       "bad.k:30: *ELEMENT_SHELL PID = 2: shell element 1 is in a part of *MAT_ELASTIC 2: "
+       "deformable shells are not supported (demfem's structures are solids); valid: mesh a "
+       "deformable plate with *ELEMENT_SOLID hexahedra (two or more through its thickness), or "
+       "give a fixed wall a *MAT_RIGID part",
+       4},
       {"end time zero", 3, "       0.0",
        "bad.k:3: *CONTROL_TERMINATION ENDTIM = 0.0: the run must end at a positive time; valid: "
        "ENDTIM > 0"},
