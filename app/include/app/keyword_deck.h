@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Import of the DES (discrete element sphere) subset of an LS-DYNA keyword deck into an
+/// Import of the DES (discrete element sphere) subset of an LS-DYNA keyword deck, with the solid
+/// structure of a coupled DES deck (hexahedra, constraints, coupled segments), into an
 /// app::Scene, in three layers that can be used and tested one by one:
 ///
 ///  1. the tokenizer (`keyword::split_keywords`, `keyword::Card`): keyword blocks, `$` comments,
@@ -410,7 +411,33 @@ namespace app
      * `*SECTION_<any>` (id only), `*CONTROL_DISCRETE_ELEMENT`, `*DEFINE_DE_TO_SURFACE_COUPLING`,
      * `*DEFINE_CURVE`, `*LOAD_BODY_Z`, `*CONTROL_TERMINATION`,
      * `*CONTROL_TIMESTEP`, `*ELEMENT_SHELL`, `*MAT_RIGID` (`*MAT_020`),
-     * `*DATABASE_BINARY_D3PLOT`, `*DATABASE_GLSTAT`, `*END`. Any other keyword is a warning.
+     * `*DATABASE_BINARY_D3PLOT`, `*DATABASE_GLSTAT`, `*END`; for a solid structure
+     * `*ELEMENT_SOLID`, `*SECTION_SOLID` (SECID ELFORM), `*SET_NODE_LIST` (`*SET_NODE`),
+     * `*BOUNDARY_SPC_SET`, `*BOUNDARY_SPC_NODE`, `*SET_SEGMENT`. Any other keyword is a warning;
+     * `*ELEMENT_SOLID_<option>`, `*ELEMENT_SHELL_<option>` and `*ELEMENT_TSHELL` are refused.
+     *
+     * Solid structures (the choices where LS-DYNA and demfem differ; see to_scene()):
+     * - `*ELEMENT_SOLID`: 8-node hexahedra only, on one card (EID PID N1-N8) or two (EID PID,
+     *   then N1-N10 with N9 = N10 = 0). A repeated node (a tetrahedron, pyramid or pentahedron
+     *   written as a degenerate hex) and a hexahedron whose Jacobian is not positive at every
+     *   corner and the centre (inverted: N1-N4 clockwise seen from N5-N8, or flat) are refused
+     *   with the element id and line.
+     * - `*ELEMENT_SHELL` of a `*MAT_ELASTIC` part (a deformable shell) is refused: demfem's
+     *   structures are solids (mesh the plate with hexahedra) and its walls rigid (a `*MAT_RIGID`
+     *   shell part, coupled, is still a rectangle wall).
+     * - `*SECTION_SOLID` ELFORM 1, 2, -1, -2 (0 means 1) is accepted with a warning that it is not
+     *   carried over: the structure uses FE_Q of degree `Degree` (imported as 1: the deck's 8
+     *   nodes, full Gauss integration, no hourglass modes); other ELFORM values are refused.
+     * - `*MAT_ELASTIC` of the solid parts: RO > 0, E > 0, -1 < PR < 0.5; all solid parts must
+     *   share one material (the structure has one).
+     * - `*BOUNDARY_SPC_SET` NSID CID DOFX DOFY DOFZ DOFRX DOFRY DOFRZ and `*BOUNDARY_SPC_NODE`
+     *   NID ...: CID = 0 only, DOFs 0 or 1; DOFRX-DOFRZ = 1 is a warning (a solid's nodes have no
+     *   rotations). demfem holds boundary faces, not nodes (see to_scene()).
+     * - `*DEFINE_DE_TO_SURFACE_COUPLING` with MTYPE = 2: MASTER is a `*SET_SEGMENT` of faces of
+     *   the solid (unsure: the manual versions we know list MTYPE 0 part set and 1 part only;
+     *   demfem reads 2 as a segment set, the surface a DES deck couples to solids). SLAVE,
+     *   STYPE = 3 and FRICS FRICD DAMP as for a rigid wall.
+     * - Units: as everywhere in the import, the deck's numbers are taken as SI (m, kg, s, N, Pa).
      *
      * Defaults, from the LS-DYNA manual as we know it; where we are unsure it says so:
      * - `*CONTROL_DISCRETE_ELEMENT`: NDAMP = TDAMP = FRIC = FRICR = 0, NORMK = 0.01, CAP = 0,
@@ -443,9 +470,28 @@ namespace app
      * - gravity is −SF·curve along z for a constant curve (zero without `*LOAD_BODY_Z`);
      * - end time ENDTIM; Δt = TSSFAC × demfem's critical step (0.9 without
      *   `*CONTROL_TIMESTEP`); VTU and diagnostics intervals from the D3PLOT and GLSTAT DT.
+     * - the `*ELEMENT_SOLID` of the deck are Structure 1 (named by the heading of its first
+     *   part), `Model = deformable`, `Mesh/Kind = file` with the mesh in
+     *   KeywordImport::structure_mesh (vertices in `*NODE` id order, material id 0), `Degree =
+     *   1`, `Law = linear`, E, PR, RO of the parts' `*MAT_ELASTIC`; the scene's gravity acts on it;
+     * - supports: a node's fixed components are the union of its SPC cards'; a boundary face (a
+     *   face of one hexahedron) whose four nodes all have fixed components is held in the
+     *   components all four share, one boundary id (from 1) per distinct set of components, one
+     *   `Supports` item each. A `*BOUNDARY_SPC_SET` card (or the `*BOUNDARY_SPC_NODE` cards of
+     *   one set of DOFs together) whose nodes hold no boundary face is refused; nodes of a card
+     *   on no face it holds are left free, with a warning that counts them. (With Degree = 1 a
+     *   held face fixes exactly its four nodes; with Degree = 2 also the face's inner dofs);
+     * - each segment set coupled with MTYPE = 2 gets the next boundary id, listed in `Coupled
+     *   boundaries`; its segments must be boundary faces of the hexahedra (an inner face, a
+     *   triangle, a face that is not one, or a face already held by a support is refused with its
+     *   line); all such couplings must have the same FRICS FRICD DAMP, which become the
+     *   structure's Coupling as for a rigid wall (NDAMP = DAMP, FRIC = FRICS, FRICR = FRICD,
+     *   TDAMP, NORMK, SHEARK of the particle card; no surface material: eq. (5) in its rigid
+     *   limit). Every other boundary face has id 0 (free).
      * Throws InputError where the deck describes something demfem cannot run this way (a
      * time-varying body load, a mass that contradicts eq. (2), a coupled surface that is not one
-     * rectangle, spheres of rigid material, no end time).
+     * rectangle, spheres of rigid material, no end time, solids of several materials or of a
+     * rigid one, constraints outside a solid).
      */
     KeywordImport to_scene(const KeywordDeck &deck);
   } // namespace keyword
