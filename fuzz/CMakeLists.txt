@@ -25,6 +25,8 @@ endfunction()
 demfem_add_fuzzer(fuzz_keyword_deck fuzz_keyword_deck.cpp ${app_src}/keyword_cards.cpp
                   ${app_src}/keyword_deck.cpp ${app_src}/keyword_scene.cpp
                   ${app_src}/input_error.cpp)
+# keyword_scene.cpp asks dem/ for the time-step error map (dem::fraction_accuracy)
+target_link_libraries(fuzz_keyword_deck PRIVATE demfem::dem)
 
 # The scene reader (app engineer's read_scene_text, deal.II ParameterHandler inside).
 demfem_add_fuzzer(fuzz_scene_file fuzz_scene_file.cpp ${app_src}/scene_file.cpp

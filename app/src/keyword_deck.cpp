@@ -57,12 +57,8 @@ namespace app::keyword
                                                     {"N8", 8},
                                                     {"N9", 8},
                                                     {"N10", 8}}};
-    constexpr std::array<Field, 6> set_layout_1{{{"SID", 10},
-                                                 {"DA1", 10},
-                                                 {"DA2", 10},
-                                                 {"DA3", 10},
-                                                 {"DA4", 10},
-                                                 {"SOLVER", 10}}};
+    constexpr std::array<Field, 6> set_layout_1{
+        {{"SID", 10}, {"DA1", 10}, {"DA2", 10}, {"DA3", 10}, {"DA4", 10}, {"SOLVER", 10}}};
     constexpr std::array<Field, 8> node_list_layout{{{"NID1", 10},
                                                      {"NID2", 10},
                                                      {"NID3", 10},
@@ -567,8 +563,8 @@ namespace app::keyword
               {
                 seg[k] = c.integer(k, k == 3 ? std::optional<long>(0) : std::nullopt);
                 if (seg[k] < 0 || (seg[k] == 0 && k < 3))
-                  throw c.error(k, "node ids are positive", k == 3 ? "> 0 (blank: a triangle)"
-                                                                   : "> 0");
+                  throw c.error(k, "node ids are positive",
+                                k == 3 ? "> 0 (blank: a triangle)" : "> 0");
               }
             if (seg[3] == 0)
               seg[3] = seg[2]; // a triangle, as for shells
@@ -588,10 +584,10 @@ namespace app::keyword
       {
         for (std::size_t next = 0; next < block.cards.size();)
           {
-            const Card c =
-                next_card(block, next, is_set ? std::span<const Field>(spc_set_layout)
-                                              : std::span<const Field>(spc_node_layout),
-                          "card");
+            const Card c = next_card(block, next,
+                                     is_set ? std::span<const Field>(spc_set_layout)
+                                            : std::span<const Field>(spc_node_layout),
+                                     "card");
             DeckSpc spc;
             spc.is_set = is_set;
             spc.id = c.integer(0, std::nullopt);
@@ -719,8 +715,8 @@ namespace app::keyword
         std::size_t next = 0;
         if (titled)
           title_of(block, next);
-        const bool solid = block.keyword == "*SECTION_SOLID" ||
-                           block.keyword == "*SECTION_SOLID_TITLE";
+        const bool solid =
+            block.keyword == "*SECTION_SOLID" || block.keyword == "*SECTION_SOLID_TITLE";
         const Card c = next_card(block, next,
                                  solid ? std::span<const Field>(section_solid_layout)
                                        : std::span<const Field>(section_layout),
@@ -1067,8 +1063,7 @@ namespace app::keyword
                                "the id of a part of shells");
             if (s.master_type == 2 && !segment_set_lines_.count(s.master))
               throw InputError(f, s.line, "*DEFINE_DE_TO_SURFACE_COUPLING MASTER",
-                               std::to_string(s.master),
-                               "no *SET_SEGMENT with this id (MTYPE = 2)",
+                               std::to_string(s.master), "no *SET_SEGMENT with this id (MTYPE = 2)",
                                "the id of a segment set of the deck");
           }
         if (deck_.body_load_z && !curve_lines_.count(deck_.body_load_z->curve))

@@ -437,8 +437,8 @@ namespace app::keyword
         if (deck_.time_step)
           {
             scene.time.fraction = deck_.time_step->tssfac;
-            const dem::FractionAccuracy a = dem::fraction_accuracy(
-                dem::NormalModel::linear_lsdyna, ndamp, scene.time.fraction);
+            const dem::FractionAccuracy a =
+                dem::fraction_accuracy(dem::NormalModel::linear_lsdyna, ndamp, scene.time.fraction);
             std::ostringstream m;
             m << "*CONTROL_TIMESTEP TSSFAC = " << scene.time.fraction
               << " becomes Critical fraction = " << scene.time.fraction
@@ -489,12 +489,8 @@ namespace app::keyword
 
       /// The 6 faces of a hexahedron N1..N8 (0-based), each counter-clockwise seen from outside
       /// for a positive Jacobian.
-      static constexpr std::array<std::array<std::size_t, 4>, 6> hex_faces{{{0, 3, 2, 1},
-                                                                           {4, 5, 6, 7},
-                                                                           {0, 1, 5, 4},
-                                                                           {1, 2, 6, 5},
-                                                                           {2, 3, 7, 6},
-                                                                           {3, 0, 4, 7}}};
+      static constexpr std::array<std::array<std::size_t, 4>, 6> hex_faces{
+          {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}};
 
       using FaceKey = std::array<long, 4>; ///< the node ids of a face, sorted
       static FaceKey face_key(std::array<long, 4> nodes)
@@ -554,10 +550,9 @@ namespace app::keyword
             const double j = jacobian(x, cx[c], cy[c], cz[c]);
             if (!(j > 1e-12 * size * size * size))
               {
-                const std::string where =
-                    c < 8 ? "at corner N" + std::to_string(c + 1) + " (node " +
-                                std::to_string(e.nodes[c]) + ")"
-                          : "at its centre";
+                const std::string where = c < 8 ? "at corner N" + std::to_string(c + 1) +
+                                                      " (node " + std::to_string(e.nodes[c]) + ")"
+                                                : "at its centre";
                 throw InputError(
                     deck_.file, e.line, "*ELEMENT_SOLID N1-N8",
                     [&] {
@@ -640,8 +635,7 @@ namespace app::keyword
                 material = &m;
                 first_part = &part;
               }
-            else if (m.density != material->density ||
-                     m.young_modulus != material->young_modulus ||
+            else if (m.density != material->density || m.young_modulus != material->young_modulus ||
                      m.poisson_ratio != material->poisson_ratio)
               throw InputError(f, part.line, "*PART MID", std::to_string(part.material),
                                "the solid parts " + std::to_string(first_part->id) + " and " +
@@ -737,8 +731,8 @@ namespace app::keyword
         std::map<long, unsigned> node_mask;
         for (const DeckSpc &spc : deck_.spcs)
           {
-            const unsigned mask = (spc.fixed[0] ? 1u : 0u) | (spc.fixed[1] ? 2u : 0u) |
-                                  (spc.fixed[2] ? 4u : 0u);
+            const unsigned mask =
+                (spc.fixed[0] ? 1u : 0u) | (spc.fixed[1] ? 2u : 0u) | (spc.fixed[2] ? 4u : 0u);
             for (const long n : spc_nodes(spc))
               node_mask[n] |= mask;
           }
@@ -752,8 +746,8 @@ namespace app::keyword
           std::map<unsigned, std::size_t> node_group;
           for (const DeckSpc &spc : deck_.spcs)
             {
-              const unsigned mask = (spc.fixed[0] ? 1u : 0u) | (spc.fixed[1] ? 2u : 0u) |
-                                    (spc.fixed[2] ? 4u : 0u);
+              const unsigned mask =
+                  (spc.fixed[0] ? 1u : 0u) | (spc.fixed[1] ? 2u : 0u) | (spc.fixed[2] ? 4u : 0u);
               if (mask == 0)
                 continue;
               if (spc.is_set)
@@ -795,11 +789,11 @@ namespace app::keyword
               }
             const std::string field =
                 spc->is_set ? "*BOUNDARY_SPC_SET NSID" : "*BOUNDARY_SPC_NODE NID";
-            const std::string what =
-                spc->is_set ? "node set " + std::to_string(spc->id) + " (" +
-                                  std::to_string(set.size()) + " nodes)"
-                            : "the " + std::to_string(set.size()) +
-                                  " nodes of *BOUNDARY_SPC_NODE with these DOFs";
+            const std::string what = spc->is_set
+                                         ? "node set " + std::to_string(spc->id) + " (" +
+                                               std::to_string(set.size()) + " nodes)"
+                                         : "the " + std::to_string(set.size()) +
+                                               " nodes of *BOUNDARY_SPC_NODE with these DOFs";
             if (n_faces == 0)
               throw InputError(f, spc->line, field, std::to_string(spc->id),
                                what + " holds all four nodes of no boundary face of the "
@@ -809,9 +803,8 @@ namespace app::keyword
                                "face of the solid");
             const std::size_t n_off = set.size() - on_faces.size();
             if (n_off > 0)
-              warn(spc->line, field + " " + std::to_string(spc->id) + ": " +
-                                  std::to_string(n_off) + " of the " +
-                                  std::to_string(set.size()) +
+              warn(spc->line, field + " " + std::to_string(spc->id) + ": " + std::to_string(n_off) +
+                                  " of the " + std::to_string(set.size()) +
                                   " constrained nodes lie on no boundary face whose four nodes "
                                   "are all constrained, and are left free (demfem holds faces, "
                                   "not nodes)");
@@ -836,16 +829,15 @@ namespace app::keyword
               coupling = &c;
             else if (c.frics != coupling->frics || c.fricd != coupling->fricd ||
                      c.damp != coupling->damp)
-              throw InputError(f, c.line, "*DEFINE_DE_TO_SURFACE_COUPLING FRICS FRICD DAMP",
-                               format_number(c.frics) + " " + format_number(c.fricd) + " " +
-                                   format_number(c.damp),
-                               "the structure has one coupling card; the coupling of line " +
-                                   std::to_string(coupling->line) + " has " +
-                                   format_number(coupling->frics) + " " +
-                                   format_number(coupling->fricd) + " " +
-                                   format_number(coupling->damp),
-                               "the same FRICS, FRICD and DAMP on every segment set of the "
-                               "structure");
+              throw InputError(
+                  f, c.line, "*DEFINE_DE_TO_SURFACE_COUPLING FRICS FRICD DAMP",
+                  format_number(c.frics) + " " + format_number(c.fricd) + " " +
+                      format_number(c.damp),
+                  "the structure has one coupling card; the coupling of line " +
+                      std::to_string(coupling->line) + " has " + format_number(coupling->frics) +
+                      " " + format_number(coupling->fricd) + " " + format_number(coupling->damp),
+                  "the same FRICS, FRICD and DAMP on every segment set of the "
+                  "structure");
             const DeckSegmentSet *set = nullptr;
             for (const DeckSegmentSet &s : deck_.segment_sets)
               if (s.id == c.master)

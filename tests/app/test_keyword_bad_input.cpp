@@ -198,7 +198,8 @@ namespace
        "bad.k:43: *BOUNDARY_SPC_NODE NID = 1: the deck has no *ELEMENT_SOLID: demfem's "
        "constraints hold the faces of a solid structure (spheres are free, walls fixed); valid: a "
        "node set of *ELEMENT_SOLID nodes"},
-      {"a deformable shell as the coupled surface", 27, "*MAT_ELASTIC\n         2    7850.0   "
+      {"a deformable shell as the coupled surface", 27,
+       "*MAT_ELASTIC\n         2    7850.0   "
        "2.0E+11       0.3",
        "bad.k:30: *ELEMENT_SHELL PID = 2: shell element 1 is in a part of *MAT_ELASTIC 2: "
        "deformable shells are not supported (demfem's structures are solids); valid: mesh a "
@@ -258,8 +259,9 @@ namespace
   {
     // an unsupported keyword, with its name and line
     EXPECT_EQ(import_warnings(deck_with(42, "*CONTACT_AUTOMATIC_SINGLE_SURFACE\n         1\n*END")),
-              std::vector<std::string>{"bad.k:42: *CONTACT_AUTOMATIC_SINGLE_SURFACE is not supported by demfem's "
-                                       "keyword import; its 1 line(s) are not read"});
+              std::vector<std::string>{
+                  "bad.k:42: *CONTACT_AUTOMATIC_SINGLE_SURFACE is not supported by demfem's "
+                  "keyword import; its 1 line(s) are not read"});
     // a rigid body LS-DYNA would move, which demfem keeps fixed
     EXPECT_EQ(import_warnings(deck_with(29, "       0.0         0         0")),
               std::vector<std::string>{

@@ -160,10 +160,9 @@ namespace
             for (std::size_t a = 0; a < 8; ++a)
               {
                 const Point &x = m.vertices[m.cells[cell][a]];
-                const double grad[3] = {
-                    s[a][0] * (1 + eta * s[a][1]) * (1 + zeta * s[a][2]) / 8,
-                    s[a][1] * (1 + xi * s[a][0]) * (1 + zeta * s[a][2]) / 8,
-                    s[a][2] * (1 + xi * s[a][0]) * (1 + eta * s[a][1]) / 8};
+                const double grad[3] = {s[a][0] * (1 + eta * s[a][1]) * (1 + zeta * s[a][2]) / 8,
+                                        s[a][1] * (1 + xi * s[a][0]) * (1 + zeta * s[a][2]) / 8,
+                                        s[a][2] * (1 + xi * s[a][0]) * (1 + eta * s[a][1]) / 8};
                 for (std::size_t r = 0; r < 3; ++r)
                   for (std::size_t c = 0; c < 3; ++c)
                     d[r][c] += x[c] * grad[r];
@@ -224,8 +223,9 @@ TEST(KeywordSolids, SupportsAndCoupledSegmentsGetTheirFaces)
   // the two faces x = 0.1; the segment set the four top faces
   EXPECT_EQ(faces_of(m, 1), (std::set<std::vector<long>>{{1, 4, 10, 13}, {4, 7, 13, 16}}));
   EXPECT_EQ(faces_of(m, 2), (std::set<std::vector<long>>{{3, 6, 12, 15}, {6, 9, 15, 18}}));
-  EXPECT_EQ(faces_of(m, 3), (std::set<std::vector<long>>{
-                                {10, 11, 13, 14}, {11, 12, 14, 15}, {13, 14, 16, 17}, {14, 15, 17, 18}}));
+  EXPECT_EQ(faces_of(m, 3),
+            (std::set<std::vector<long>>{
+                {10, 11, 13, 14}, {11, 12, 14, 15}, {13, 14, 16, 17}, {14, 15, 17, 18}}));
   EXPECT_EQ(m.faces.size(), 8u); // the other 8 boundary faces are free: id 0, not written
   // every written face runs counter-clockwise seen from outside: its normal points away from its
   // cell's centre (the centre of all nodes here lies inside every cell's bounding box)
@@ -283,10 +283,10 @@ TEST(KeywordSolids, WarningsOfTheValidDeck)
 TEST(KeywordSolids, TwoCardElementFormGivesTheSameMesh)
 {
   const app::KeywordImport one = import(deck_with(0, ""));
-  const app::KeywordImport two = import(deck_with(39,
-                                                  "       1       2\n"
-                                                  "       1       2       5       4      10      "
-                                                  "11      14      13"));
+  const app::KeywordImport two =
+      import(deck_with(39, "       1       2\n"
+                           "       1       2       5       4      10      "
+                           "11      14      13"));
   EXPECT_EQ(*one.structure_mesh, *two.structure_mesh);
 }
 

@@ -44,7 +44,7 @@ namespace
 
   /// Runs `file` to `end_time` with a region probe of the spheres' momentum.
   SceneRun run(const std::filesystem::path &file, const std::filesystem::path &out,
-          const double end_time)
+               const double end_time)
   {
     app::SourceMap source;
     app::Scene scene = app::read_scene_file(file, &source);

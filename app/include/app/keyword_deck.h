@@ -42,13 +42,13 @@ namespace app
    */
   struct StructureMesh
   {
-    std::vector<std::array<double, 3>> vertices;           ///< [m]
-    std::vector<long> vertex_node_ids;                     ///< the *NODE id of each vertex
-    std::vector<std::array<std::size_t, 8>> cells;         ///< vertex indices N1..N8
-    std::vector<long> cell_element_ids;                    ///< the *ELEMENT_SOLID EID of each cell
-    std::vector<unsigned int> cell_material_ids;           ///< all 0: one material per structure
-    std::vector<std::array<std::size_t, 4>> faces;         ///< labelled boundary faces
-    std::vector<unsigned int> face_boundary_ids;           ///< > 0, one per face
+    std::vector<std::array<double, 3>> vertices;   ///< [m]
+    std::vector<long> vertex_node_ids;             ///< the *NODE id of each vertex
+    std::vector<std::array<std::size_t, 8>> cells; ///< vertex indices N1..N8
+    std::vector<long> cell_element_ids;            ///< the *ELEMENT_SOLID EID of each cell
+    std::vector<unsigned int> cell_material_ids;   ///< all 0: one material per structure
+    std::vector<std::array<std::size_t, 4>> faces; ///< labelled boundary faces
+    std::vector<unsigned int> face_boundary_ids;   ///< > 0, one per face
     bool operator==(const StructureMesh &) const = default;
   };
 
@@ -268,8 +268,8 @@ namespace app
     /// (NID and the same fields).
     struct DeckSpc
     {
-      bool is_set = true; ///< NSID (a node set) or NID (one node)
-      long id = 0;        ///< NSID or NID
+      bool is_set = true;          ///< NSID (a node set) or NID (one node)
+      long id = 0;                 ///< NSID or NID
       std::array<bool, 3> fixed{}; ///< DOFX DOFY DOFZ
       std::size_t line = 0;
     };
