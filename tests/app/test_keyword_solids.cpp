@@ -14,11 +14,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <sys/wait.h> // WIFEXITED (POSIX)
 
 namespace
 {
@@ -444,3 +448,56 @@ namespace
 
   INSTANTIATE_TEST_SUITE_P(Table, KeywordBadSolidDeck, testing::ValuesIn(bad_decks));
 } // namespace
+
+namespace
+{
+  /// Runs build/app/demfem with `args` (the `demfem` of this build, beside the tests); returns
+  /// its exit status and its standard error.
+  int demfem(const std::string &args, std::string &err)
+  {
+    const demfem_test::UniqueDir dir("command");
+    const auto exe =
+        std::filesystem::canonical("/proc/self/exe").parent_path().parent_path() / "app" / "demfem";
+    const int status =
+        std::system((exe.string() + " " + args + " 2>" + (dir / "err").string()).c_str());
+    std::ifstream in(dir / "err");
+    std::stringstream s;
+    s << in.rdbuf();
+    err = s.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+} // namespace
+
+TEST(KeywordSolidsCommand, ImportWritesTheSceneAndItsMeshOrNothing)
+{
+  const demfem_test::UniqueDir dir;
+  const auto deck = dir / "plate.k";
+  std::ofstream(deck) << deck_with(0, "");
+  std::string err;
+  ASSERT_EQ(demfem("import " + deck.string() + " -o " + (dir / "scene.prm").string(), err), 0)
+      << err;
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir / "scene.prm"));
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir / "scene.structure.msh"));
+  EXPECT_EQ(app::read_scene_file(dir / "scene.prm").structures.at(0).mesh_file,
+            "scene.structure.msh");
+  // a bad deck: the message, exit status 1, and neither file
+  const auto bad = dir / "bad.k";
+  std::ofstream(bad) << deck_with(57, "10, 11, 15, 13");
+  EXPECT_EQ(demfem("import " + bad.string() + " -o " + (dir / "bad.prm").string(), err), 1);
+  EXPECT_NE(err.find(":57: *SET_SEGMENT N1-N4 = 10 11 15 13: the segment is no face"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.prm"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.structure.msh"));
+  // the mesh needs a file beside the scene: standard output and a direct run are refused
+  EXPECT_EQ(demfem("import " + deck.string() + " -o -", err), 1);
+  EXPECT_EQ(err, "demfem: error: " + deck.string() +
+                     ": -o = -: the deck has *ELEMENT_SOLID: its mesh is written beside the scene "
+                     "file, so the scene needs a file name; valid: -o <scene>.prm (the mesh goes "
+                     "to <scene>.structure.msh)\n");
+  EXPECT_EQ(demfem("run " + deck.string(), err), 1);
+  EXPECT_EQ(err, "demfem: error: " + deck.string() +
+                     ": *ELEMENT_SOLID: a deck with a solid structure is run from its imported "
+                     "scene, which has the structure's mesh beside it; valid: demfem import " +
+                     deck.string() + " -o <scene>.prm, then demfem run <scene>.prm\n");
+}
