@@ -29,7 +29,10 @@ namespace
       "[--progress|--quiet]\n"
       "                  [--output-dir <directory>] [--end-time <seconds>] [--threads <n>]\n"
       "       demfem check <scene.prm|scene.json|deck.k>\n"
-      "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
+      "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output; a "
+      "deck\n"
+      "                                                   with solids also writes "
+      "<scene>.structure.msh)\n"
       "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
       "       demfem sweep <config.prm>       (one numerical setting: speed against error)\n"
       "       demfem hopper <config.prm>      (hopper discharge against orifice size, Beverloo fit)\n"
@@ -199,10 +202,12 @@ namespace
         // the scene must not replace the deck it comes from (-o x.k overwrote x.k)
         const std::filesystem::path out(output);
         std::error_code ec;
-        if (out.extension() != ".prm" && out.extension() != ".json")
+        // the scene is written as .prm text (write_scene_file); a .json name would hold text
+        // that the JSON reader refuses
+        if (out.extension() != ".prm")
           throw app::InputError(output, 0, "-o", output,
-                                "the imported scene is a scene file, it must end in .prm or .json",
-                                "-o <scene>.prm, -o <scene>.json or -o -");
+                                "the imported scene is written as a .prm scene file",
+                                "-o <scene>.prm or -o -");
         if (std::filesystem::equivalent(deck, out, ec))
           throw app::InputError(output, 0, "-o", output,
                                 "is the deck being imported: it would be overwritten",

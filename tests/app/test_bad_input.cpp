@@ -678,9 +678,12 @@ TEST(SilentlyWrong, ImportDoesNotOverwriteTheDeck)
   std::string err;
   EXPECT_EQ(demfem("import " + deck.string() + " -o " + deck.string(), err), 1);
   EXPECT_EQ(err, "demfem: error: " + deck.string() + ": -o = " + deck.string() +
-                     ": the imported scene is a scene file, it must end in .prm or .json; "
-                     "valid: -o <scene>.prm, -o <scene>.json or -o -\n");
+                     ": the imported scene is written as a .prm scene file; valid: -o "
+                     "<scene>.prm or -o -\n");
   EXPECT_EQ(std::filesystem::file_size(deck), before);
+  // a .json name got .prm text, which the JSON reader then refused
+  EXPECT_EQ(demfem("import " + deck.string() + " -o " + (dir / "x.json").string(), err), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
   EXPECT_EQ(demfem("import " + deck.string() + " -o " + (dir / "x.prm").string(), err), 0) << err;
   EXPECT_TRUE(std::filesystem::exists(dir / "x.prm"));
 }
