@@ -482,9 +482,10 @@ namespace app
      *   on no face it holds are left free, with a warning that counts them. (With Degree = 1 a
      *   held face fixes exactly its four nodes; with Degree = 2 also the face's inner dofs);
      * - each segment set coupled with MTYPE = 2 gets the next boundary id, listed in `Coupled
-     *   boundaries`; its segments must be boundary faces of the hexahedra (an inner face, a
-     *   triangle, a face that is not one, or a face already held by a support is refused with its
-     *   line); all such couplings must have the same FRICS FRICD DAMP, which become the
+     *   boundaries`; its segments must be boundary faces of the hexahedra, in any node order
+     *   (the segment's normal is not used: the coupled side is the solid's outside); an inner
+     *   face, a triangle, a face that is not one, or a face already held by a support is refused
+     *   with its line; all such couplings must have the same FRICS FRICD DAMP, which become the
      *   structure's Coupling as for a rigid wall (NDAMP = DAMP, FRIC = FRICS, FRICR = FRICD,
      *   TDAMP, NORMK, SHEARK of the particle card; no surface material: eq. (5) in its rigid
      *   limit). Every other boundary face has id 0 (free).
