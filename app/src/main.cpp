@@ -30,7 +30,10 @@ namespace
       "[--progress|--quiet]\n"
       "                  [--output-dir <directory>] [--end-time <seconds>] [--threads <n>]\n"
       "       demfem check <scene.prm|scene.json|deck.k>\n"
-      "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output)\n"
+      "       demfem import <deck.k> -o <scene.prm>      (-o - writes to standard output; a "
+      "deck\n"
+      "                                                   with solids also writes "
+      "<scene>.structure.msh)\n"
       "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
       "       demfem sweep <config.prm>       (one numerical setting: speed against error)\n"
       "       demfem hopper <config.prm>      (hopper discharge against orifice size, Beverloo fit)\n"
@@ -69,6 +72,12 @@ namespace
     if (!is_keyword_deck(file))
       return app::read_scene_file(file, &source);
     app::KeywordImport imported = app::import_keyword_deck(file);
+    if (imported.structure_mesh)
+      throw app::InputError(file.string(), 0, "*ELEMENT_SOLID", "",
+                            "a deck with a solid structure is run from its imported scene, which "
+                            "has the structure's mesh beside it",
+                            "demfem import " + file.string() +
+                                " -o <scene>.prm, then demfem run <scene>.prm");
     for (const std::string &w : imported.warnings)
       std::cerr << "demfem: warning: " << w << "\n";
     source.file = file.string();
@@ -194,24 +203,38 @@ namespace
         // the scene must not replace the deck it comes from (-o x.k overwrote x.k)
         const std::filesystem::path out(output);
         std::error_code ec;
-        if (out.extension() != ".prm" && out.extension() != ".json")
+        // the scene is written as .prm text (write_scene_file); a .json name would hold text
+        // that the JSON reader refuses
+        if (out.extension() != ".prm")
           throw app::InputError(output, 0, "-o", output,
-                                "the imported scene is a scene file, it must end in .prm or .json",
-                                "-o <scene>.prm, -o <scene>.json or -o -");
+                                "the imported scene is written as a .prm scene file",
+                                "-o <scene>.prm or -o -");
         if (std::filesystem::equivalent(deck, out, ec))
           throw app::InputError(output, 0, "-o", output,
                                 "is the deck being imported: it would be overwritten",
                                 "an output file other than the deck");
       }
-    const app::KeywordImport imported = app::import_keyword_deck(deck);
+    app::KeywordImport imported = app::import_keyword_deck(deck);
+    if (imported.structure_mesh && output == "-")
+      throw app::InputError(deck, 0, "-o", "-",
+                            "the deck has *ELEMENT_SOLID: its mesh is written beside the scene "
+                            "file, so the scene needs a file name",
+                            "-o <scene>.prm (the mesh goes to <scene>.structure.msh)");
     for (const std::string &w : imported.warnings)
       std::cerr << "demfem: warning: " << w << "\n";
-    std::ostringstream text;
-    app::write_scene_file(imported.scene, text);
     if (output == "-")
-      std::cout << text.str();
+      {
+        std::ostringstream text;
+        app::write_scene_file(imported.scene, text);
+        std::cout << text.str();
+      }
     else
-      app::write_file_atomically(output, text.str());
+      {
+        const std::filesystem::path mesh = app::write_imported_scene(imported, output);
+        if (!mesh.empty())
+          std::cerr << "demfem: wrote " << output << " and its structure mesh " << mesh.string()
+                    << "\n";
+      }
     return 0;
   }
 } // namespace

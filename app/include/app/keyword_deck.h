@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Import of the DES (discrete element sphere) subset of an LS-DYNA keyword deck into an
+/// Import of the DES (discrete element sphere) subset of an LS-DYNA keyword deck, with the solid
+/// structure of a coupled DES deck (hexahedra, constraints, coupled segments), into an
 /// app::Scene, in three layers that can be used and tested one by one:
 ///
 ///  1. the tokenizer (`keyword::split_keywords`, `keyword::Card`): keyword blocks, `$` comments,
@@ -32,13 +33,48 @@
 
 namespace app
 {
+  /**
+   * The hexahedral mesh of a deck's `*ELEMENT_SOLID`, as the structure's `Mesh/File` will hold
+   * it: vertices numbered from 0 in the order of their `*NODE` ids, cells with the LS-DYNA (and
+   * Gmsh) corner order N1..N8 (N1-N4 one face, counter-clockwise seen from N5-N8), and the
+   * boundary faces that carry a nonzero boundary id (a support or a coupled surface). Every
+   * other boundary face has boundary id 0 (free), every cell material id 0.
+   */
+  struct StructureMesh
+  {
+    std::vector<std::array<double, 3>> vertices;   ///< [m]
+    std::vector<long> vertex_node_ids;             ///< the *NODE id of each vertex
+    std::vector<std::array<std::size_t, 8>> cells; ///< vertex indices N1..N8
+    std::vector<long> cell_element_ids;            ///< the *ELEMENT_SOLID EID of each cell
+    std::vector<unsigned int> cell_material_ids;   ///< all 0: one material per structure
+    std::vector<std::array<std::size_t, 4>> faces; ///< labelled boundary faces
+    std::vector<unsigned int> face_boundary_ids;   ///< > 0, one per face
+    bool operator==(const StructureMesh &) const = default;
+  };
+
+  /// The mesh as a Gmsh 2.2 ASCII file (hexahedra of physical tag = material id, quadrangles
+  /// of physical tag = boundary id), which deal.II's GridIn::read_msh reads with both ids.
+  std::string gmsh_text(const StructureMesh &mesh);
+
   /// What import_keyword_deck() gives: the scene and what the reader could not carry over.
   struct KeywordImport
   {
     Scene scene;
     /// One line each, "<file>:<line>: <what was not imported and why>", in deck order.
     std::vector<std::string> warnings;
+    /// The structure's mesh when the deck has `*ELEMENT_SOLID` (then scene.structures[0] has
+    /// `Mesh/Kind = file` and must be written with write_imported_scene()).
+    std::optional<StructureMesh> structure_mesh;
   };
+
+  /**
+   * Writes an imported scene to `scene_file` and, when it has a structure, its mesh beside it as
+   * `<scene stem>.structure.msh` (the scene's `Mesh/File` is set to that name, relative to the
+   * scene). Each file is written whole or not at all (write_file_atomically), the mesh first.
+   * Returns the mesh file written, or an empty path.
+   */
+  std::filesystem::path write_imported_scene(KeywordImport &imported,
+                                             const std::filesystem::path &scene_file);
 
   /**
    * Reads the LS-DYNA keyword deck `deck` and turns it into a scene (see
@@ -190,11 +226,51 @@ namespace app
       std::size_t line = 0;
     };
 
-    /// `*SECTION_<type>`: only its id is used (a discrete sphere takes nothing from a section).
+    /// `*SECTION_<type>`: only its id is used (a discrete sphere takes nothing from a section),
+    /// and for `*SECTION_SOLID` (SECID ELFORM AET) the element formulation.
     struct DeckSection
     {
       long id = 0;
       std::string keyword;
+      long elform = 0; ///< `*SECTION_SOLID` ELFORM (default 1); 0 for other sections
+      std::size_t line = 0;
+    };
+
+    /// `*ELEMENT_SOLID`: EID PID N1 ... N8 (8 columns each) on one card, or EID PID on a first
+    /// card and N1 ... N8 on a second (the two-card form).
+    struct DeckSolid
+    {
+      long id = 0;
+      long part = 0;
+      std::array<long, 8> nodes{};
+      std::size_t line = 0; ///< of the card with the nodes
+    };
+
+    /// `*SET_NODE_LIST` (`*SET_NODE`): SID DA1 DA2 DA3 DA4 SOLVER, then NID1 ... NID8 per card.
+    struct DeckNodeSet
+    {
+      long id = 0;
+      std::vector<long> nodes;
+      std::size_t line = 0;
+    };
+
+    /// `*SET_SEGMENT`: SID DA1 DA2 DA3 DA4 SOLVER, then one segment N1 N2 N3 N4 A1 ... A4 per
+    /// card.
+    struct DeckSegmentSet
+    {
+      long id = 0;
+      std::vector<std::array<long, 4>> segments; ///< N4 = N3 for a triangle
+      std::vector<std::size_t> segment_lines;
+      std::size_t line = 0;
+    };
+
+    /// `*BOUNDARY_SPC_SET` (NSID CID DOFX DOFY DOFZ DOFRX DOFRY DOFRZ) or `*BOUNDARY_SPC_NODE`
+    /// (NID and the same fields).
+    struct DeckSpc
+    {
+      bool is_set = true;          ///< NSID (a node set) or NID (one node)
+      long id = 0;                 ///< NSID or NID
+      std::array<bool, 3> fixed{}; ///< DOFX DOFY DOFZ
       std::size_t line = 0;
     };
 
@@ -224,7 +300,7 @@ namespace app
       long slave = 0;
       long master = 0;
       long slave_type = 0;  ///< STYPE: 0 node set, 1 node, 2 part set, 3 part
-      long master_type = 0; ///< MTYPE: 0 part set, 1 part
+      long master_type = 0; ///< MTYPE: 0 part set, 1 part, 2 segment set (see read_keyword_deck)
       double frics = 0.0;   ///< Coulomb friction against the surface
       double fricd = 0.0;   ///< rolling friction against the surface (the manual's name)
       double damp = 0.0;    ///< fraction of critical damping against the surface
@@ -318,6 +394,10 @@ namespace app
       std::optional<DeckOutputInterval> glstat; ///< `*DATABASE_GLSTAT`
       std::vector<DeckShell> shells;
       std::vector<DeckRigidMaterial> rigid_materials;
+      std::vector<DeckSolid> solids;
+      std::vector<DeckNodeSet> node_sets;
+      std::vector<DeckSegmentSet> segment_sets;
+      std::vector<DeckSpc> spcs;
       std::vector<std::string> warnings;
     };
 
@@ -331,7 +411,33 @@ namespace app
      * `*SECTION_<any>` (id only), `*CONTROL_DISCRETE_ELEMENT`, `*DEFINE_DE_TO_SURFACE_COUPLING`,
      * `*DEFINE_CURVE`, `*LOAD_BODY_Z`, `*CONTROL_TERMINATION`,
      * `*CONTROL_TIMESTEP`, `*ELEMENT_SHELL`, `*MAT_RIGID` (`*MAT_020`),
-     * `*DATABASE_BINARY_D3PLOT`, `*DATABASE_GLSTAT`, `*END`. Any other keyword is a warning.
+     * `*DATABASE_BINARY_D3PLOT`, `*DATABASE_GLSTAT`, `*END`; for a solid structure
+     * `*ELEMENT_SOLID`, `*SECTION_SOLID` (SECID ELFORM), `*SET_NODE_LIST` (`*SET_NODE`),
+     * `*BOUNDARY_SPC_SET`, `*BOUNDARY_SPC_NODE`, `*SET_SEGMENT`. Any other keyword is a warning;
+     * `*ELEMENT_SOLID_<option>`, `*ELEMENT_SHELL_<option>` and `*ELEMENT_TSHELL` are refused.
+     *
+     * Solid structures (the choices where LS-DYNA and demfem differ; see to_scene()):
+     * - `*ELEMENT_SOLID`: 8-node hexahedra only, on one card (EID PID N1-N8) or two (EID PID,
+     *   then N1-N10 with N9 = N10 = 0). A repeated node (a tetrahedron, pyramid or pentahedron
+     *   written as a degenerate hex) and a hexahedron whose Jacobian is not positive at every
+     *   corner and the centre (inverted: N1-N4 clockwise seen from N5-N8, or flat) are refused
+     *   with the element id and line.
+     * - `*ELEMENT_SHELL` of a `*MAT_ELASTIC` part (a deformable shell) is refused: demfem's
+     *   structures are solids (mesh the plate with hexahedra) and its walls rigid (a `*MAT_RIGID`
+     *   shell part, coupled, is still a rectangle wall).
+     * - `*SECTION_SOLID` ELFORM 1, 2, -1, -2 (0 means 1) is accepted with a warning that it is not
+     *   carried over: the structure uses FE_Q of degree `Degree` (imported as 1: the deck's 8
+     *   nodes, full Gauss integration, no hourglass modes); other ELFORM values are refused.
+     * - `*MAT_ELASTIC` of the solid parts: RO > 0, E > 0, -1 < PR < 0.5; all solid parts must
+     *   share one material (the structure has one).
+     * - `*BOUNDARY_SPC_SET` NSID CID DOFX DOFY DOFZ DOFRX DOFRY DOFRZ and `*BOUNDARY_SPC_NODE`
+     *   NID ...: CID = 0 only, DOFs 0 or 1; DOFRX-DOFRZ = 1 is a warning (a solid's nodes have no
+     *   rotations). demfem holds boundary faces, not nodes (see to_scene()).
+     * - `*DEFINE_DE_TO_SURFACE_COUPLING` with MTYPE = 2: MASTER is a `*SET_SEGMENT` of faces of
+     *   the solid (unsure: the manual versions we know list MTYPE 0 part set and 1 part only;
+     *   demfem reads 2 as a segment set, the surface a DES deck couples to solids). SLAVE,
+     *   STYPE = 3 and FRICS FRICD DAMP as for a rigid wall.
+     * - Units: as everywhere in the import, the deck's numbers are taken as SI (m, kg, s, N, Pa).
      *
      * Defaults, from the LS-DYNA manual as we know it; where we are unsure it says so:
      * - `*CONTROL_DISCRETE_ELEMENT`: NDAMP = TDAMP = FRIC = FRICR = 0, NORMK = 0.01, CAP = 0,
@@ -364,9 +470,29 @@ namespace app
      * - gravity is −SF·curve along z for a constant curve (zero without `*LOAD_BODY_Z`);
      * - end time ENDTIM; Δt = TSSFAC × demfem's critical step (0.9 without
      *   `*CONTROL_TIMESTEP`); VTU and diagnostics intervals from the D3PLOT and GLSTAT DT.
+     * - the `*ELEMENT_SOLID` of the deck are Structure 1 (named by the heading of its first
+     *   part), `Model = deformable`, `Mesh/Kind = file` with the mesh in
+     *   KeywordImport::structure_mesh (vertices in `*NODE` id order, material id 0), `Degree =
+     *   1`, `Law = linear`, E, PR, RO of the parts' `*MAT_ELASTIC`; the scene's gravity acts on it;
+     * - supports: a node's fixed components are the union of its SPC cards'; a boundary face (a
+     *   face of one hexahedron) whose four nodes all have fixed components is held in the
+     *   components all four share, one boundary id (from 1) per distinct set of components, one
+     *   `Supports` item each. A `*BOUNDARY_SPC_SET` card (or the `*BOUNDARY_SPC_NODE` cards of
+     *   one set of DOFs together) whose nodes hold no boundary face is refused; nodes of a card
+     *   on no face it holds are left free, with a warning that counts them. (With Degree = 1 a
+     *   held face fixes exactly its four nodes; with Degree = 2 also the face's inner dofs);
+     * - each segment set coupled with MTYPE = 2 gets the next boundary id, listed in `Coupled
+     *   boundaries`; its segments must be boundary faces of the hexahedra, in any node order
+     *   (the segment's normal is not used: the coupled side is the solid's outside); an inner
+     *   face, a triangle, a face that is not one, or a face already held by a support is refused
+     *   with its line; all such couplings must have the same FRICS FRICD DAMP, which become the
+     *   structure's Coupling as for a rigid wall (NDAMP = DAMP, FRIC = FRICS, FRICR = FRICD,
+     *   TDAMP, NORMK, SHEARK of the particle card; no surface material: eq. (5) in its rigid
+     *   limit). Every other boundary face has id 0 (free).
      * Throws InputError where the deck describes something demfem cannot run this way (a
      * time-varying body load, a mass that contradicts eq. (2), a coupled surface that is not one
-     * rectangle, spheres of rigid material, no end time).
+     * rectangle, spheres of rigid material, no end time, solids of several materials or of a
+     * rigid one, constraints outside a solid).
      */
     KeywordImport to_scene(const KeywordDeck &deck);
   } // namespace keyword
