@@ -1030,14 +1030,26 @@ namespace app
         return row + "," + number(interface_error) + "," + number(coupled);
       }
 
-      /// The displacement of structure `name` at X [m]; a rigid one does not move.
+      /// The displacement of structure `name` at X [m]: a deformable one's at its support point
+      /// nearest to X; a rigid one's at its surface node nearest to X (its surface as built
+      /// against its mesh wall now).
       Vec3 structure_displacement(const std::string &name, const Vector3 &X) const
       {
-        for (const BuiltStructure &b : structures_)
-          if (b.spec->name == name)
-            return b.spec->model == StructureSpec::Model::deformable
-                       ? b.solid->displacement_at(Vec3(X.x, X.y, X.z))
-                       : Vec3::Zero();
+        const Vec3 x(X.x, X.y, X.z);
+        for (std::size_t k = 0; k < structures_.size(); ++k)
+          {
+            const BuiltStructure &b = structures_[k];
+            if (b.spec->name != name)
+              continue;
+            if (b.spec->model == StructureSpec::Model::deformable)
+              return b.solid->displacement_at(x);
+            const std::vector<Vec3> &x0 = b.surface.node_position;
+            std::size_t nearest = 0;
+            for (std::size_t i = 1; i < x0.size(); ++i)
+              if ((x0[i] - x).squaredNorm() < (x0[nearest] - x).squaredNorm())
+                nearest = i;
+            return s_.walls.meshes[surface_wall(k)].node_position[nearest] - x0[nearest];
+          }
         throw std::logic_error("probe of an unknown structure '" + name + "'");
       }
 
@@ -1093,6 +1105,8 @@ namespace app
               return "time,step,mass_flow_kg_per_s,n_in_slab\n";
             case ProbeSpec::Kind::region:
               return "time,step,n_particles,mass_kg,momentum_x,momentum_y,momentum_z\n";
+            case ProbeSpec::Kind::surface:
+              return "time,step,n_particles,mass_kg,force_x,force_y,force_z\n";
           }
         return "\n";
       }
@@ -1186,6 +1200,47 @@ namespace app
                 return "," + std::to_string(count) + "," + number(mass) + "," +
                        number(momentum.x()) + "," + number(momentum.y()) + "," +
                        number(momentum.z());
+              }
+            case ProbeSpec::Kind::surface:
+              {
+                // the particles overlapping the wall (a mesh: any face), and the force of the
+                // last step's contacts on it (the wall's reported force, as in diagnostics.csv)
+                unsigned wall = 0;
+                while (s_.walls.common(wall).name != q.wall)
+                  ++wall;
+                const dem::WallCommon &c = s_.walls.common(wall);
+                double mass = 0.0;
+                std::size_t count = 0;
+                dem::WallContact contact;
+                std::vector<dem::MeshContact> faces;
+                const std::size_t n_planes = s_.walls.planes.size(),
+                                  n_cylinders = s_.walls.cylinders.size();
+                for (dem::Index i = 0; i < p.n_particles(); ++i)
+                  {
+                    const Vec3 &x = p.position[i];
+                    const double r = p.radius[i];
+                    bool touches = false;
+                    if (wall < n_planes)
+                      touches = s_.walls.planes[wall].contact(x, r, contact) && contact.overlap > 0;
+                    else if (wall < n_planes + n_cylinders)
+                      touches = s_.walls.cylinders[wall - n_planes].contact(x, r, contact) &&
+                                contact.overlap > 0;
+                    else
+                      {
+                        faces.clear();
+                        s_.walls.meshes[wall - n_planes - n_cylinders].contacts(x, r, faces);
+                        for (const dem::MeshContact &m : faces)
+                          touches = touches || (m.overlap > 0 && m.weight > 0);
+                      }
+                    if (touches)
+                      {
+                        ++count;
+                        mass += p.mass[i];
+                      }
+                  }
+                return "," + std::to_string(count) + "," + number(mass) + "," +
+                       number(c.force.x()) + "," + number(c.force.y()) + "," +
+                       number(c.force.z());
               }
             case ProbeSpec::Kind::particles:
               break;

@@ -378,6 +378,24 @@ namespace app
             w.update_broad_phase(r_max > 0 ? r_max : 1.0);
             s.walls.meshes.push_back(std::move(w));
           }
+        // surface probes watch a wall or structure by name: the names now known
+        for (std::size_t k = 0; k < scene.probes.size(); ++k)
+          {
+            const ProbeSpec &q = scene.probes[k];
+            if (q.kind != ProbeSpec::Kind::surface)
+              continue;
+            std::string names;
+            bool known = false;
+            for (unsigned w = 0; w < s.walls.n_walls(); ++w)
+              {
+                known = known || s.walls.common(w).name == q.wall;
+                names += (names.empty() ? "" : ", ") + s.walls.common(w).name;
+              }
+            if (!known)
+              throw blame("Probe " + std::to_string(k + 1) + "/Wall", q.wall,
+                          "no wall or structure of this name",
+                          names.empty() ? "this scene has no walls" : names);
+          }
       }
     catch (const dem::InvalidParameter &e)
       {

@@ -907,15 +907,22 @@ namespace app
                     {"displacement", P::Kind::displacement},
                     {"sag", P::Kind::sag},
                     {"mass_flow", P::Kind::mass_flow},
-                    {"region", P::Kind::region}},
+                    {"region", P::Kind::region},
+                    {"surface", P::Kind::surface}},
                    "particles: the state of particles Ids; displacement: a structure's "
                    "displacement at Point; sag: its deflection along gravity on the line Point to "
                    "End point (mean, largest, smallest); mass_flow: the mass flux through the plane "
                    "(Point, Normal), from the particles in a slab of Thickness; region: count and "
-                   "mass of the particles in the box Point to End point"));
+                   "mass of the particles in the box Point to End point; surface: count and mass "
+                   "of the particles touching the wall or structure Wall, and the force they "
+                   "put on it"));
       f.push_back(text<P>(
           "", "Structure", [](P & p) -> auto & { return p.structure; },
           "displacement, sag: the Name of the structure"));
+      f.push_back(text<P>(
+          "", "Wall", [](P & p) -> auto & { return p.wall; },
+          "Kind = surface: the Name of a wall or a structure (a wall without a Name: its "
+          "section's, e.g. Plane wall 1)"));
       f.push_back(vector<P>(
           "", "Point", [](P & p) -> auto & { return p.point; }, "m",
           "Kind = displacement, sag, mass_flow, region: where (displacement), the line's start "
@@ -989,8 +996,8 @@ namespace app
           "", "Model", [](T & t) -> auto & { return t.model; },
           {{"deformable", T::Model::deformable}, {"rigid", T::Model::rigid}},
           "deformable: the finite-element solid coupled by the staggered scheme; rigid: its "
-          "coupled surface as a rigid mesh wall at rest (with the surface velocity), the same "
-          "scene against a rigid wall"));
+          "coupled surface as a rigid mesh wall, at rest or in the Rigid motion (with the "
+          "surface velocity), the same scene against a rigid wall"));
       f.push_back(choice<T, T::MeshKind>(
           "Mesh", "Kind", [](T & t) -> auto & { return t.mesh_kind; },
           {{"box", T::MeshKind::box}, {"belt", T::MeshKind::belt}, {"file", T::MeshKind::file}},
@@ -1337,6 +1344,16 @@ namespace app
           "Boundary ids whose faces form the surface the particles touch",
           [](const T &t) { return format_ids(t.coupled_boundaries); },
           [](T &t, const std::string &text) { return parse_ids(text, t.coupled_boundaries); }));
+      f.push_back(vector<T>(
+          "Rigid motion", "Velocity", [](T & t) -> auto & { return t.rigid_velocity; }, "m/s",
+          "Model = rigid: translation velocity of the rigid surface"));
+      f.push_back(vector<T>(
+          "Rigid motion", "Angular velocity",
+          [](T & t) -> auto & { return t.rigid_angular_velocity; }, "rad/s",
+          "Model = rigid: angular velocity of the rigid surface about the Pivot"));
+      f.push_back(vector<T>(
+          "Rigid motion", "Pivot", [](T & t) -> auto & { return t.rigid_pivot; }, "m",
+          "Model = rigid: the centre of rotation at t = 0 (it moves with the Velocity)"));
       f.push_back(vector<T>(
           "", "Surface velocity", [](T & t) -> auto & { return t.surface_velocity; }, "m/s",
           "Conveyor surface velocity of the coupled surface: the contacts see the surface move "
@@ -1779,6 +1796,9 @@ namespace app
               fail(sec + "/Structure", q.structure,
                    "only displacement and sag probes read a structure",
                    "empty, or Kind = displacement or sag");
+            if (q.kind == K::surface && q.wall.empty())
+              fail(sec + "/Wall", "", "a surface probe needs the wall or structure it watches",
+                   "the Name of a wall or structure");
             if (q.kind == K::mass_flow && !(q.thickness > 0))
               fail(sec + "/Thickness", format(q.thickness),
                    "a mass flow probe needs a slab to count particles in", "Thickness > 0 [m]");
@@ -1802,6 +1822,14 @@ namespace app
               fail(sec + "/Name", t.name, "a second wall or structure of this name",
                    "unique names");
             check_material(sec + "/Surface material", t.material, false);
+            if (t.model == StructureSpec::Model::deformable)
+              for (const auto &[entry, v] :
+                   {std::pair<const char *, const Vector3 *>{"Velocity", &t.rigid_velocity},
+                    {"Angular velocity", &t.rigid_angular_velocity}})
+                if (v->x != 0 || v->y != 0 || v->z != 0)
+                  fail(sec + "/Rigid motion/" + entry, format(*v),
+                       "a deformable structure moves by its Supports and Prescribed motion",
+                       "0, 0, 0, or Model = rigid");
             if (s.contact.normal == NormalLaw::hertz && t.material.empty())
               fail(sec + "/Surface material", "",
                    "a Hertz-Mindlin surface needs a material (for E* and nu)", "a material name");

@@ -52,8 +52,11 @@ namespace app
       if (spec.motions.empty())
         return;
       if (spec.model == StructureSpec::Model::rigid)
-        throw blame("Prescribed motion", "", "a rigid structure is a mesh wall at rest here",
-                    "no Prescribed motion with Model = rigid (or Model = deformable)");
+        throw blame("Prescribed motion", "",
+                    "a rigid structure is a rigid mesh wall: it moves as a whole, by its Rigid "
+                    "motion",
+                    "no Prescribed motion with Model = rigid (Rigid motion instead), or Model = "
+                    "deformable");
       using Kind = MotionSpec::Kind;
       for (const Kind kind : {Kind::displacement, Kind::velocity})
         {
@@ -394,7 +397,12 @@ namespace app
         dem::Vec3(spec.surface_velocity.x, spec.surface_velocity.y, spec.surface_velocity.z);
     if (spec.model == StructureSpec::Model::rigid)
       {
-        b.surface.prescribed_motion = true; // at rest: a rigid mesh wall like an STL wall
+        // a rigid mesh wall like an STL wall, at rest or in its rigid motion
+        b.surface.prescribed_motion = true;
+        const auto vec = [](const Vector3 &v) { return dem::Vec3(v.x, v.y, v.z); };
+        b.surface.velocity = vec(spec.rigid_velocity);
+        b.surface.angular_velocity = vec(spec.rigid_angular_velocity);
+        b.surface.pivot = vec(spec.rigid_pivot);
         b.surface.validate();
       }
     return b;

@@ -217,6 +217,66 @@ TEST(CoupledScene, CheckReportsEveryStructure)
 
 // ------------------------------------------------------------------ bad structure input
 
+// Model = rigid with a Rigid motion: the plate's surface rises at V = 1 m/s into the sphere
+// falling at 2 m/s. Against a wall of infinite mass the sphere leaves at V + e (2 + V), with e of
+// dem::restitution_linear for NDAMP 0.3 (1 %, as for the wall at rest); the displacement probe
+// of the rigid structure reads V t to 1e-12 m, and without the motion the same scene rebounds at
+// e · 2 (the test above).
+TEST(CoupledScene, RigidStructureInRigidMotionHitsLikeAMovingWall)
+{
+  const demfem_test::UniqueDir dir;
+  const double V = 1.0;
+  const CoupledRun r =
+      run(dir, plate_scene({{"", "Model", "rigid"}, {"Rigid motion", "Velocity", "0, 0, 1"}},
+                           "subsection Probe 2\n  set Name = lift\n  set Kind = displacement\n"
+                           "  set Structure = plate\n  set Point = 0.05, 0.05, 0.004\n"
+                           "  set Every n steps = 10\nend\n"));
+  ASSERT_EQ(r.result.status, app::RunResult::Status::finished) << r.result.message;
+  const double e = dem::restitution_linear(0.3, dem::NormalForceSign::repulsive_only);
+  const double v_out = r.sphere.at("momentum_z").back() / sphere_mass;
+  const double expected = V + e * (speed + V);
+  EXPECT_NEAR(v_out, expected, 0.01 * expected);
+  const auto lift = read_csv(dir / "out" / "lift.csv");
+  ASSERT_GT(lift.at("time").size(), 2u);
+  for (std::size_t i = 0; i < lift.at("time").size(); ++i)
+    EXPECT_NEAR(lift.at("uz")[i], V * lift.at("time")[i], 1e-12) << "row " << i;
+}
+
+// A surface probe counts the particles touching a wall or structure and reports the force they
+// put on it: three steel spheres set down 20 µm above the rigid plate fall onto it (2 ms) and
+// settle under gravity (NDAMP 0.3, to 6 ms); at the start none touches, at the end all three do, with their
+// mass, and the force is their weight, −3 m g along z, to 1e-3 (what is left of the bounce).
+TEST(CoupledScene, SurfaceProbeCountsTheParticlesOnThePlateAndTheirWeight)
+{
+  const demfem_test::UniqueDir dir;
+  std::string text = plate_scene({{"", "Model", "rigid"}},
+                                 "subsection Probe 2\n  set Name = on_plate\n"
+                                 "  set Kind = surface\n  set Wall = plate\n"
+                                 "  set Every n steps = 10\nend\n");
+  for (const auto &[from, to] : {std::pair<std::string, std::string>{
+                                     "set Gravity = 0, 0, 0", "set Gravity = 0, 0, -9.81"},
+                                 {"  set End time = 3e-4\n", "  set End time = 6e-3\n"},
+                                 {"0.05 0.05 0.0092 0.005 0 0 -2",
+                                  "0.03 0.05 0.00902 0.005; 0.05 0.05 0.00902 0.005; "
+                                  "0.07 0.05 0.00902 0.005"}})
+    {
+      const std::size_t at = text.find(from);
+      ASSERT_NE(at, std::string::npos) << from;
+      text.replace(at, from.size(), to);
+    }
+  const CoupledRun r = run(dir, text);
+  ASSERT_EQ(r.result.status, app::RunResult::Status::finished) << r.result.message;
+  const auto on = read_csv(dir / "out" / "on_plate.csv");
+  EXPECT_EQ(on.at("n_particles").front(), 0.0);
+  EXPECT_EQ(on.at("n_particles").back(), 3.0);
+  EXPECT_NEAR(on.at("mass_kg").back(), 3 * sphere_mass, 1e-15);
+  const double weight = 3 * sphere_mass * 9.81;
+  EXPECT_NEAR(on.at("force_z").back(), -weight, 1e-3 * weight);
+  EXPECT_NEAR(on.at("force_x").back(), 0.0, 1e-9 * weight);
+  EXPECT_DOUBLE_EQ(on.at("force_z").back(), r.diagnostics.at("plate_fz").back())
+      << "the wall's force in diagnostics.csv";
+}
+
 namespace
 {
   struct Case
@@ -462,8 +522,23 @@ namespace
          plate_scene({{"", "Model", "rigid"}, {"", "Supports", "0: xyz"},
                       {"", "Prescribed motion", "1: velocity x = 0.1"}}),
          "set Prescribed motion",
-         "Structure 1/Prescribed motion: a rigid structure is a mesh wall at rest here; valid: "
-         "no Prescribed motion with Model = rigid"},
+         "Structure 1/Prescribed motion: a rigid structure is a rigid mesh wall: it moves as a "
+         "whole, by its Rigid motion; valid: no Prescribed motion with Model = rigid (Rigid "
+         "motion instead), or Model = deformable"},
+        {"surface probe of an unknown wall",
+         plate_scene({}, "subsection Probe 2\n  set Name = s\n  set Kind = surface\n"
+                         "  set Wall = floor\nend\n"),
+         "set Wall = floor",
+         "Probe 2/Wall = floor: no wall or structure of this name; valid: plate"},
+        {"surface probe without a wall",
+         plate_scene({}, "subsection Probe 2\n  set Name = s\n  set Kind = surface\nend\n"),
+         "subsection Probe 2",
+         "Probe 2/Wall: a surface probe needs the wall or structure it watches; valid: the Name "
+         "of a wall or structure"},
+        {"rigid motion of a deformable structure",
+         plate_scene({{"Rigid motion", "Velocity", "0, 0, 1"}}), "set Velocity = 0, 0, 1",
+         "Structure 1/Rigid motion/Velocity = 0, 0, 1: a deformable structure moves by its "
+         "Supports and Prescribed motion; valid: 0, 0, 0, or Model = rigid"},
         {"displacement probe of an unknown structure",
          plate_scene({}, "subsection Probe 2\n  set Name = u\n  set Kind = displacement\n"
                          "  set Structure = beam\nend\n"),

@@ -357,13 +357,15 @@ namespace app
       displacement,
       sag,
       mass_flow,
-      region
+      region,
+      surface
     };
     std::string name;                ///< file stem; unique
     Kind kind = Kind::particles;
     std::vector<std::uint64_t> ids;  ///< particles: stable particle ids (insertion order, from 0)
     unsigned long every_n_steps = 1; ///< ≥ 1
     std::string structure;           ///< displacement, sag: the structure's name
+    std::string wall;                ///< surface: the name of a wall or structure
     Vector3 point;                   ///< see the kinds [m]
     Vector3 end_point;               ///< sag: the line's end; region: the box's other corner [m]
     Vector3 normal{1, 0, 0};         ///< mass_flow: the plane's normal (the positive direction)
@@ -463,6 +465,9 @@ namespace app
     /// Translation of the built mesh, any kind [m] (a belt's tail end goes there; its idler
     /// positions stay measured from the tail end)
     Vector3 mesh_shift{0, 0, 0};
+    /// Model = rigid: the rigid surface's constant velocity [m/s] and angular velocity [rad/s]
+    /// about the pivot [m] (its position at t = 0)
+    Vector3 rigid_velocity{0, 0, 0}, rigid_angular_velocity{0, 0, 0}, rigid_pivot{0, 0, 0};
     unsigned int degree = 1;           ///< FE_Q degree, 1 or 2
     double young_modulus = 0.0;        ///< E [Pa], > 0
     double poisson_ratio = 0.3;        ///< ν [-], −1 < ν < 0.5
