@@ -1154,6 +1154,71 @@ namespace app
           "matter); not read with Mesh/Kind = belt, whose columns follow the belt's own "
           "thickness, along the wings' normals too"));
       f.push_back(custom<T>(
+          "Material", "Materials by id",
+          "'id: E nu rho' items separated by ';' (ids 1 ... N, each once; E > 0 Pa, "
+          "-1 < nu < 0.5, rho > 0 kg/m^3)",
+          "The cells of material id 1, 2, ... of a mesh file (id 0 takes the entries above); "
+          "each with its Young modulus, Poisson ratio and density, under this Law; a "
+          "Pretension stresses the cells of id 0 only",
+          [](const T &t) {
+            std::string s;
+            for (const StructureMaterialSpec &m : t.other_materials)
+              s += (s.empty() ? "" : "; ") + std::to_string(m.material_id) + ": " +
+                   format(m.young_modulus) + " " + format(m.poisson_ratio) + " " +
+                   format(m.density);
+            return s;
+          },
+          [](T &t, const std::string &text) -> std::string {
+            t.other_materials.clear();
+            if (trim(text).empty())
+              return {};
+            for (const std::string &item : split(text, ';'))
+              {
+                const std::string which =
+                    "material " + std::to_string(t.other_materials.size() + 1);
+                const auto colon = item.find(':');
+                if (colon == std::string::npos)
+                  return which + " is not 'id: E nu rho'";
+                StructureMaterialSpec m;
+                long long id;
+                if (!parse(item.substr(0, colon), id) || id < 1 || id > 65535)
+                  return which + ": '" + trim(item.substr(0, colon)) +
+                         "' is not a material id 1 ... 65535 (id 0 is the entries above)";
+                m.material_id = unsigned(id);
+                for (const StructureMaterialSpec &o : t.other_materials)
+                  if (o.material_id == m.material_id)
+                    return which + ": material id " + std::to_string(id) + " is listed twice";
+                std::istringstream in(item.substr(colon + 1));
+                std::vector<double> v;
+                std::string word;
+                while (in >> word)
+                  {
+                    double x;
+                    if (!parse(word, x))
+                      return which + ": '" + word + "' is not a finite number";
+                    v.push_back(x);
+                  }
+                if (v.size() != 3)
+                  return which + " has " + std::to_string(v.size()) + " numbers, not 3 (E nu rho)";
+                m.young_modulus = v[0];
+                m.poisson_ratio = v[1];
+                m.density = v[2];
+                if (!(m.young_modulus > 0))
+                  return which + ": Young modulus " + format(v[0]) + " is not > 0 Pa";
+                if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
+                  return which + ": Poisson ratio " + format(v[1]) + " is not in -1 < nu < 0.5";
+                if (!(m.density > 0))
+                  return which + ": density " + format(v[2]) + " is not > 0 kg/m^3";
+                t.other_materials.push_back(m);
+              }
+            for (unsigned int id = 1; id <= t.other_materials.size(); ++id)
+              if (std::none_of(t.other_materials.begin(), t.other_materials.end(),
+                               [id](const StructureMaterialSpec &m) { return m.material_id == id; }))
+                return "material id " + std::to_string(id) + " is missing: the ids are 1 ... " +
+                       std::to_string(t.other_materials.size()) + ", each once";
+            return {};
+          }));
+      f.push_back(custom<T>(
           "", "Patches",
           "'id: x0 y0 z0 x1 y1 z1' items separated by ';' (ids 0 ... 254, x0 < x1, ...)",
           "Boundary ids given to the boundary faces whose centre lies in a box (corners "

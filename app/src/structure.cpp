@@ -250,6 +250,17 @@ namespace app
         m.initial_stress[0] = spec.pretension / area;
       }
     p.materials = {m};
+    for (const StructureMaterialSpec &o : spec.other_materials)
+      {
+        if (p.materials.size() <= o.material_id)
+          p.materials.resize(o.material_id + 1);
+        fem_plugin::SolidMaterial &k = p.materials[o.material_id];
+        k = m;
+        k.youngs_modulus = o.young_modulus;
+        k.poisson_ratio = o.poisson_ratio;
+        k.density = o.density;
+        k.initial_stress = {}; // the pretension is material 0's
+      }
     p.rayleigh_mass = spec.rayleigh_mass;
     p.rayleigh_stiffness = spec.rayleigh_stiffness;
     if (spec.added_thickness_mass > 0 && spec.mesh_kind == StructureSpec::MeshKind::belt)
@@ -299,9 +310,11 @@ namespace app
           throw blame("Mass scaling/Added thickness mass", text(spec.added_thickness_mass), e.what(),
                       "a structure whose columns of nodes along the thickness direction lie on "
                       "one rank each");
-        if (what == "materials")
-          throw blame("Mesh/File", spec.mesh_file, e.what(),
-                      "a mesh whose cells are all of material id 0 (one material per structure)");
+        if (what.rfind("materials", 0) == 0)
+          throw blame(spec.other_materials.empty() ? "Mesh/File" : "Material/Materials by id",
+                      spec.mesh_file, e.what(),
+                      "a material for every material id of the mesh: 0 from Material, the "
+                      "others from Material/Materials by id");
         throw blame("", "", e.what(), "");
       }
 

@@ -525,6 +525,16 @@ namespace
          "Structure 1/Prescribed motion: a rigid structure is a rigid mesh wall: it moves as a "
          "whole, by its Rigid motion; valid: no Prescribed motion with Model = rigid (Rigid "
          "motion instead), or Model = deformable"},
+        {"material id missing",
+         plate_scene({{"Material", "Materials by id", "2: 2e11 0.3 7850"}}),
+         "set Materials by id",
+         "Structure 1/Material/Materials by id = 2: 2e11 0.3 7850: material id 1 is missing: the "
+         "ids are 1 ... 1, each once"},
+        {"material of Poisson ratio 0.5",
+         plate_scene({{"Material", "Materials by id", "1: 2e11 0.5 7850"}}),
+         "set Materials by id",
+         "Structure 1/Material/Materials by id = 1: 2e11 0.5 7850: material 1: Poisson ratio 0.5 "
+         "is not in -1 < nu < 0.5"},
         {"surface probe of an unknown wall",
          plate_scene({}, "subsection Probe 2\n  set Name = s\n  set Kind = surface\n"
                          "  set Wall = floor\nend\n"),
@@ -680,6 +690,68 @@ TEST(CoupledScene, PrescribedDisplacementPullsWithTheReactionOfItsStiffness)
   EXPECT_NEAR(pulled, expected, 1e-3 * expected);
   EXPECT_NEAR(held, -expected, 1e-3 * expected);
   EXPECT_NEAR(end.at("ux").back(), delta, 1e-9 * delta);
+}
+
+// Materials by id: a bar of two cells from a UCD file, aluminium (id 0, E₀ = 70 GPa) for
+// x < 0.05 m and steel (id 1, E₁ = 200 GPa) beyond, ν = 0, held at x = 0 and pulled by
+// δ = 1 µm at x = 0.1 m as above. The two halves are springs in series: the reaction is
+// δ A / (L₀/E₀ + L₁/E₁) = 414.8 N (one material would give 560 N or 1600 N), and the
+// interface moves by F L₀ / (E₀ A); tolerance 1e-3 as above (damped to rest by 0.5 ms).
+TEST(CoupledScene, MaterialsByIdMakeABarOfTwoSpringsInSeries)
+{
+  constexpr double E0 = 7e10, E1 = 2e11, half = 0.05, area = 0.1 * 0.004, delta = 1e-6;
+  const demfem_test::UniqueDir dir;
+  {
+    // nodes (i, j, k) at x = 0.05 i, y = 0.1 j, z = 0.004 k, numbered 1 + 4i + 2j + k
+    std::ofstream ucd(dir / "bar.ucd");
+    ucd << "12 7 0 0 0\n";
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < 2; ++k)
+          ucd << 1 + 4 * i + 2 * j + k << " " << 0.05 * i << " " << 0.1 * j << " " << 0.004 * k
+              << "\n";
+    auto n = [](int i, int j, int k) { return 1 + 4 * i + 2 * j + k; };
+    for (int i = 0; i < 2; ++i) // bottom face counter-clockwise, then the top face
+      ucd << i + 1 << " " << i << " hex " << n(i, 0, 0) << " " << n(i + 1, 0, 0) << " "
+          << n(i + 1, 1, 0) << " " << n(i, 1, 0) << " " << n(i, 0, 1) << " " << n(i + 1, 0, 1)
+          << " " << n(i + 1, 1, 1) << " " << n(i, 1, 1) << "\n";
+    for (const int i : {0, 2}) // the end faces: id 1 held, id 2 pulled
+      ucd << 3 + i / 2 << " " << 1 + i / 2 << " quad " << n(i, 0, 0) << " " << n(i, 1, 0) << " "
+          << n(i, 1, 1) << " " << n(i, 0, 1) << "\n";
+    for (int i = 0; i < 2; ++i) // the top faces, coupled (id 5)
+      ucd << 5 + i << " 5 quad " << n(i, 0, 1) << " " << n(i + 1, 0, 1) << " " << n(i + 1, 1, 1)
+          << " " << n(i, 1, 1) << "\n";
+    ucd << "7 0 quad " << n(0, 0, 0) << " " << n(0, 1, 0) << " " << n(1, 1, 0) << " "
+        << n(1, 0, 0) << "\n"; // one bottom face with the default id, to be explicit
+  }
+  const double omega_1 = std::numbers::pi * std::sqrt(E0 / 2700.0) / (4 * half);
+  std::string scene = plate_scene(
+      {{"Mesh", "Kind", "file"},
+       {"Mesh", "File", "bar.ucd"},
+       {"Mesh", "Lower", "<none>"},
+       {"Mesh", "Upper", "<none>"},
+       {"Mesh", "Cells", "<none>"},
+       {"Material", "Poisson ratio", "0"},
+       {"Material", "Materials by id", "1: 2e11 0 7850"},
+       {"", "Supports", "1: xyz"},
+       {"", "Prescribed motion",
+        "2: displacement x = 1e-6*min(t/2e-4,1)^2*(3-2*min(t/2e-4,1))"},
+       {"Damping", "Rayleigh mass", std::to_string(2 * omega_1)}},
+      "subsection Probe 2\n  set Name = joint\n  set Kind = displacement\n"
+      "  set Structure = plate\n  set Point = 0.05, 0, 0\nend\n");
+  const std::string falling = "0.05 0.05 0.0092 0.005 0 0 -2", resting = "0.05 0.05 0.5 0.005 0 0 0";
+  scene.replace(scene.find(falling), falling.size(), resting);
+  scene.replace(scene.find("End time = 3e-4"), 15, "End time = 5e-4");
+  const CoupledRun r = run(dir, scene);
+  ASSERT_EQ(r.result.status, app::RunResult::Status::finished) << r.result.message;
+  const double expected = delta * area / (half / E0 + half / E1);
+  const double pulled = r.diagnostics.at("plate_reaction_2_x").back();
+  const double joint = read_csv(dir / "out" / "joint.csv").at("ux").back();
+  std::printf("two-material bar: reaction %.6e N against %.6e N; joint at %.6e m against %.6e m\n",
+              pulled, expected, joint, expected * half / (E0 * area));
+  EXPECT_NEAR(pulled, expected, 1e-3 * expected);
+  EXPECT_NEAR(r.diagnostics.at("plate_reaction_1_x").back(), -expected, 1e-3 * expected);
+  EXPECT_NEAR(joint, expected * half / (E0 * area), 1e-3 * delta);
 }
 
 // A prescribed velocity w(t) = 2 mm/s · t/T on the x = L face: its displacement integrates it,

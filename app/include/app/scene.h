@@ -421,6 +421,17 @@ namespace app
     bool operator==(const MotionSpec &) const = default;
   };
 
+  /// The elastic constants of the cells of one material id ≥ 1 of a structure (id 0 is the
+  /// Structure's Material subsection; the law is that subsection's).
+  struct StructureMaterialSpec
+  {
+    unsigned int material_id = 1;
+    double young_modulus = 0.0; ///< E [Pa], > 0
+    double poisson_ratio = 0.0; ///< ν [-], −1 < ν < 0.5
+    double density = 0.0;       ///< ρ [kg/m³], > 0
+    bool operator==(const StructureMaterialSpec &) const = default;
+  };
+
   /// A boundary id given to the boundary faces whose centre lies in the box [lower, upper].
   struct PatchSpec
   {
@@ -476,6 +487,8 @@ namespace app
     /// Belt tension T [N] along x: the initial stress S₀ₓₓ = T / (the box's y-z cross-section,
     /// or the belt's); St. Venant–Kirchhoff and box or belt meshes only.
     double pretension = 0.0;
+    /// The materials of the cells of material id 1, 2, ... (a mesh file's own ids)
+    std::vector<StructureMaterialSpec> other_materials;
     double rayleigh_mass = 0.0;      ///< α [1/s] of C = αM + βK₀
     double rayleigh_stiffness = 0.0; ///< β [s]
     /// Selective mass scaling of the motion through the thickness (fem_plugin's
