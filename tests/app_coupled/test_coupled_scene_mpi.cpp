@@ -66,5 +66,7 @@ TEST(CoupledSceneTwoRanks, RestartOfTwoStructuresWritesTheFilesOfAnUninterrupted
       dir, two_plates_scene("", "  set VTU interval = 1e-4\n  set Checkpoint interval = 1e-4\n"),
       150, {"plate.pvd", "plate_0000.pvtu", "plate_0000.0.vtu", "plate_0000.1.vtu", "shelf.pvd"});
   if (fem_plugin::world::rank() == 0)
-    EXPECT_GT(d.at("shelf_strain").back(), 0.0);
+    {
+      EXPECT_GT(d.at("shelf_strain").back(), 0.0);
+    }
 }
