@@ -1130,29 +1130,6 @@ namespace app
           "Belt tension T along x, as the initial stress S0_xx = T / (the box's y-z "
           "cross-section, or the belt's: Thickness x (Width + 2 Thickness tan(Trough angle/2))); "
           "box and belt meshes, st_venant_kirchhoff only"));
-      f.push_back(real<T>(
-          "Damping", "Rayleigh mass", [](T & t) -> auto & { return t.rayleigh_mass; },
-          non_negative, "1/s",
-          "alpha of C = alpha M + beta K: mode omega gets the damping ratio alpha/(2 omega)"));
-      f.push_back(real<T>(
-          "Damping", "Rayleigh stiffness", [](T & t) -> auto & { return t.rayleigh_stiffness; },
-          non_negative, "s", "beta of C = alpha M + beta K: mode omega gets beta omega / 2"));
-      f.push_back(real<T>(
-          "Mass scaling", "Added thickness mass",
-          [](T & t) -> auto & { return t.added_thickness_mass; }, Bounds{0.0, 1000.0, false, false},
-          "",
-          "Selective mass scaling of thin structures: beta of M* = M + beta (M - m m^T / S) over "
-          "each column of nodes along the Thickness direction, i.e. beta times the mass added to "
-          "the motion relative to the column's mean (thickness stretch, transverse shear, rotary "
-          "inertia) and none to the mean motion (translation, gravity, span modes). Raises the "
-          "stable step of a solid one or a few cells thick by up to sqrt(1 + beta), until the "
-          "in-plane modes govern; 0: off. For thin structures only"));
-      f.push_back(vector<T>(
-          "Mass scaling", "Thickness direction",
-          [](T & t) -> auto & { return t.thickness_direction; }, "",
-          "The direction through the structure's thickness (nonzero; its length does not "
-          "matter); not read with Mesh/Kind = belt, whose columns follow the belt's own "
-          "thickness, along the wings' normals too"));
       f.push_back(custom<T>(
           "Material", "Materials by id",
           "'id: E nu rho' items separated by ';' (ids 1 ... N, each once; E > 0 Pa, "
@@ -1218,6 +1195,29 @@ namespace app
                        std::to_string(t.other_materials.size()) + ", each once";
             return {};
           }));
+      f.push_back(real<T>(
+          "Damping", "Rayleigh mass", [](T & t) -> auto & { return t.rayleigh_mass; },
+          non_negative, "1/s",
+          "alpha of C = alpha M + beta K: mode omega gets the damping ratio alpha/(2 omega)"));
+      f.push_back(real<T>(
+          "Damping", "Rayleigh stiffness", [](T & t) -> auto & { return t.rayleigh_stiffness; },
+          non_negative, "s", "beta of C = alpha M + beta K: mode omega gets beta omega / 2"));
+      f.push_back(real<T>(
+          "Mass scaling", "Added thickness mass",
+          [](T & t) -> auto & { return t.added_thickness_mass; }, Bounds{0.0, 1000.0, false, false},
+          "",
+          "Selective mass scaling of thin structures: beta of M* = M + beta (M - m m^T / S) over "
+          "each column of nodes along the Thickness direction, i.e. beta times the mass added to "
+          "the motion relative to the column's mean (thickness stretch, transverse shear, rotary "
+          "inertia) and none to the mean motion (translation, gravity, span modes). Raises the "
+          "stable step of a solid one or a few cells thick by up to sqrt(1 + beta), until the "
+          "in-plane modes govern; 0: off. For thin structures only"));
+      f.push_back(vector<T>(
+          "Mass scaling", "Thickness direction",
+          [](T & t) -> auto & { return t.thickness_direction; }, "",
+          "The direction through the structure's thickness (nonzero; its length does not "
+          "matter); not read with Mesh/Kind = belt, whose columns follow the belt's own "
+          "thickness, along the wings' normals too"));
       f.push_back(custom<T>(
           "", "Patches",
           "'id: x0 y0 z0 x1 y1 z1' items separated by ';' (ids 0 ... 254, x0 < x1, ...)",
