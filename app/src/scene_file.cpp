@@ -639,6 +639,24 @@ namespace app
       return s;
     }
 
+    /// The whitespace-separated numbers of `text` into `v`; empty, or the message for the first
+    /// word that is not a finite number, starting with `which` ("particle 2: '1e' is not ...").
+    std::string parse_numbers(const std::string &text, const std::string &which,
+                              std::vector<double> &v)
+    {
+      v.clear();
+      std::istringstream in(text);
+      std::string word;
+      while (in >> word)
+        {
+          double x;
+          if (!parse(word, x))
+            return which + ": '" + word + "' is not a finite number";
+          v.push_back(x);
+        }
+      return {};
+    }
+
     std::string parse_particles(const std::string &text, std::vector<ParticleRecord> &list)
     {
       list.clear();
@@ -646,17 +664,10 @@ namespace app
         return {};
       for (const std::string &row : split(text, ';'))
         {
-          std::istringstream in(row);
           std::vector<double> v;
-          std::string word;
-          while (in >> word)
-            {
-              double x;
-              if (!parse(word, x))
-                return "particle " + std::to_string(list.size() + 1) + ": '" + word +
-                       "' is not a finite number";
-              v.push_back(x);
-            }
+          if (std::string e = parse_numbers(row, "particle " + std::to_string(list.size() + 1), v);
+              !e.empty())
+            return e;
           if (v.size() != 4 && v.size() != 7)
             return "particle " + std::to_string(list.size() + 1) + " has " +
                    std::to_string(v.size()) + " numbers";
@@ -1165,16 +1176,9 @@ namespace app
                 for (const StructureMaterialSpec &o : t.other_materials)
                   if (o.material_id == m.material_id)
                     return which + ": material id " + std::to_string(id) + " is listed twice";
-                std::istringstream in(item.substr(colon + 1));
                 std::vector<double> v;
-                std::string word;
-                while (in >> word)
-                  {
-                    double x;
-                    if (!parse(word, x))
-                      return which + ": '" + word + "' is not a finite number";
-                    v.push_back(x);
-                  }
+                if (std::string e = parse_numbers(item.substr(colon + 1), which, v); !e.empty())
+                  return e;
                 if (v.size() != 3)
                   return which + " has " + std::to_string(v.size()) + " numbers, not 3 (E nu rho)";
                 m.young_modulus = v[0];
@@ -1247,16 +1251,9 @@ namespace app
                   return which + ": '" + trim(item.substr(0, colon)) +
                          "' is not a boundary id 0 ... 254";
                 p.boundary_id = unsigned(id);
-                std::istringstream in(item.substr(colon + 1));
                 std::vector<double> v;
-                std::string word;
-                while (in >> word)
-                  {
-                    double x;
-                    if (!parse(word, x))
-                      return which + ": '" + word + "' is not a finite number";
-                    v.push_back(x);
-                  }
+                if (std::string e = parse_numbers(item.substr(colon + 1), which, v); !e.empty())
+                  return e;
                 if (v.size() != 6)
                   return which + " has " + std::to_string(v.size()) + " coordinates, not 6";
                 p.lower = {v[0], v[1], v[2]};

@@ -26,6 +26,34 @@
 
 namespace coupled_scenes
 {
+  /// `text` with the first occurrence of each `from` replaced by its `to`; a `from` that is
+  /// missing fails the test.
+  inline std::string replaced(std::string text,
+                              const std::vector<std::pair<std::string, std::string>> &edits)
+  {
+    for (const auto &[from, to] : edits)
+      {
+        const std::size_t at = text.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        if (at != std::string::npos)
+          text.replace(at, from.size(), to);
+      }
+    return text;
+  }
+
+  /// Every row of `y` agrees with `x` to `relative` of the range of `x` (which must be > 0):
+  /// one column of two runs that should give the same history.
+  inline void expect_columns_agree(const std::vector<double> &x, const std::vector<double> &y,
+                                   const std::string &column, const double relative)
+  {
+    ASSERT_EQ(x.size(), y.size()) << column;
+    const double range =
+        *std::max_element(x.begin(), x.end()) - *std::min_element(x.begin(), x.end());
+    ASSERT_GT(range, 0.0) << column;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      ASSERT_NEAR(x[i], y[i], relative * range) << column << " row " << i;
+  }
+
   /// An entry of the Structure section: its subsection ("" for none), name and value.
   struct Entry
   {
@@ -255,16 +283,11 @@ namespace coupled_scenes
   /// at 2 m/s downwards. Probe 'sphere' sees the first sphere, 'sphere_b' the second.
   inline std::string two_plates_scene(const std::string &extra = "", const std::string &output = "")
   {
-    std::string s = plate_scene({}, "", output);
-    auto replace = [&](const std::string &from, const std::string &to) {
-      const std::size_t at = s.find(from);
-      EXPECT_NE(at, std::string::npos) << from;
-      s.replace(at, from.size(), to);
-    };
-    replace("  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2\n",
-            "  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2; 0.25 0.05 0.0112 0.005 0 0 -2\n");
-    replace("  set End point = 1, 1, 1\n", "  set End point = 0.15, 1, 1\n");
-    return s +
+    return replaced(plate_scene({}, "", output),
+                    {{"  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2\n",
+                      "  set Particles = 0.05 0.05 0.0092 0.005 0 0 -2; "
+                      "0.25 0.05 0.0112 0.005 0 0 -2\n"},
+                     {"  set End point = 1, 1, 1\n", "  set End point = 0.15, 1, 1\n"}}) +
            "subsection Structure 2\n"
            "  set Name = shelf\n"
            "  subsection Mesh\n    set Kind = box\n    set Lower = 0.2, 0, 0\n"

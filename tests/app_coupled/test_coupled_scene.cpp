@@ -143,13 +143,7 @@ TEST(CoupledScene, TwoStructuresEachTakeTheMomentumOfTheirOwnSphere)
   ASSERT_EQ(alone.diagnostics.at("time").size(), r.diagnostics.at("time").size())
       << "the first plate sets the common step";
   for (const char *column : {"plate_kinetic", "plate_strain", "plate_load_impulse_z"})
-    {
-      const auto &x = alone.diagnostics.at(column), &y = r.diagnostics.at(column);
-      const double range = *std::max_element(x.begin(), x.end()) -
-                           *std::min_element(x.begin(), x.end());
-      for (std::size_t i = 0; i < x.size(); ++i)
-        ASSERT_NEAR(x[i], y[i], 1e-12 * range) << column << " row " << i;
-    }
+    expect_columns_agree(alone.diagnostics.at(column), r.diagnostics.at(column), column, 1e-12);
   const double impact = 2.0 * 0.5 * sphere_mass * speed * speed;
   const auto &b = r.diagnostics.at("coupled_energy_balance");
   double worst = 0.0;
@@ -171,30 +165,16 @@ TEST(CoupledScene, ShiftedStructureBehavesAsTheUnshiftedOne)
 {
   const demfem_test::UniqueDir dir, shifted_dir;
   const CoupledRun r = run(dir, plate_scene());
-  std::string text = plate_scene({{"Mesh", "Shift", "1, 2, 3"}});
-  for (const auto &[from, to] :
-       {std::pair<std::string, std::string>{"0.05 0.05 0.0092 0.005", "1.05 2.05 3.0092 0.005"},
-        {"  set Point = -1, -1, -1\n  set End point = 1, 1, 1\n",
-         "  set Point = 0, 1, 2\n  set End point = 2, 3, 4\n"}})
-    {
-      const std::size_t at = text.find(from);
-      ASSERT_NE(at, std::string::npos) << from;
-      text.replace(at, from.size(), to);
-    }
+  const std::string text =
+      replaced(plate_scene({{"Mesh", "Shift", "1, 2, 3"}}),
+               {{"0.05 0.05 0.0092 0.005", "1.05 2.05 3.0092 0.005"},
+                {"  set Point = -1, -1, -1\n  set End point = 1, 1, 1\n",
+                 "  set Point = 0, 1, 2\n  set End point = 2, 3, 4\n"}});
   const CoupledRun q = run(shifted_dir, text);
   ASSERT_EQ(q.result.status, app::RunResult::Status::finished) << q.result.message;
-  auto compare = [](const std::vector<double> &x, const std::vector<double> &y,
-                    const std::string &column) {
-    ASSERT_EQ(x.size(), y.size()) << column;
-    const double range =
-        *std::max_element(x.begin(), x.end()) - *std::min_element(x.begin(), x.end());
-    ASSERT_GT(range, 0.0) << column;
-    for (std::size_t i = 0; i < x.size(); ++i)
-      ASSERT_NEAR(x[i], y[i], 1e-9 * range) << column << " row " << i;
-  };
-  compare(r.sphere.at("momentum_z"), q.sphere.at("momentum_z"), "momentum_z");
+  expect_columns_agree(r.sphere.at("momentum_z"), q.sphere.at("momentum_z"), "momentum_z", 1e-9);
   for (const char *column : {"plate_kinetic", "plate_strain", "plate_load_impulse_z"})
-    compare(r.diagnostics.at(column), q.diagnostics.at(column), column);
+    expect_columns_agree(r.diagnostics.at(column), q.diagnostics.at(column), column, 1e-9);
 }
 
 TEST(CoupledScene, RestartOfTwoStructuresWritesTheFilesOfAnUninterruptedRun)
@@ -249,21 +229,15 @@ TEST(CoupledScene, RigidStructureInRigidMotionHitsLikeAMovingWall)
 TEST(CoupledScene, SurfaceProbeCountsTheParticlesOnThePlateAndTheirWeight)
 {
   const demfem_test::UniqueDir dir;
-  std::string text = plate_scene({{"", "Model", "rigid"}},
-                                 "subsection Probe 2\n  set Name = on_plate\n"
-                                 "  set Kind = surface\n  set Wall = plate\n"
-                                 "  set Every n steps = 10\nend\n");
-  for (const auto &[from, to] : {std::pair<std::string, std::string>{
-                                     "set Gravity = 0, 0, 0", "set Gravity = 0, 0, -9.81"},
-                                 {"  set End time = 3e-4\n", "  set End time = 6e-3\n"},
-                                 {"0.05 0.05 0.0092 0.005 0 0 -2",
-                                  "0.03 0.05 0.00902 0.005; 0.05 0.05 0.00902 0.005; "
-                                  "0.07 0.05 0.00902 0.005"}})
-    {
-      const std::size_t at = text.find(from);
-      ASSERT_NE(at, std::string::npos) << from;
-      text.replace(at, from.size(), to);
-    }
+  const std::string text =
+      replaced(plate_scene({{"", "Model", "rigid"}},
+                           "subsection Probe 2\n  set Name = on_plate\n"
+                           "  set Kind = surface\n  set Wall = plate\n"
+                           "  set Every n steps = 10\nend\n"),
+               {{"set Gravity = 0, 0, 0", "set Gravity = 0, 0, -9.81"},
+                {"  set End time = 3e-4\n", "  set End time = 6e-3\n"},
+                {"0.05 0.05 0.0092 0.005 0 0 -2",
+                 "0.03 0.05 0.00902 0.005; 0.05 0.05 0.00902 0.005; 0.07 0.05 0.00902 0.005"}});
   const CoupledRun r = run(dir, text);
   ASSERT_EQ(r.result.status, app::RunResult::Status::finished) << r.result.message;
   const auto on = read_csv(dir / "out" / "on_plate.csv");
