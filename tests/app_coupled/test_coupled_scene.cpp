@@ -188,7 +188,7 @@ TEST(CoupledScene, RestartOfTwoStructuresWritesTheFilesOfAnUninterruptedRun)
 TEST(CoupledScene, CheckReportsEveryStructure)
 {
   const std::string s = check_text(two_plates_scene());
-  for (const std::string &line :
+  for (const char *line :
        {"structure        'plate' (deformable): 16 cells of Q1, 150 dofs",
         "structure        'shelf' (deformable): 16 cells of Q1, 150 dofs",
         "common step      "})
