@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/run_demfem.h"
 #include "common/unique_dir.h"
 
 #include <cctype>
@@ -567,23 +568,7 @@ TEST(SilentlyWrong, FailedWriteLeavesNoTemporary)
   EXPECT_FALSE(std::filesystem::exists(target + ".tmp"));
 }
 
-namespace
-{
-  /// Runs build/app/demfem with `args`; returns its exit status and its standard error.
-  int demfem(const std::string &args, std::string &err)
-  {
-    const demfem_test::UniqueDir dir("command");
-    const auto exe =
-        std::filesystem::canonical("/proc/self/exe").parent_path().parent_path() / "app" / "demfem";
-    const int status =
-        std::system((exe.string() + " " + args + " 2>" + (dir / "err").string()).c_str());
-    std::ifstream in(dir / "err");
-    std::stringstream s;
-    s << in.rdbuf();
-    err = s.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-} // namespace
+using demfem_test::demfem;
 
 // A checkpoint of another scene said "another scene" and listed counts that were identical: it
 // names the entry that differs, both values, the scene and the checkpoint file; exit status 1.

@@ -2,6 +2,7 @@
 // 3 x 3 (FRIC, NORMK) points, where the softest NORMK is refused by the run (too soft to carry
 // the spheres' weight: the sweep survives and reports those runs), cached runs are not run again, and the report and plots are written. Bad
 // configurations are refused with file, line, entry and range.
+#include "common/run_demfem.h"
 #include "common/unique_dir.h"
 
 #include <gtest/gtest.h>
@@ -16,22 +17,12 @@
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
+using demfem_test::demfem_executable;
+using demfem_test::slurp;
 
 namespace
 {
-  fs::path demfem_executable()
-  {
-    // the test executables live in <build>/tests, the command in <build>/app
-    return fs::canonical("/proc/self/exe").parent_path().parent_path() / "app" / "demfem";
-  }
 
-  std::string slurp(const fs::path &p)
-  {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
 
   /// Runs `demfem calibrate config` in `dir`; returns the exit status, stderr in `err`.
   int calibrate(const fs::path &dir, const fs::path &config, std::string &err)

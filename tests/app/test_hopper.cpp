@@ -2,6 +2,7 @@
 // area; a tiny silo discharges through its orifice, and the measured rate is positive, below the
 // free-fall bound, and the mass that passed the probe is the mass the silo lost; a configuration
 // with one orifice is refused naming the entry.
+#include "common/run_demfem.h"
 #include "common/unique_dir.h"
 
 #include <app/hopper.h>
@@ -25,14 +26,10 @@
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
+using demfem_test::demfem_executable;
 
 namespace
 {
-  fs::path demfem_executable()
-  {
-    // the test executables live in <build>/tests, the command in <build>/app
-    return fs::canonical("/proc/self/exe").parent_path().parent_path() / "app" / "demfem";
-  }
 
   /// The material: 4 mm spheres (radius 2 mm fixed), the card of examples/21_hopper.
   const char *material_scene = R"(set Title = hopper test material

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/run_demfem.h"
 #include "common/unique_dir.h"
 
 #include <algorithm>
@@ -449,24 +450,7 @@ namespace
   INSTANTIATE_TEST_SUITE_P(Table, KeywordBadSolidDeck, testing::ValuesIn(bad_decks));
 } // namespace
 
-namespace
-{
-  /// Runs build/app/demfem with `args` (the `demfem` of this build, beside the tests); returns
-  /// its exit status and its standard error.
-  int demfem(const std::string &args, std::string &err)
-  {
-    const demfem_test::UniqueDir dir("command");
-    const auto exe =
-        std::filesystem::canonical("/proc/self/exe").parent_path().parent_path() / "app" / "demfem";
-    const int status =
-        std::system((exe.string() + " " + args + " 2>" + (dir / "err").string()).c_str());
-    std::ifstream in(dir / "err");
-    std::stringstream s;
-    s << in.rdbuf();
-    err = s.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-} // namespace
+using demfem_test::demfem;
 
 TEST(KeywordSolidsCommand, ImportWritesTheSceneAndItsMeshOrNothing)
 {

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/run_demfem.h"
 #include "common/unique_dir.h"
 
 #include <chrono>
@@ -23,6 +24,8 @@
 #include <unistd.h>
 
 namespace fs = std::filesystem;
+using demfem_test::demfem_executable;
+using demfem_test::slurp;
 
 namespace
 {
@@ -90,13 +93,6 @@ subsection Probe 1
 end
 )";
 
-  std::string slurp(const fs::path &p)
-  {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
 
   /// Every file of `a` exists in `b` with the same bytes.
   void expect_same_files(const fs::path &a, const fs::path &b)
@@ -125,11 +121,6 @@ end
     return app::run_scene(app::read_scene_file(scene, &source), scene, &source, o, log);
   }
 
-  fs::path demfem_executable()
-  {
-    // the test executables live in <build>/tests, the command in <build>/app
-    return fs::canonical("/proc/self/exe").parent_path().parent_path() / "app" / "demfem";
-  }
 
   /// Runs the command; returns its exit status and what it wrote to stderr.
   int command(const std::vector<std::string> &args, std::string *err = nullptr,
