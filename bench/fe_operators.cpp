@@ -1,9 +1,11 @@
 /// @file
-/// The FE plugin's internal force on a conveyor-belt mesh, two ways: a Trilinos (Epetra) sparse
-/// matrix assembled once and applied, and deal.II's matrix-free cell loop that the solver uses
-/// (it also serves St. Venant–Kirchhoff, which no constant matrix can). Prints one row per
-/// element degree: dofs, assembly time, seconds per product each way, their ratio, and the
-/// solver's explicit step rate (dof-steps/s) with the linear and the St. Venant–Kirchhoff law.
+/// The FE plugin's internal force on a conveyor-belt mesh, three ways: a Trilinos (Epetra) sparse
+/// matrix assembled once and applied; the batched matrix-free kernel that the solver uses (four
+/// cells per AVX2 instruction; it also serves St. Venant–Kirchhoff, which no constant matrix
+/// can); and deal.II's FEEvaluation cell loop, which it replaced (Debian's deal.II has no SIMD,
+/// so that loop runs one cell at a time). Prints one row per element degree: dofs, assembly
+/// time, seconds per product each way, the ratios, and the solver's explicit step rate
+/// (dof-steps/s) with the linear and the St. Venant–Kirchhoff law.
 ///
 ///   build/bench/fe_operators [repetitions]            (one rank)
 ///   mpirun -np 2 build/bench/fe_operators [repetitions]
@@ -36,9 +38,9 @@ int main(int argc, char **argv)
   };
 
   if (rank == 0)
-    std::printf("%-6s %9s %10s %12s %14s %14s %9s %16s %16s\n", "degree", "dofs", "nonzeros",
-                "assembly[s]", "trilinos[s]", "matrixfree[s]", "speed-up", "linear dof-st/s",
-                "SVK dof-st/s");
+    std::printf("%-6s %9s %10s %12s %12s %12s %14s %9s %9s %16s %16s\n", "degree", "dofs",
+                "nonzeros", "assembly[s]", "trilinos[s]", "batched[s]", "FEEvaluation[s]",
+                "tri/bat", "FEE/bat", "linear dof-st/s", "SVK dof-st/s");
   for (const unsigned int degree : {1u, 2u})
     {
       fem_plugin::SolidParameters p = belt(degree);
@@ -57,10 +59,12 @@ int main(int argc, char **argv)
           rate[law] = double(solid.n_dofs()) * repetitions / seconds;
         }
       if (rank == 0)
-        std::printf("Q%-5u %9zu %10zu %12.3f %14.3e %14.3e %9.2f %16.3e %16.3e\n", degree,
-                    c.n_dofs, c.matrix_nonzeros, c.trilinos_assembly_seconds,
+        std::printf("Q%-5u %9zu %10zu %12.3f %12.3e %12.3e %14.3e %9.2f %9.2f %16.3e %16.3e\n",
+                    degree, c.n_dofs, c.matrix_nonzeros, c.trilinos_assembly_seconds,
                     c.trilinos_apply_seconds, c.matrix_free_apply_seconds,
-                    c.trilinos_apply_seconds / c.matrix_free_apply_seconds, rate[0], rate[1]);
+                    c.fe_evaluation_apply_seconds,
+                    c.trilinos_apply_seconds / c.matrix_free_apply_seconds,
+                    c.fe_evaluation_apply_seconds / c.matrix_free_apply_seconds, rate[0], rate[1]);
     }
   return 0;
 }

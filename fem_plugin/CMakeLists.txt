@@ -4,6 +4,7 @@
 find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(demfem_fem_plugin
   src/explicit_solid.cc
+  src/hex_elastic_kernel.cpp
   src/mpi_world.cc
 )
 add_library(demfem::fem_plugin ALIAS demfem_fem_plugin)

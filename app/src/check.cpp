@@ -270,6 +270,12 @@ namespace app
             << solid.n_nodes() << " nodes, "
             << (t.law == StructureLaw::st_venant_kirchhoff ? "St. Venant-Kirchhoff" : "linear")
             << (t.pretension > 0 ? ", pretension " + g(t.pretension) + " N" : std::string())
+            << ", internal force by "
+            << (solid.stiffness_operator() == fem_plugin::StiffnessOperator::trilinos_matrix
+                  ? "the assembled matrix"
+                : solid.stiffness_operator() == fem_plugin::StiffnessOperator::fe_evaluation
+                  ? "deal.II's FEEvaluation"
+                  : "the batched matrix-free kernel")
             << "\n";
         if (t.mesh_kind == StructureSpec::MeshKind::belt)
           {

@@ -1120,6 +1120,16 @@ namespace app
       f.push_back(integer<T>(
           "", "Degree", [](T & t) -> auto & { return t.degree; }, 1, 2,
           "Polynomial degree of the FE_Q elements (Q1 locks in bending: belts need Q2)"));
+      f.push_back(choice<T, StructureOperator>(
+          "", "Stiffness operator", [](T & t) -> auto & { return t.stiffness_operator; },
+          {{"automatic", StructureOperator::automatic},
+           {"matrix_free", StructureOperator::matrix_free},
+           {"fe_evaluation", StructureOperator::fe_evaluation},
+           {"trilinos_matrix", StructureOperator::trilinos_matrix}},
+          "How the internal force is applied, all to round-off alike: matrix_free, the batched "
+          "kernel (four cells per vector instruction, every law); trilinos_matrix, the stiffness "
+          "assembled once (linear law only); fe_evaluation, deal.II's cell loop (slower with "
+          "Debian's deal.II, for cross-checks); automatic: matrix_free"));
       f.push_back(real<T>(
           "Material", "Young modulus", [](T & t) -> auto & { return t.young_modulus; },
           non_negative, "Pa", "E of the structure (required, > 0)"));
@@ -1914,6 +1924,13 @@ namespace app
                    "under the linear law a constant stress has no geometric stiffness and only "
                    "loads the supports",
                    "Pretension = 0, or Law = st_venant_kirchhoff");
+            if (t.stiffness_operator == StructureOperator::trilinos_matrix &&
+                (t.law != StructureLaw::linear || t.pretension > 0))
+              fail(sec + "/Stiffness operator", "trilinos_matrix",
+                   "the assembled matrix is the linear stiffness K0; St. Venant-Kirchhoff's "
+                   "stiffness changes with the deformation",
+                   "Stiffness operator = automatic, matrix_free or fe_evaluation, or Material/Law "
+                   "= linear");
             if (t.pretension > 0 && t.mesh_kind == StructureSpec::MeshKind::file)
               fail(sec + "/Material/Pretension", format(t.pretension),
                    "the tension is turned into a stress over the box's or the belt's "

@@ -261,6 +261,13 @@ namespace app
         k.density = o.density;
         k.initial_stress = {}; // the pretension is material 0's
       }
+    p.stiffness_operator = spec.stiffness_operator == StructureOperator::matrix_free
+                             ? fem_plugin::StiffnessOperator::matrix_free
+                           : spec.stiffness_operator == StructureOperator::fe_evaluation
+                             ? fem_plugin::StiffnessOperator::fe_evaluation
+                           : spec.stiffness_operator == StructureOperator::trilinos_matrix
+                             ? fem_plugin::StiffnessOperator::trilinos_matrix
+                             : fem_plugin::StiffnessOperator::automatic;
     p.rayleigh_mass = spec.rayleigh_mass;
     p.rayleigh_stiffness = spec.rayleigh_stiffness;
     if (spec.added_thickness_mass > 0 && spec.mesh_kind == StructureSpec::MeshKind::belt)

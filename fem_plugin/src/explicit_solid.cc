@@ -9,6 +9,8 @@
 
 #include <fem_plugin/explicit_solid.h>
 
+#include "hex_elastic_kernel.h"
+
 #include <dem/system/checkpoint.h>
 
 #include <dem/core/error.h>
@@ -25,6 +27,7 @@
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_tools.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q1.h>
 #include <deal.II/grid/grid_generator.h>
@@ -244,7 +247,8 @@ namespace fem_plugin
     virtual std::filesystem::path write_output(const std::filesystem::path &directory,
                                                const std::string &basename,
                                                const unsigned int index) = 0;
-    virtual OperatorComparison compare_operators(const unsigned int repetitions) = 0;
+    virtual OperatorComparison compare_operators(const unsigned int repetitions,
+                                                 const bool with_trilinos) = 0;
     virtual std::size_t n_dofs() const = 0;
     virtual std::size_t n_cells() const = 0;
     virtual std::vector<unsigned int> boundary_ids() const = 0;
@@ -286,7 +290,8 @@ namespace fem_plugin
     std::filesystem::path write_output(const std::filesystem::path &directory,
                                        const std::string &basename,
                                        const unsigned int index) override;
-    OperatorComparison compare_operators(const unsigned int repetitions) override;
+    OperatorComparison compare_operators(const unsigned int repetitions,
+                                         const bool with_trilinos) override;
     std::size_t n_dofs() const override { return dof_handler.n_dofs(); }
     std::size_t n_cells() const override { return triangulation.n_global_active_cells(); }
     std::vector<unsigned int> boundary_ids() const override
@@ -314,7 +319,9 @@ namespace fem_plugin
     unsigned int polynomial_degree() const override { return degree; }
     StiffnessOperator stiffness_operator() const override
     {
-      return use_matrix ? StiffnessOperator::trilinos_matrix : StiffnessOperator::matrix_free;
+      return use_matrix ? StiffnessOperator::trilinos_matrix
+             : prm.stiffness_operator == StiffnessOperator::fe_evaluation ? StiffnessOperator::fe_evaluation
+                                                                           : StiffnessOperator::matrix_free;
     }
 
   private:
@@ -370,6 +377,11 @@ namespace fem_plugin
     void assemble_stiffness_matrix(TrilinosWrappers::SparseMatrix &stiffness) const;
     void internal_force(const VectorType &src, VectorType &dst) const;
     void stiffness_times(const VectorType &src, VectorType &dst) const;
+    /// The batched kernel's tables: each locally owned cell's local dof indices, inverse
+    /// Jacobians and JxW at the Gauss points, and law.
+    void setup_hex_kernel();
+    /// dst = f_int(src) (small_strain_only: K₀ src) by the batched kernel, ghosts exchanged.
+    void apply_hex_kernel(const VectorType &src, VectorType &dst, const bool small_strain_only) const;
     void damping_force(const VectorType &velocity, VectorType &dst) const;
     /// Sets the velocity of the Dirichlet dofs: the full-step value at t, or (`half_step`) the
     /// value v^{n+½} of the step from t − dt to t.
@@ -412,6 +424,9 @@ namespace fem_plugin
     AffineConstraints<double> no_constraints;
     MatrixFree<dim, double> matrix_free;
     std::vector<BatchMaterial> batch_material;
+    /// f_int and K₀ u of every step: the batched kernel over the locally owned cells (deal.II's
+    /// FEEvaluation, above, serves the set-up, the energies and the kernel's cross-check).
+    internal::HexElasticKernel hex_kernel{degree};
     /// K₀ assembled, when SolidParameters::stiffness_operator chose the matrix (then every
     /// material is linear and f_int = K₀ u); empty otherwise.
     bool use_matrix = false;
@@ -477,13 +492,10 @@ namespace fem_plugin
     make_grid();
     setup_dofs();
     setup_matrix_free();
-    // The faster operator where both apply (bench/fe_operators on a belt mesh: the assembled
-    // matrix for linear Q1, the matrix-free loop for Q2 and for St. Venant–Kirchhoff).
-    const bool all_linear = std::all_of(prm.materials.begin(), prm.materials.end(),
-                                        [](const SolidMaterial &m) { return m.law == ElasticLaw::linear; });
-    use_matrix = prm.stiffness_operator == StiffnessOperator::trilinos_matrix ||
-                 (prm.stiffness_operator == StiffnessOperator::automatic && all_linear &&
-                  degree == 1);
+    // The batched kernel unless the matrix is asked for: on a belt mesh (bench/fe_operators) it
+    // is as fast as the assembled matrix for linear Q1 and 4.5 x faster for Q2, and needs no
+    // assembly and no matrix storage.
+    use_matrix = prm.stiffness_operator == StiffnessOperator::trilinos_matrix;
     if (use_matrix)
       assemble_stiffness_matrix(stiffness_matrix);
     compute_lumped_mass();
@@ -726,6 +738,69 @@ namespace fem_plugin
                           &body_force, &internal, &damping, &external, &surface_area,
                           &previous_displacement})
       matrix_free.initialize_dof_vector(*v);
+    setup_hex_kernel();
+  }
+
+  template <int degree>
+  void Solid<degree>::setup_hex_kernel()
+  {
+    const unsigned int nodes = Utilities::pow(degree + 1, dim);
+    const std::vector<unsigned int> lexicographic =
+      FETools::hierarchic_to_lexicographic_numbering<dim>(degree);
+    const QGauss<dim> quadrature(degree + 1); // its points in lexicographic order, as the kernel's
+    FEValues<dim> fe_values(mapping, fe, quadrature, update_inverse_jacobians | update_JxW_values);
+    const Utilities::MPI::Partitioner &partitioner = *displacement.get_partitioner();
+    std::vector<types::global_dof_index> global(fe.n_dofs_per_cell());
+    std::vector<unsigned int> local(fe.n_dofs_per_cell());
+    std::vector<double> inverse_jacobians(9 * quadrature.size()), jxw(quadrature.size());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          cell->get_dof_indices(global);
+          for (unsigned int i = 0; i < global.size(); ++i)
+            {
+              if (!partitioner.in_local_range(global[i]) && !partitioner.is_ghost_entry(global[i]))
+                throw std::logic_error("fem_plugin: a dof of a locally owned cell is neither owned "
+                                       "nor a ghost of the solid's vectors");
+              const auto [component, base] = fe.system_to_component_index(i);
+              local[component * nodes + lexicographic[base]] = partitioner.global_to_local(global[i]);
+            }
+          fe_values.reinit(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              const DerivativeForm<1, dim, dim> inverse = fe_values.inverse_jacobian(q); // ∂ξ/∂x
+              for (unsigned int e = 0; e < dim; ++e)
+                for (unsigned int d = 0; d < dim; ++d)
+                  inverse_jacobians[9 * q + 3 * e + d] = inverse[e][d];
+              jxw[q] = fe_values.JxW(q);
+            }
+          const SolidMaterial &m = prm.materials[cell->material_id()];
+          internal::HexCellMaterial law;
+          law.lambda = lame_lambda(m);
+          law.mu = lame_mu(m);
+          law.finite_strain = m.law == ElasticLaw::st_venant_kirchhoff;
+          if (law.finite_strain)
+            std::copy(m.initial_stress.begin(), m.initial_stress.end(), law.initial_stress.begin());
+          hex_kernel.add_cell(local.data(), inverse_jacobians.data(), jxw.data(), law);
+        }
+    hex_kernel.finalize();
+  }
+
+  template <int degree>
+  void Solid<degree>::apply_hex_kernel(const VectorType &src, VectorType &dst,
+                                       const bool small_strain_only) const
+  {
+    Assert(src.get_partitioner()->is_compatible(*displacement.get_partitioner()),
+           ExcMessage("the kernel's dof indices are those of the solid's vectors"));
+    const bool had_ghosts = src.has_ghost_elements();
+    if (!had_ghosts)
+      src.update_ghost_values();
+    dst = 0.0;
+    dst.zero_out_ghost_values();
+    hex_kernel.apply(src.begin(), dst.begin(), small_strain_only);
+    dst.compress(VectorOperation::add);
+    if (!had_ghosts)
+      src.zero_out_ghost_values();
   }
 
   // The internal force: the heart of the explicit step. Each quadrature point turns the
@@ -806,8 +881,10 @@ namespace fem_plugin
   {
     if (use_matrix)
       stiffness_matrix.vmult(dst, src); // every material is linear: f_int = K₀ u
-    else
+    else if (prm.stiffness_operator == StiffnessOperator::fe_evaluation)
       matrix_free.cell_loop(&Solid::template local_internal_force<false>, this, dst, src, true);
+    else
+      apply_hex_kernel(src, dst, false);
     add_roll_forces(src, dst, false);
   }
 
@@ -896,8 +973,10 @@ namespace fem_plugin
   {
     if (use_matrix)
       stiffness_matrix.vmult(dst, src);
-    else
+    else if (prm.stiffness_operator == StiffnessOperator::fe_evaluation)
       matrix_free.cell_loop(&Solid::template local_internal_force<true>, this, dst, src, true);
+    else
+      apply_hex_kernel(src, dst, true);
   }
 
   // Rayleigh damping C v = α M v + β K₀ v; the K₀ product is only paid for when β > 0.
@@ -1997,7 +2076,10 @@ namespace fem_plugin
     data_out.build_patches(mapping, degree);
     // No date and time in the files: a restarted run writes the same bytes as an uninterrupted
     // one, and the time and snapshot index go in as VTK field data for ParaView.
-    DataOutBase::VtkFlags flags(current_time, index, /*print_date_and_time=*/false);
+    // zlib's fastest level: best_compression (deal.II's default) took 4 % of a conveyor run, for
+    // files 6 % smaller.
+    DataOutBase::VtkFlags flags(current_time, index, /*print_date_and_time=*/false,
+                                DataOutBase::VtkFlags::best_speed);
     data_out.set_flags(flags);
     displacement.zero_out_ghost_values();
     velocity.zero_out_ghost_values();
@@ -2091,49 +2173,63 @@ namespace fem_plugin
   }
 
   template <int degree>
-  OperatorComparison Solid<degree>::compare_operators(const unsigned int repetitions)
+  OperatorComparison Solid<degree>::compare_operators(const unsigned int repetitions,
+                                                      const bool with_trilinos)
   {
     OperatorComparison result;
     result.n_dofs = dof_handler.n_dofs();
-
+    const auto largest = [&](const VectorType &a, const VectorType *b) {
+      double m = 0.0;
+      for (unsigned int i = 0; i < a.locally_owned_size(); ++i)
+        m = std::max(m, std::abs(a.local_element(i) - (b ? b->local_element(i) : 0.0)));
+      return Utilities::MPI::max(m, mpi_communicator);
+    };
+    const auto smooth = [&](VectorType &u, const double amplitude) { // a bending-like field
+      for (unsigned int i = 0; i < u.locally_owned_size(); ++i)
+        {
+          const Point<dim> &X = local_support_point[i];
+          u.local_element(i) = amplitude * std::sin(1.3 * X[0] + 0.7 * X[1]) *
+                               std::cos(0.9 * X[2] + local_component[i]);
+        }
+    };
+    VectorType u, f_batched, f_dealii;
+    for (VectorType *v : {&u, &f_batched, &f_dealii})
+      matrix_free.initialize_dof_vector(*v);
     Timer timer(mpi_communicator, true);
+
+    // The batched kernel against deal.II's FEEvaluation, the full law at a displacement whose
+    // strains reach a few per cent (so that St. Venant–Kirchhoff's quadratic terms count).
+    smooth(u, with_trilinos ? 1e-3 : 3e-2);
+    timer.restart();
+    for (unsigned int r = 0; r < repetitions; ++r)
+      matrix_free.cell_loop(&Solid::template local_internal_force<false>, this, f_dealii, u, true);
+    result.fe_evaluation_apply_seconds = timer.wall_time() / repetitions;
+    timer.restart();
+    for (unsigned int r = 0; r < repetitions; ++r)
+      apply_hex_kernel(u, f_batched, false);
+    result.matrix_free_apply_seconds = timer.wall_time() / repetitions;
+    result.fe_evaluation_relative_difference = largest(f_batched, &f_dealii) / largest(f_dealii, nullptr);
+    if (!with_trilinos)
+      return result;
+
+    timer.restart();
     TrilinosWrappers::SparseMatrix stiffness;
     assemble_stiffness_matrix(stiffness);
     result.trilinos_assembly_seconds = timer.wall_time();
     result.matrix_nonzeros = stiffness.n_nonzero_elements();
-
-    // A smooth displacement: a bending-like field.
-    VectorType u_mf, f_mf;
-    matrix_free.initialize_dof_vector(u_mf);
-    matrix_free.initialize_dof_vector(f_mf);
     TrilinosWrappers::MPI::Vector u_tr(locally_owned_dofs, mpi_communicator), f_tr(u_tr);
-    for (unsigned int i = 0; i < u_mf.locally_owned_size(); ++i)
-      {
-        const Point<dim> &X = local_support_point[i];
-        const double value = 1e-3 * std::sin(1.3 * X[0] + 0.7 * X[1]) * std::cos(0.9 * X[2] + local_component[i]);
-        u_mf.local_element(i) = value;
-        u_tr[locally_owned_dofs.nth_index_in_set(i)] = value;
-      }
+    for (unsigned int i = 0; i < u.locally_owned_size(); ++i)
+      u_tr[locally_owned_dofs.nth_index_in_set(i)] = u.local_element(i);
     u_tr.compress(VectorOperation::insert);
-
     timer.restart();
     for (unsigned int r = 0; r < repetitions; ++r)
       stiffness.vmult(f_tr, u_tr);
     result.trilinos_apply_seconds = timer.wall_time() / repetitions;
-    timer.restart();
-    for (unsigned int r = 0; r < repetitions; ++r)
-      matrix_free.cell_loop(&Solid::template local_internal_force<true>, this, f_mf, u_mf, true);
-    result.matrix_free_apply_seconds = timer.wall_time() / repetitions;
-
-    double diff = 0.0, norm = 0.0;
-    for (unsigned int i = 0; i < f_mf.locally_owned_size(); ++i)
-      {
-        const double t = f_tr[locally_owned_dofs.nth_index_in_set(i)];
-        diff = std::max(diff, std::abs(t - f_mf.local_element(i)));
-        norm = std::max(norm, std::abs(t));
-      }
-    result.max_relative_difference =
-      Utilities::MPI::max(diff, mpi_communicator) / Utilities::MPI::max(norm, mpi_communicator);
+    apply_hex_kernel(u, f_batched, true);
+    VectorType f_matrix(f_batched);
+    for (unsigned int i = 0; i < f_matrix.locally_owned_size(); ++i)
+      f_matrix.local_element(i) = f_tr[locally_owned_dofs.nth_index_in_set(i)];
+    result.max_relative_difference = largest(f_batched, &f_matrix) / largest(f_matrix, nullptr);
     return result;
   }
 
@@ -2230,6 +2326,14 @@ namespace fem_plugin
         throw dem::InvalidParameter("materials.law",
                                     "the operator comparison needs the linear law");
     auto impl = make_impl(parameters, communicator);
-    return impl->compare_operators(std::max(1u, repetitions));
+    return impl->compare_operators(std::max(1u, repetitions), true);
+  }
+
+  OperatorComparison compare_batched_and_fe_evaluation(const SolidParameters &parameters,
+                                                       const unsigned int repetitions,
+                                                       MPI_Comm communicator)
+  {
+    auto impl = make_impl(parameters, communicator);
+    return impl->compare_operators(std::max(1u, repetitions), false);
   }
 } // namespace fem_plugin

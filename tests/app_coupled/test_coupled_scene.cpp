@@ -177,6 +177,32 @@ TEST(CoupledScene, ShiftedStructureBehavesAsTheUnshiftedOne)
     expect_columns_agree(r.diagnostics.at(column), q.diagnostics.at(column), column, 1e-9);
 }
 
+// Structure N/Stiffness operator: the batched kernel (the default), deal.II's FEEvaluation and the
+// assembled matrix give the same impact, to 1e-12 of each column's range (the forces agree to
+// round-off; the particle sees the same surface), and check names the one in use.
+TEST(CoupledScene, EveryStiffnessOperatorGivesTheSameImpact)
+{
+  const demfem_test::UniqueDir dir, fe_evaluation_dir, matrix_dir;
+  const CoupledRun r = run(dir, plate_scene());
+  for (const auto &[op, where] : {std::pair{"fe_evaluation", &fe_evaluation_dir},
+                                  std::pair{"trilinos_matrix", &matrix_dir}})
+    {
+      const CoupledRun q = run(*where, plate_scene({{"", "Stiffness operator", op}}));
+      ASSERT_EQ(q.result.status, app::RunResult::Status::finished) << q.result.message;
+      expect_columns_agree(r.sphere.at("momentum_z"), q.sphere.at("momentum_z"), "momentum_z", 1e-12);
+      for (const char *column : {"plate_kinetic", "plate_strain", "plate_load_impulse_z"})
+        expect_columns_agree(r.diagnostics.at(column), q.diagnostics.at(column), column, 1e-12);
+    }
+  EXPECT_NE(check_text(plate_scene()).find("internal force by the batched matrix-free kernel"),
+            std::string::npos);
+  EXPECT_NE(check_text(plate_scene({{"", "Stiffness operator", "fe_evaluation"}}))
+              .find("internal force by deal.II's FEEvaluation"),
+            std::string::npos);
+  EXPECT_NE(check_text(plate_scene({{"", "Stiffness operator", "trilinos_matrix"}}))
+              .find("internal force by the assembled matrix"),
+            std::string::npos);
+}
+
 TEST(CoupledScene, RestartOfTwoStructuresWritesTheFilesOfAnUninterruptedRun)
 {
   const demfem_test::UniqueDir dir;
@@ -321,6 +347,17 @@ namespace
          "Structure 1/Material/Pretension = 100: under the linear law a constant stress has no "
          "geometric stiffness and only loads the supports; valid: Pretension = 0, or Law = "
          "st_venant_kirchhoff"},
+        {"assembled matrix under St. Venant-Kirchhoff",
+         plate_scene({{"", "Stiffness operator", "trilinos_matrix"},
+                      {"Material", "Law", "st_venant_kirchhoff"}}),
+         "set Stiffness operator",
+         "Structure 1/Stiffness operator = trilinos_matrix: the assembled matrix is the linear "
+         "stiffness K0; St. Venant-Kirchhoff's stiffness changes with the deformation; valid: "
+         "Stiffness operator = automatic, matrix_free or fe_evaluation, or Material/Law = linear"},
+        {"operator that does not exist", plate_scene({{"", "Stiffness operator", "fast"}}),
+         "set Stiffness operator",
+         "Structure 1/Stiffness operator = fast: not one of the choices; valid: one of "
+         "automatic|matrix_free|fe_evaluation|trilinos_matrix"},
         {"pretension on a mesh file",
          plate_scene(with(file_mesh, {{"Mesh", "File", "plate.msh"},
                                       {"Material", "Law", "st_venant_kirchhoff"},

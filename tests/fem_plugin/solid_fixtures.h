@@ -29,6 +29,33 @@ namespace fem_plugin::testing
     return p;
   }
 
+  /// A troughed belt from the generator: 1 m long, 0.5 m wide, 20 mm thick, a 0.2 m centre and
+  /// 30° wings (the cells at the kinks are not parallelepipeds), 12 × (2 + 2 + 2) cells, one
+  /// material (E = 1e8 Pa, ν = 0.33, ρ = 2700 kg/m³) of the given law, both ends held.
+  inline SolidParameters troughed_belt(const unsigned int degree, const ElasticLaw law)
+  {
+    SolidParameters p;
+    p.mesh.kind = MeshSource::Kind::belt;
+    p.mesh.belt.length = 1.0;
+    p.mesh.belt.width = 0.5;
+    p.mesh.belt.thickness = 0.02;
+    p.mesh.belt.centre_width = 0.2;
+    p.mesh.belt.trough_angle = 30.0 * M_PI / 180.0;
+    p.mesh.belt.cells_along = 12;
+    p.mesh.belt.cells_centre = 2;
+    p.mesh.belt.cells_wing = 2;
+    p.degree = degree;
+    SolidMaterial m;
+    m.youngs_modulus = 1e8;
+    m.poisson_ratio = 0.33;
+    m.density = 2700.0;
+    m.law = law;
+    p.materials = {m};
+    p.dirichlet = {{0, DirichletKind::fixed, {true, true, true}, {}},
+                   {1, DirichletKind::fixed, {true, true, true}, {}}};
+    return p;
+  }
+
   /// Nodal loads of a uniform traction of total force `total` over the coupled surface: each
   /// face gives a quarter of its area to each of its nodes (exact for the bilinear faces).
   inline std::vector<dem::Vec3> uniform_surface_load(const coupling::StructurePlugin &solid,

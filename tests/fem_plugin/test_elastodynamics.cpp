@@ -254,10 +254,32 @@ TEST(ExplicitSolid, MatrixFreeForceEqualsTrilinosMatrix)
     {
       SolidParameters p = box({1.0, 0.4, 0.2}, {5, 2, 1}, degree, 7e10, 0.33, 2700.0);
       const OperatorComparison c = compare_trilinos_and_matrix_free(p, 3, MPI_COMM_SELF);
-      std::printf("Q%u: |K u (Trilinos) - K u (matrix-free)| / |K u| = %.2e\n", degree,
-                  c.max_relative_difference);
+      std::printf("Q%u: |K u (Trilinos) - K u (matrix-free)| / |K u| = %.2e, FEEvaluation %.2e\n",
+                  degree, c.max_relative_difference, c.fe_evaluation_relative_difference);
       EXPECT_LT(c.max_relative_difference, 1e-12);
+      EXPECT_LT(c.fe_evaluation_relative_difference, 1e-12);
     }
+}
+
+// The solver's batched kernel (four cells per vector instruction) against deal.II's FEEvaluation
+// cell loop: a troughed belt whose kink cells are not parallelepipeds, Q1 and Q2, both laws (St.
+// Venant–Kirchhoff with a pretension), strains of a few per cent. Bound 1e-12 of the largest force.
+TEST(ExplicitSolid, BatchedKernelEqualsFEEvaluation)
+{
+  for (const unsigned int degree : {1u, 2u})
+    for (const ElasticLaw law : {ElasticLaw::linear, ElasticLaw::st_venant_kirchhoff})
+      {
+        SolidParameters p = fem_plugin::testing::troughed_belt(degree, law);
+        if (law == ElasticLaw::st_venant_kirchhoff)
+          p.materials[0].initial_stress = {2e5, 1e4, 0, 1e4, -5e4, 0, 0, 0, 3e4};
+        const OperatorComparison c = compare_batched_and_fe_evaluation(p, 2, MPI_COMM_SELF);
+        std::printf("Q%u %s: |f (batched) - f (FEEvaluation)| / |f| = %.2e; one product %.3e s "
+                    "batched, %.3e s FEEvaluation\n",
+                    degree, law == ElasticLaw::linear ? "linear" : "SVK",
+                    c.fe_evaluation_relative_difference, c.matrix_free_apply_seconds,
+                    c.fe_evaluation_apply_seconds);
+        EXPECT_LT(c.fe_evaluation_relative_difference, 1e-12);
+      }
 }
 
 TEST(ExplicitSolid, BadParametersAreRefused)

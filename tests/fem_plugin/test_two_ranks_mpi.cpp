@@ -158,25 +158,7 @@ TEST(TwoRanks, SameSurfaceAndSolutionAsOneRank)
 // (as the plate above), the same roll reaction and strain energy (with the rolls' share).
 TEST(TwoRanks, TroughedBeltOnRollsAsOnOneRank)
 {
-  SolidParameters p;
-  p.mesh.kind = MeshSource::Kind::belt;
-  p.mesh.belt.length = 1.0;
-  p.mesh.belt.width = 0.5;
-  p.mesh.belt.thickness = 0.02;
-  p.mesh.belt.centre_width = 0.2;
-  p.mesh.belt.trough_angle = 30.0 * M_PI / 180.0;
-  p.mesh.belt.cells_along = 12;
-  p.mesh.belt.cells_centre = 2;
-  p.mesh.belt.cells_wing = 2;
-  p.degree = 2;
-  SolidMaterial m;
-  m.youngs_modulus = 1e8;
-  m.poisson_ratio = 0.33;
-  m.density = 2700.0;
-  m.law = ElasticLaw::st_venant_kirchhoff;
-  p.materials = {m};
-  p.dirichlet = {{0, DirichletKind::fixed, {true, true, true}, {}},
-                 {1, DirichletKind::fixed, {true, true, true}, {}}};
+  SolidParameters p = fem_plugin::testing::troughed_belt(2, ElasticLaw::st_venant_kirchhoff);
   p.roll_supports = {{4, 1e8}};
   p.coupled_boundaries = {5};
   p.body_acceleration = dem::Vec3(0, 0, -9.81);
@@ -218,4 +200,24 @@ TEST(TwoRanks, MassScalingRefusesColumnsCutByThePartition)
   p.thickness_mass_scaling = {dem::Vec3(0, 0, 1), 3.0};
   EXPECT_THROW(ExplicitSolid(p, MPI_COMM_WORLD), dem::InvalidParameter);
   EXPECT_NO_THROW(ExplicitSolid(p, MPI_COMM_SELF));
+}
+
+// The batched internal-force kernel on the cells each rank owns, with the ghost dofs' sums
+// exchanged, against deal.II's FEEvaluation cell loop on the same distributed solid: a troughed
+// belt (cells at the kinks are not parallelepipeds), Q1 and Q2, St. Venant–Kirchhoff with a
+// pretension, at strains of a few per cent. Bound 1e-12 of the largest force.
+TEST(TwoRanks, BatchedKernelEqualsFEEvaluation)
+{
+  for (const unsigned int degree : {1u, 2u})
+    {
+      SolidParameters p = fem_plugin::testing::troughed_belt(degree, ElasticLaw::st_venant_kirchhoff);
+      p.materials[0].initial_stress = {2e5, 0, 0, 0, 0, 0, 0, 0, 0};
+      const OperatorComparison c = compare_batched_and_fe_evaluation(p, 2, MPI_COMM_WORLD);
+      int rank = 0;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      if (rank == 0)
+        std::printf("Q%u on 2 ranks: |f (batched) - f (FEEvaluation)| / |f| = %.2e\n", degree,
+                    c.fe_evaluation_relative_difference);
+      EXPECT_LT(c.fe_evaluation_relative_difference, 1e-12);
+    }
 }

@@ -392,6 +392,15 @@ namespace app
     st_venant_kirchhoff ///< total Lagrangian, exact under rigid rotations (belts)
   };
 
+  /// How a structure applies its internal force (fem_plugin::StiffnessOperator).
+  enum class StructureOperator
+  {
+    automatic,      ///< the batched kernel
+    matrix_free,    ///< the batched matrix-free kernel (every law)
+    fe_evaluation,  ///< deal.II's FEEvaluation cell loop: the same forces, slower here
+    trilinos_matrix ///< K₀ assembled once (linear law only)
+  };
+
   /// A Dirichlet condition: the components of the boundary faces of one boundary id that are
   /// held fixed.
   struct SupportSpec
@@ -480,6 +489,7 @@ namespace app
     /// about the pivot [m] (its position at t = 0)
     Vector3 rigid_velocity{0, 0, 0}, rigid_angular_velocity{0, 0, 0}, rigid_pivot{0, 0, 0};
     unsigned int degree = 1;           ///< FE_Q degree, 1 or 2
+    StructureOperator stiffness_operator = StructureOperator::automatic;
     double young_modulus = 0.0;        ///< E [Pa], > 0
     double poisson_ratio = 0.3;        ///< ν [-], −1 < ν < 0.5
     double density = 0.0;              ///< ρ [kg/m³], > 0

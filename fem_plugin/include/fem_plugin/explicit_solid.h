@@ -174,11 +174,15 @@ namespace fem_plugin
   /// How the internal force of the small-strain law is applied.
   enum class StiffnessOperator
   {
-    /// the assembled matrix for degree 1 with only linear materials, the matrix-free loop
-    /// otherwise: the faster of the two on a belt mesh (bench/fe_operators)
+    /// the batched matrix-free kernel (bench/fe_operators: on a belt mesh as fast as the
+    /// assembled matrix for linear Q1, faster for Q2, and without assembly or storage)
     automatic,
-    /// deal.II's matrix-free cell loop (FEEvaluation): no matrix stored, serves every law
+    /// the batched matrix-free kernel (four cells per vector instruction): no matrix stored,
+    /// serves every law
     matrix_free,
+    /// deal.II's matrix-free cell loop (FEEvaluation), the same forces to round-off: one cell at
+    /// a time with Debian's deal.II (built without SIMD); kept to cross-check and to measure
+    fe_evaluation,
     /// K₀ assembled once into a TrilinosWrappers::SparseMatrix (Epetra), f_int = K₀ u: linear
     /// materials only
     trilinos_matrix
@@ -411,23 +415,40 @@ namespace fem_plugin
     std::unique_ptr<internal::SolidImplementation> impl_;
   };
 
-  /// Internal force applied both ways on a small-strain solid, for the choice between them.
+  /// The internal force applied several ways on one solid, for the choice between them and as
+  /// the cross-check of the batched kernel.
   struct OperatorComparison
   {
-    double max_relative_difference = 0.0; ///< ‖K u − K_mf u‖∞ / ‖K u‖∞ for a smooth u
+    /// ‖K u − K_mf u‖∞ / ‖K u‖∞ for a smooth u: the assembled matrix against the solver's
+    /// matrix-free (batched) operator
+    double max_relative_difference = 0.0;
+    /// ‖f_mf − f_FEEvaluation‖∞ / ‖f_FEEvaluation‖∞: the solver's batched kernel against deal.II's
+    /// FEEvaluation cell loop, with each cell's law (strains of a few per cent when compared alone)
+    double fe_evaluation_relative_difference = 0.0;
     double trilinos_assembly_seconds = 0.0; ///< assembling K into a TrilinosWrappers::SparseMatrix
     double trilinos_apply_seconds = 0.0;    ///< one K·u by Trilinos (Epetra) [s]
-    double matrix_free_apply_seconds = 0.0; ///< one matrix-free cell loop [s]
+    double matrix_free_apply_seconds = 0.0; ///< one f_int by the solver's batched kernel [s]
+    double fe_evaluation_apply_seconds = 0.0; ///< one f_int by deal.II's FEEvaluation cell loop [s]
     std::size_t n_dofs = 0;
     std::size_t matrix_nonzeros = 0;
   };
 
   /**
    * Builds the solid of `parameters` (linear law required), assembles its stiffness K into a
-   * Trilinos sparse matrix and compares K·u with the matrix-free internal force for a smooth
-   * displacement: equal to round-off, and timed over `repetitions` applications each.
+   * Trilinos sparse matrix and compares K·u with the matrix-free internal force (the solver's
+   * batched kernel, and deal.II's FEEvaluation) for a smooth displacement: equal to round-off,
+   * and timed over `repetitions` applications each.
    */
   OperatorComparison compare_trilinos_and_matrix_free(const SolidParameters &parameters,
                                                       const unsigned int repetitions,
                                                       MPI_Comm communicator = MPI_COMM_WORLD);
+
+  /**
+   * Builds the solid of `parameters` (any laws) and compares the solver's batched internal force
+   * with deal.II's FEEvaluation cell loop at a smooth displacement of strains up to a few per cent
+   * (fills fe_evaluation_relative_difference and both apply times; the Trilinos fields stay 0).
+   */
+  OperatorComparison compare_batched_and_fe_evaluation(const SolidParameters &parameters,
+                                                       const unsigned int repetitions,
+                                                       MPI_Comm communicator = MPI_COMM_WORLD);
 } // namespace fem_plugin
