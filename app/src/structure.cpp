@@ -268,6 +268,7 @@ namespace app
                            : spec.stiffness_operator == StructureOperator::trilinos_matrix
                              ? fem_plugin::StiffnessOperator::trilinos_matrix
                              : fem_plugin::StiffnessOperator::automatic;
+    p.threads = scene.time.n_threads; // 0: automatic, as the DEM's
     p.rayleigh_mass = spec.rayleigh_mass;
     p.rayleigh_stiffness = spec.rayleigh_stiffness;
     if (spec.added_thickness_mass > 0 && spec.mesh_kind == StructureSpec::MeshKind::belt)

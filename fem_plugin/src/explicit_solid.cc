@@ -42,6 +42,8 @@
 #include <deal.II/matrix_free/matrix_free.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -427,6 +429,7 @@ namespace fem_plugin
     /// f_int and K₀ u of every step: the batched kernel over the locally owned cells (deal.II's
     /// FEEvaluation, above, serves the set-up, the energies and the kernel's cross-check).
     internal::HexElasticKernel hex_kernel{degree};
+    unsigned int hex_kernel_threads = 1;
     /// K₀ assembled, when SolidParameters::stiffness_operator chose the matrix (then every
     /// material is linear and f_int = K₀ u); empty otherwise.
     bool use_matrix = false;
@@ -784,6 +787,13 @@ namespace fem_plugin
           hex_kernel.add_cell(local.data(), inverse_jacobians.data(), jxw.data(), law);
         }
     hex_kernel.finalize();
+    // All cores for a rank with enough cells (a thread team costs a few µs per colour), as asked
+    // otherwise; the forces are the same bits for any count.
+    constexpr std::size_t min_parallel_cells = 128;
+    hex_kernel_threads = prm.threads > 0 ? prm.threads
+                         : hex_kernel.n_cells() >= min_parallel_cells
+                           ? static_cast<unsigned int>(omp_get_max_threads())
+                           : 1u;
   }
 
   template <int degree>
@@ -797,7 +807,7 @@ namespace fem_plugin
       src.update_ghost_values();
     dst = 0.0;
     dst.zero_out_ghost_values();
-    hex_kernel.apply(src.begin(), dst.begin(), small_strain_only);
+    hex_kernel.apply(src.begin(), dst.begin(), small_strain_only, hex_kernel_threads);
     dst.compress(VectorOperation::add);
     if (!had_ghosts)
       src.zero_out_ghost_values();

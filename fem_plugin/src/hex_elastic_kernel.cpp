@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 
 namespace fem_plugin::internal
@@ -279,27 +280,63 @@ namespace fem_plugin::internal
 
   void HexElasticKernel::finalize()
   {
+    // Greedy colouring in the order the cells were added: each cell takes the smallest colour
+    // that no cell sharing one of its dofs has (a structured hex mesh needs 8; one cell thick, 4).
+    const unsigned int per_cell = 3 * nodes_per_cell();
+    const unsigned int n_dofs =
+      dofs_.empty() ? 0u : *std::max_element(dofs_.begin(), dofs_.end()) + 1u;
+    std::vector<std::vector<unsigned int>> cells_of_dof(n_dofs);
+    for (unsigned int c = 0; c < cells_.size(); ++c)
+      for (unsigned int i = 0; i < per_cell; ++i)
+        {
+          std::vector<unsigned int> &list = cells_of_dof[dofs_[cells_[c].first_dof + i]];
+          if (list.empty() || list.back() != c)
+            list.push_back(c);
+        }
+    std::vector<unsigned int> colour(cells_.size(), 0);
+    std::vector<char> taken;
+    for (unsigned int c = 0; c < cells_.size(); ++c)
+      {
+        taken.assign(taken.size(), 0);
+        for (unsigned int i = 0; i < per_cell; ++i)
+          for (const unsigned int other : cells_of_dof[dofs_[cells_[c].first_dof + i]])
+            if (other < c)
+              {
+                if (colour[other] >= taken.size())
+                  taken.resize(colour[other] + 1, 0);
+                taken[colour[other]] = 1;
+              }
+        colour[c] = static_cast<unsigned int>(std::find(taken.begin(), taken.end(), 0) - taken.begin());
+      }
+
     order_.resize(cells_.size());
     std::iota(order_.begin(), order_.end(), 0u);
     std::stable_sort(order_.begin(), order_.end(), [&](unsigned int a, unsigned int b) {
+      if (colour[a] != colour[b])
+        return colour[a] < colour[b];
       return cells_[a].material < cells_[b].material;
     });
     batch_first_cell_.clear();
     batch_size_.clear();
+    colour_first_batch_.clear();
     for (std::size_t c = 0; c < order_.size();)
       {
+        if (c == 0 || colour[order_[c]] != colour[order_[c - 1]])
+          colour_first_batch_.push_back(batch_first_cell_.size());
         std::size_t end = c + 1;
         while (end < order_.size() && end - c < lanes &&
-               cells_[order_[end]].material == cells_[order_[c]].material)
+               cells_[order_[end]].material == cells_[order_[c]].material &&
+               colour[order_[end]] == colour[order_[c]])
           ++end;
         batch_first_cell_.push_back(c);
         batch_size_.push_back(static_cast<unsigned int>(end - c));
         c = end;
       }
+    colour_first_batch_.push_back(batch_first_cell_.size());
 
     // The batched tables: dofs [batch][lane][3 n³] (unused lanes repeat lane 0's, never
     // written), geometry [batch][point][10][lane] (zeros in unused lanes).
-    const unsigned int per_lane = 3 * nodes_per_cell(), points = points_per_cell();
+    const unsigned int per_lane = per_cell, points = points_per_cell();
     batched_dofs_.assign(n_batches() * lanes * per_lane, 0u);
     batch_geometry_.assign(n_batches() * points * 10 * lanes, 0.0);
     batch_material_.resize(n_batches());
@@ -325,13 +362,35 @@ namespace fem_plugin::internal
       }
   }
 
-  void HexElasticKernel::apply(const double *src, double *dst, const bool small_strain_only) const
+  void HexElasticKernel::apply(const double *src, double *dst, const bool small_strain_only,
+                               const unsigned int threads) const
   {
-    if (degree_ == 1)
-      all_batches_q1(batched_dofs_.data(), batch_geometry_.data(), batch_material_.data(),
-                     batch_size_.data(), n_batches(), src, dst, small_strain_only);
-    else
-      all_batches_q2(batched_dofs_.data(), batch_geometry_.data(), batch_material_.data(),
-                     batch_size_.data(), n_batches(), src, dst, small_strain_only);
+    if (order_.size() != cells_.size())
+      throw std::logic_error("HexElasticKernel::apply: cells were added after finalize()");
+    const auto run = [&](const std::size_t first, const std::size_t last) {
+      const std::size_t per_batch = std::size_t(lanes) * 3 * nodes_per_cell();
+      const std::size_t geometry_per_batch = std::size_t(points_per_cell()) * 10 * lanes;
+      (degree_ == 1 ? all_batches_q1 : all_batches_q2)(
+        batched_dofs_.data() + first * per_batch, batch_geometry_.data() + first * geometry_per_batch,
+        batch_material_.data() + first, batch_size_.data() + first, last - first, src, dst,
+        small_strain_only);
+    };
+    const int n_threads = static_cast<int>(std::max(1u, threads));
+    if (n_threads == 1)
+      {
+        run(0, n_batches());
+        return;
+      }
+    // One team; per colour, each thread takes a contiguous share of the colour's batches (they
+    // write disjoint dofs), and the implicit barrier of the loop ends the colour.
+#pragma omp parallel num_threads(n_threads)
+    for (std::size_t c = 0; c + 1 < colour_first_batch_.size(); ++c)
+      {
+        const std::size_t first = colour_first_batch_[c], count = colour_first_batch_[c + 1] - first;
+#pragma omp for schedule(static)
+        for (int t = 0; t < n_threads; ++t)
+          run(first + count * std::size_t(t) / std::size_t(n_threads),
+              first + count * std::size_t(t + 1) / std::size_t(n_threads));
+      }
   }
 } // namespace fem_plugin::internal

@@ -33,8 +33,13 @@ namespace fem_plugin::internal
    *
    * Conventions: a cell's dofs are given as local indices into the vectors' local storage (owned
    * entries then ghosts), in the order [component][lexicographic node], node = (k n + j) n + i
-   * with i along the first reference direction; Gauss points are lexicographic too. Cells of
-   * one material share a batch (cells are added in any order; batches are formed by material).
+   * with i along the first reference direction; Gauss points are lexicographic too.
+   *
+   * Batches: the cells are coloured so that no two cells of one colour share a dof, and a batch
+   * holds cells of one colour and one material. The colours run one after the other and the
+   * batches of a colour write disjoint dofs, so they can run on several threads while every
+   * dof still receives its cells' contributions in one fixed order: the forces are the same bits
+   * for any thread count.
    */
   class HexElasticKernel
   {
@@ -49,6 +54,7 @@ namespace fem_plugin::internal
     unsigned int points_per_cell() const { return n_ * n_ * n_; }
     std::size_t n_cells() const { return cells_.size(); }
     std::size_t n_batches() const { return batch_first_cell_.size(); }
+    std::size_t n_colours() const { return colour_first_batch_.empty() ? 0 : colour_first_batch_.size() - 1; }
 
     /**
      * Adds one cell.
@@ -59,16 +65,18 @@ namespace fem_plugin::internal
     void add_cell(const unsigned int *dofs, const double *inverse_jacobians, const double *jxw,
                   const HexCellMaterial &material);
 
-    /// Forms the batches (cells of one material together, in the order they were added).
-    /// Called after the last add_cell() and before apply().
+    /// Colours the cells and forms the batches (per colour, cells of one material together, in
+    /// the order they were added). Called after the last add_cell() and before apply().
     void finalize();
 
     /**
      * dst[i] += f_int(src)_i over all cells, with the local dof indices given to add_cell.
      * @param small_strain_only use the linear law σ = λ tr ε I + 2μ ε for every cell (the
      *   stiffness K₀ at rest, for damping and eigenvalue estimates).
+     * @param threads OpenMP threads (1: serial); the result does not depend on it.
      */
-    void apply(const double *src, double *dst, bool small_strain_only) const;
+    void apply(const double *src, double *dst, bool small_strain_only,
+               unsigned int threads = 1) const;
 
   private:
     struct Cell
@@ -86,6 +94,8 @@ namespace fem_plugin::internal
     std::vector<unsigned int> order_;         ///< cells sorted by material (batches in order)
     std::vector<std::size_t> batch_first_cell_; ///< index into order_
     std::vector<unsigned int> batch_size_;    ///< cells in the batch, 1..lanes
+    /// batches of colour c: [colour_first_batch_[c], colour_first_batch_[c + 1])
+    std::vector<std::size_t> colour_first_batch_;
 
     /// The batched tables that apply() reads: dofs [batch][lane][3 n³] (an unused lane repeats
     /// the batch's last cell and is never written back); geometry [batch][point][10][lane], the

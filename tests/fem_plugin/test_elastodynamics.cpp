@@ -282,6 +282,38 @@ TEST(ExplicitSolid, BatchedKernelEqualsFEEvaluation)
       }
 }
 
+// The batched kernel's threads (its colours run one after the other, the batches of a colour
+// write disjoint dofs) do not change the motion: a troughed St. Venant–Kirchhoff belt of Q2
+// cells sagging under gravity for 100 steps on 1 and on 2 threads (asked for: the automatic
+// count threads from 128 cells), node positions and velocities equal bit for bit.
+TEST(ExplicitSolid, ThreadsOfTheInternalForceGiveTheSameBits)
+{
+  std::vector<dem::Vec3> x[2], v[2];
+  for (const unsigned int threads : {1u, 2u})
+    {
+      SolidParameters p = fem_plugin::testing::troughed_belt(2, ElasticLaw::st_venant_kirchhoff);
+      p.body_acceleration = dem::Vec3(0, 0, -9.81);
+      p.coupled_boundaries = {5}; // the top surface: the nodes compared
+      p.threads = threads;
+      ExplicitSolid solid(p, MPI_COMM_SELF);
+      for (int n = 0; n < 100; ++n)
+        solid.step();
+      x[threads - 1].resize(solid.n_nodes());
+      v[threads - 1].resize(solid.n_nodes());
+      solid.node_positions(x[threads - 1]);
+      solid.node_velocities(v[threads - 1]);
+    }
+  ASSERT_GT(x[0].size(), 100u);
+  double sag = 0.0;
+  for (std::size_t i = 0; i < x[0].size(); ++i)
+    {
+      ASSERT_EQ(x[0][i], x[1][i]) << "node " << i;
+      ASSERT_EQ(v[0][i], v[1][i]) << "node " << i;
+      sag = std::max(sag, v[0][i].norm());
+    }
+  EXPECT_GT(sag, 0.0); // it moved
+}
+
 TEST(ExplicitSolid, BadParametersAreRefused)
 {
   SolidParameters p = box({1, 1, 1}, {1, 1, 1}, 3, 1e7, 0.3, 1000.0);

@@ -19,6 +19,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 #include <vector>
 
 using fem_plugin::internal::HexCellMaterial;
@@ -349,6 +350,133 @@ TEST(HexElasticKernel, FiveCellsOfOneMaterialFillOneBatchAndStartAnother)
   for (unsigned int c = 1; c < 5; ++c)
     for (int i = 0; i < 24; ++i)
       EXPECT_EQ(f[24 * c + i], f[i]);
+}
+
+namespace
+{
+  /// nx × ny × nz copies of the test cell's shape, translated to tile space (cell (a, b, c) at
+  /// X0 + M (a, b, c)), sharing the dofs of their common nodes: node (I, J, K) of the grid of
+  /// (nx p + 1) × (ny p + 1) × (nz p + 1) nodes has dofs component × n_nodes + its index.
+  struct Grid
+  {
+    unsigned int degree, nx, ny, nz;
+    unsigned int nodes_x() const { return nx * degree + 1; }
+    unsigned int nodes_y() const { return ny * degree + 1; }
+    unsigned int nodes_z() const { return nz * degree + 1; }
+    unsigned int n_nodes() const { return nodes_x() * nodes_y() * nodes_z(); }
+    unsigned int node(unsigned int I, unsigned int J, unsigned int K) const
+    {
+      return (K * nodes_y() + J) * nodes_x() + I;
+    }
+    AffineCell cell(unsigned int a, unsigned int b, unsigned int c) const
+    {
+      AffineCell cell;
+      const Vec shift = AffineCell{}.point({double(a), double(b), double(c)});
+      cell.X0 = shift;
+      return cell;
+    }
+    /// Adds every cell to `kernel` with material `m`.
+    void add_to(HexElasticKernel &kernel, const HexCellMaterial &m) const
+    {
+      const int n = int(degree) + 1, nodes = n * n * n;
+      const std::vector<double> w = gauss_weights(n);
+      for (unsigned int c = 0; c < nz; ++c)
+        for (unsigned int b = 0; b < ny; ++b)
+          for (unsigned int a = 0; a < nx; ++a)
+            {
+              std::vector<unsigned int> dofs(3 * nodes);
+              for (int k = 0; k < n; ++k)
+                for (int j = 0; j < n; ++j)
+                  for (int i = 0; i < n; ++i)
+                    for (unsigned int comp = 0; comp < 3; ++comp)
+                      dofs[comp * nodes + (k * n + j) * n + i] =
+                        comp * n_nodes() + node(a * degree + i, b * degree + j, c * degree + k);
+              const AffineCell shape = cell(a, b, c);
+              const Mat3 inv = shape.inverse();
+              std::vector<double> inverse_jacobians, jxw;
+              for (int k = 0; k < n; ++k)
+                for (int j = 0; j < n; ++j)
+                  for (int i = 0; i < n; ++i)
+                    {
+                      for (int e = 0; e < 3; ++e)
+                        for (int d = 0; d < 3; ++d)
+                          inverse_jacobians.push_back(inv[e][d]);
+                      jxw.push_back(shape.det() * w[i] * w[j] * w[k]);
+                    }
+              kernel.add_cell(dofs.data(), inverse_jacobians.data(), jxw.data(), m);
+            }
+    }
+    /// The nodal values of a field, [component][node].
+    std::vector<double> interpolate(const std::function<Vec(const Vec &)> &u) const
+    {
+      std::vector<double> v(3 * n_nodes());
+      for (unsigned int K = 0; K < nodes_z(); ++K)
+        for (unsigned int J = 0; J < nodes_y(); ++J)
+          for (unsigned int I = 0; I < nodes_x(); ++I)
+            {
+              const Vec X = AffineCell{}.point({double(I) / degree, double(J) / degree, double(K) / degree});
+              const Vec value = u(X);
+              for (unsigned int c = 0; c < 3; ++c)
+                v[c * n_nodes() + node(I, J, K)] = value[c];
+            }
+      return v;
+    }
+  };
+} // namespace
+
+// A 5 x 4 x 3 grid of cells that share their nodes: 8 colours (a node is shared by up to 8
+// cells); under a homogeneous deformation the interior nodes carry no force (equilibrium, to
+// 1e-9 of the largest nodal force) and f·δu = V P : B over the whole grid; 1, 2 and 3 threads
+// give the same bits.
+TEST(HexElasticKernel, SharedNodesOfAGridAreSummedAlikeOnAnyThreadCount)
+{
+  for (const unsigned int degree : {1u, 2u})
+    {
+      const Grid grid{degree, 5, 4, 3};
+      HexElasticKernel kernel(degree);
+      grid.add_to(kernel, svk);
+      kernel.finalize();
+      EXPECT_EQ(kernel.n_colours(), 8u);
+      const std::vector<double> u = grid.interpolate([](const Vec &X) { return times(A, X); });
+      std::vector<double> f1(u.size(), 0.0), f2(u.size(), 0.0), f3(u.size(), 0.0);
+      kernel.apply(u.data(), f1.data(), false, 1);
+      kernel.apply(u.data(), f2.data(), false, 2);
+      kernel.apply(u.data(), f3.data(), false, 3);
+      for (std::size_t i = 0; i < u.size(); ++i)
+        {
+          ASSERT_EQ(f1[i], f2[i]) << "Q" << degree << " entry " << i;
+          ASSERT_EQ(f1[i], f3[i]) << "Q" << degree << " entry " << i;
+        }
+      double largest = 0.0;
+      for (const double v : f1)
+        largest = std::max(largest, std::abs(v));
+      for (unsigned int K = 1; K + 1 < grid.nodes_z(); ++K)
+        for (unsigned int J = 1; J + 1 < grid.nodes_y(); ++J)
+          for (unsigned int I = 1; I + 1 < grid.nodes_x(); ++I)
+            for (unsigned int c = 0; c < 3; ++c)
+              ASSERT_NEAR(f1[c * grid.n_nodes() + grid.node(I, J, K)], 0.0, 1e-9 * largest);
+      const Mat3 P = stress(A, svk);
+      double expected = 0.0;
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q)
+          expected += P[r][q] * B[r][q] * AffineCell{}.det() * 60.0;
+      const std::vector<double> du = grid.interpolate([](const Vec &X) { return times(B, X); });
+      EXPECT_NEAR(dot(f1, du), expected, 1e-12 * std::abs(expected));
+    }
+}
+
+TEST(HexElasticKernel, RefusesToApplyCellsAddedAfterFinalize)
+{
+  const AffineCell cell;
+  HexElasticKernel kernel(1);
+  add(kernel, cell, 0, linear);
+  std::vector<double> u(48, 0.0), f(48, 0.0);
+  EXPECT_THROW(kernel.apply(u.data(), f.data(), false), std::logic_error);
+  kernel.finalize();
+  add(kernel, cell, 24, linear);
+  EXPECT_THROW(kernel.apply(u.data(), f.data(), false), std::logic_error);
+  kernel.finalize();
+  EXPECT_NO_THROW(kernel.apply(u.data(), f.data(), false));
 }
 
 TEST(HexElasticKernel, RefusesOtherDegrees)
