@@ -171,6 +171,23 @@ namespace dem
           add(key + "Bounded", label + "Bounded", w.bounded ? "true" : "false");
           add(key + "Half extents", label + "Half extents",
               exact(w.half_extent[0]) + ", " + exact(w.half_extent[1]));
+          if (w.servo.active()) // only then: the fingerprints of other scenes stay as they were
+            {
+              const PlaneServo &sv = w.servo;
+              add(key + "Servo/Pressure", label + "Servo/Pressure", exact(sv.pressure));
+              add(key + "Servo/Mass", label + "Servo/Mass", exact(sv.mass));
+              add(key + "Servo/Damping", label + "Servo/Damping", exact(sv.damping));
+              add(key + "Servo/Area", label + "Servo/Area", exact(sv.area));
+              std::string planes;
+              for (const int a : sv.area_planes)
+                planes += (planes.empty() ? "" : ", ") + std::to_string(a);
+              add(key + "Servo/Area planes", label + "Servo/Area planes", planes);
+              add(key + "Servo/Release time", label + "Servo/Release time",
+                  exact(sv.release_time));
+              add(key + "Servo/Release velocity", label + "Servo/Release velocity",
+                  exact(sv.release_velocity.x()) + ", " + exact(sv.release_velocity.y()) + ", " +
+                    exact(sv.release_velocity.z()));
+            }
         }
       add("cylinder walls", "number of cylinder walls", std::to_string(s.walls.cylinders.size()));
       for (std::size_t k = 0; k < s.walls.cylinders.size(); ++k)

@@ -45,7 +45,15 @@ namespace dem
     contact.particle.validate(contact.normal, "CONTROL_DISCRETE_ELEMENT");
     contact.capillary.validate();
     for (const PlaneWall &w : walls.planes)
-      w.validate();
+      {
+        w.validate();
+        if (w.servo.active() && w.servo.area_from_planes())
+          for (const int a : w.servo.area_planes)
+            if (a < 0 || a >= static_cast<int>(walls.planes.size()))
+              throw InvalidParameter("wall '" + w.name + "': servo area plane", a,
+                                     "0 <= plane < " + std::to_string(walls.planes.size()) +
+                                       " (all four set)");
+      }
     for (const CylinderWall &w : walls.cylinders)
       w.validate();
     for (const MeshWall &w : walls.meshes)

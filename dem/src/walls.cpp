@@ -104,6 +104,29 @@ namespace dem
         require_in_range("wall '" + name + "': half extent b", half_extent[1], 1e-300, 1e300,
                          "b > 0 [m]");
       }
+    if (servo.mass != 0.0 || servo.pressure != 0.0 || servo.damping != 0.0 || servo.area != 0.0)
+      {
+        const std::string ctx = "wall '" + name + "': servo ";
+        require_in_range(ctx + "mass", servo.mass, 1e-300, 1e300, "M > 0 [kg] (0: no servo)");
+        require_in_range(ctx + "pressure", servo.pressure, 0.0, 1e300, "p >= 0 [Pa]");
+        require_in_range(ctx + "damping", servo.damping, 0.0, 1e300, "c >= 0 [N s/m]");
+        if (!servo.area_from_planes())
+          require_in_range(ctx + "area", servo.area, 1e-300, 1e300,
+                           "A > 0 [m^2], or four area planes");
+        if (!(servo.release_time >= 0.0)) // +inf: never released
+          throw InvalidParameter(ctx + "release time", servo.release_time, "t >= 0 [s]");
+        if (!servo.release_velocity.allFinite())
+          throw InvalidParameter(ctx + "release velocity", servo.release_velocity.norm(),
+                                 "finite [m/s]");
+        if (!angular_velocity.isZero(0.0))
+          throw InvalidParameter(ctx + "with an angular velocity",
+                                 "a pressure-controlled wall moves along its normal only");
+        if (!velocity.allFinite() || (velocity - velocity.dot(normal) * normal).norm() >
+                                       1e-12 * std::max(1.0, velocity.norm()))
+          throw InvalidParameter(ctx + "velocity", velocity.norm(),
+                                 "along the normal (a pressure-controlled wall moves along its "
+                                 "normal only)");
+      }
   }
 
   bool CylinderWall::contact(const Vec3 &x, const double r, WallContact &c) const
@@ -154,6 +177,25 @@ namespace dem
   {
     require_unit("wall '" + name + "': axis", axis);
     require_in_range("wall '" + name + "': radius", radius, 1e-300, 1e300, "radius > 0 [m]");
+  }
+
+  double WallSet::servo_area(const unsigned int plane) const
+  {
+    const PlaneServo &s = planes.at(plane).servo;
+    if (!s.area_from_planes())
+      return s.area;
+    const PlaneWall &a = planes.at(s.area_planes[0]), &b = planes.at(s.area_planes[1]);
+    const PlaneWall &c = planes.at(s.area_planes[2]), &d = planes.at(s.area_planes[3]);
+    return std::abs((a.origin - b.origin).dot(a.normal)) *
+           std::abs((c.origin - d.origin).dot(c.normal));
+  }
+
+  double WallSet::servo_force(const unsigned int plane) const
+  {
+    const PlaneWall &w = planes.at(plane);
+    // (S1): p A + F·n − c v
+    return w.servo.pressure * servo_area(plane) + w.force.dot(w.normal) -
+           w.servo.damping * w.velocity.dot(w.normal);
   }
 
   WallCommon &WallSet::common(const unsigned int w)

@@ -82,9 +82,11 @@ namespace dem
    * order, every particle's stable id, radius, mass, inertia, fixed state and material; the
    * materials; the contact model and its parameters; every wall's type, name, coupling
    * parameters, material and fixed geometry (bounded plane extents, cylinder radius and side,
-   * mesh faces and node count, prescribed_motion). Positions, velocities, wall poses, prescribed
-   * wall velocities and gravity are dynamic state (stored, not fingerprinted), so a driver may
-   * change them during a run.
+   * mesh faces and node count, prescribed_motion) and, for pressure-controlled planes, the
+   * servo's pressure, mass, damping and area (PlaneServo). Positions, velocities, wall poses,
+   * prescribed wall velocities and gravity are dynamic state (stored, not fingerprinted), so a
+   * driver may change them during a run; a servo plane's state (origin, velocity = v n, the
+   * particles' load F) is among them, so its motion restarts bitwise.
    */
   std::uint64_t scene_fingerprint(const System &system);
 

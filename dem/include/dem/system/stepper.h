@@ -78,7 +78,8 @@ namespace dem
    * Advances a System with velocity Verlet: half kick, drift, neighbour check (rebuild when the
    * largest displacement since the last build exceeds half the skin, re-sorting particles along a
    * Z-curve and carrying contact history over), contact forces, half kick. Walls move with their
-   * prescribed motion and report their load after every step.
+   * prescribed motion and report their load after every step; pressure-controlled planes
+   * (PlaneServo) move under eq. (S1) with the same half kicks and drift.
    *
    * While a stepper holds the System, particles are added and removed only through insert()
    * and remove_if(), which keep the contact history of every other particle.

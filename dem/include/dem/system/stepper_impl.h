@@ -66,6 +66,12 @@ namespace dem
       mesh_history_weight_.assign(n_mesh_slots, 0);
       mesh_history_normal_force_.assign(n_mesh_slots, 0.0);
       mesh_history_count_.assign(std::size_t(p_.n_particles()) * system.walls.meshes.size(), 0);
+      for (unsigned int k = 0; k < system.walls.planes.size(); ++k)
+        if (system.walls.planes[k].servo.active())
+          servo_planes_.push_back(k);
+      servo_half_.assign(servo_planes_.size(), 0.0);
+      servo_accel_.assign(servo_planes_.size(), 0.0);
+      servo_on_.assign(servo_planes_.size(), 0);
       max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
       min_radius_ = *std::min_element(p_.radius.begin(), p_.radius.end());
       if constexpr (Law::has_cohesion) // --- liquid bridges (cohesion::Capillary) ---
@@ -140,6 +146,8 @@ namespace dem
             }
           if (!finite)
             report_non_finite();
+          if (!servo_planes_.empty())
+            servo_kick_drift();
           for (PlaneWall &w : system_.walls.planes)
             w.advance(dt_);
           for (CylinderWall &w : system_.walls.cylinders)
@@ -155,6 +163,8 @@ namespace dem
                 }
             }
           system_.time += dt_;
+          if (!servo_planes_.empty())
+            servo_predict();
           check_displacements(max_step);
           const auto t1 = clock::now();
           if (4.0 * max_disp2 > skin_ * skin_)
@@ -170,6 +180,8 @@ namespace dem
               if constexpr (Law::rotational)
                 p_.angular_velocity[i] += (half * p_.inverse_inertia[i]) * p_.torque[i];
             }
+          if (!servo_planes_.empty())
+            servo_kick();
           if (dissipative_valid_)
             rebook_dissipation();
           const auto t4 = clock::now();
@@ -589,6 +601,68 @@ namespace dem
     }
 
   private:
+    /**
+     * Pressure-controlled planes (PlaneServo), integrated with the particles' velocity Verlet:
+     *
+     *     v^{n+½} = v^n + (Δt/2M) (p A^n + F^n·n − c v^n)              (first half kick)
+     *     x^{n+1} = x^n + Δt v^{n+½} n                                  (drift, PlaneWall::advance)
+     *     v^{n+1} = [v^{n+½} + (Δt/2M) (p A^{n+1} + F^{n+1}·n)] / (1 + cΔt/2M)   (second)
+     *
+     * (the dashpot −c v taken at v^n and v^{n+1}: the trapezoidal rule; without damping exactly
+     * velocity Verlet, x = ½ a t² for a constant load). During the force evaluation the wall's
+     * velocity is the predictor v^{n+½} + (Δt/2M)(…)^n, as the particles' dashpots use
+     * (v_pred_). The step's state lives in the wall (origin, velocity, force), which the
+     * checkpoint stores; servo_half_ and servo_accel_ hold values within one step only. A step
+     * that starts at t ≥ release_time moves the wall at its release velocity (servo_on_ false).
+     */
+    void servo_kick_drift()
+    {
+      const double half = 0.5 * dt_;
+      for (std::size_t k = 0; k < servo_planes_.size(); ++k)
+        {
+          const unsigned int pl = servo_planes_[k];
+          PlaneWall &w = system_.walls.planes[pl];
+          servo_on_[k] = system_.time < w.servo.release_time;
+          if (!servo_on_[k])
+            {
+              w.velocity = w.servo.release_velocity;
+              continue;
+            }
+          servo_accel_[k] = system_.walls.servo_force(pl) / w.servo.mass;
+          servo_half_[k] = w.velocity.dot(w.normal) + half * servo_accel_[k];
+          w.velocity = servo_half_[k] * w.normal; // PlaneWall::advance drifts with it
+        }
+    }
+
+    /// The predicted v^{n+1} of each servo plane for the coming force evaluation.
+    void servo_predict()
+    {
+      for (std::size_t k = 0; k < servo_planes_.size(); ++k)
+        {
+          PlaneWall &w = system_.walls.planes[servo_planes_[k]];
+          if (servo_on_[k])
+            w.velocity = (servo_half_[k] + 0.5 * dt_ * servo_accel_[k]) * w.normal;
+        }
+    }
+
+    /// The second half kick of the servo planes, with the new load and area.
+    void servo_kick()
+    {
+      const double half = 0.5 * dt_;
+      for (std::size_t k = 0; k < servo_planes_.size(); ++k)
+        {
+          if (!servo_on_[k])
+            continue;
+          const unsigned int pl = servo_planes_[k];
+          PlaneWall &w = system_.walls.planes[pl];
+          const double load =
+            w.servo.pressure * system_.walls.servo_area(pl) + w.force.dot(w.normal);
+          const double v = (servo_half_[k] + half * load / w.servo.mass) /
+                           (1.0 + half * w.servo.damping / w.servo.mass);
+          w.velocity = v * w.normal;
+        }
+    }
+
     /// FNV-1a-64 of a neighbour list's rows and entries.
     static std::uint64_t neighbor_list_hash(const NeighborList &list)
     {
@@ -2494,6 +2568,9 @@ namespace dem
     std::vector<signed char> mesh_history_weight_;           ///< Euler weight of each slot
     std::vector<double> mesh_history_normal_force_;          ///< its last normal force [N]
     std::vector<unsigned char> mesh_history_count_;          ///< [slot·n_meshes + m]
+    std::vector<unsigned int> servo_planes_; ///< indices of the pressure-controlled planes
+    std::vector<double> servo_half_, servo_accel_; ///< per servo plane: v^{n+½}, a^n (one step)
+    std::vector<unsigned char> servo_on_; ///< per servo plane: pressure-controlled in this step
     double max_radius_ = 0.0;
     double min_radius_ = 0.0;
     /// Slots from here on have not been through a force evaluation yet (placed or inserted):

@@ -6,6 +6,7 @@
 #include <dem/contact/interaction_parameters.h>
 #include <dem/core/types.h>
 
+#include <limits>
 #include <string>
 
 namespace dem
@@ -46,6 +47,40 @@ namespace dem
   };
 
   /**
+   * Pressure control of a plane wall (a "servo" wall, as in PFC and LIGGGHTS' servo walls): the
+   * plane is a rigid body of mass M that moves along its own normal n under
+   *
+   *     M dv/dt = p A + F·n − c v,                                         (S1)
+   *
+   * v its normal velocity (positive towards the particles), p the target pressure, A the loaded
+   * area, F the force the particles exert on it (WallCommon::force, so F·n ≤ 0 for repulsive
+   * contacts) and c a viscous damping. At rest the particles' normal load balances p A. The area
+   * is either the constant `area`, or, with all four `area_planes` set, the current cross-section
+   * of a box, A = |(o_a − o_b)·n_a| · |(o_c − o_d)·n_c|, from the origins of two pairs of
+   * opposite planes (a, b), (c, d) (indices into WallSet::planes): a side wall of a biaxial
+   * specimen then holds the stress p while the top wall shortens it. Inactive while mass = 0.
+   * From `release_time` on the servo lets go and the wall moves at the prescribed
+   * `release_velocity` (a biaxial test's top wall: consolidated at p, then strain-controlled).
+   * The stepper integrates (S1) with the particles' velocity Verlet (Stepper); the wall's state
+   * is its origin, WallCommon::velocity (= v n) and WallCommon::force, all in the checkpoint.
+   */
+  struct PlaneServo
+  {
+    double pressure = 0.0; ///< p [Pa], pushing the wall along its normal, towards the particles
+    double mass = 0.0;     ///< M [kg], > 0 to switch the servo on; 0: no servo
+    double damping = 0.0;  ///< c [N s/m], ≥ 0, on the wall's normal velocity
+    double area = 0.0;     ///< A [m²] when area_planes are not set (area_planes[0] < 0)
+    int area_planes[4] = {-1, -1, -1, -1}; ///< planes a, b, c, d of the current cross-section
+    /// Simulated time [s] from which the wall follows `release_velocity` instead of (S1).
+    double release_time = std::numeric_limits<double>::infinity();
+    Vec3 release_velocity = Vec3::Zero(); ///< prescribed velocity after release_time [m/s]
+    /// True when the wall is pressure-controlled.
+    bool active() const { return mass > 0.0; }
+    /// True when the area is the current cross-section of the four area_planes.
+    bool area_from_planes() const { return area_planes[0] >= 0; }
+  };
+
+  /**
    * A plane through `origin` with unit `normal`; particles live on the side the normal points to.
    * Infinite planes push back any sphere whose centre is closer than its radius to the plane,
    * or behind it. A bounded plane is the rectangle origin + s·u + t·v, |s| ≤ half_extent[0],
@@ -59,6 +94,9 @@ namespace dem
     bool bounded = false;
     Vec3 u = Vec3::UnitX(), v = Vec3::UnitY();
     double half_extent[2] = {0.0, 0.0};
+    /// Pressure control (PlaneServo); while active, `velocity` is the servo's state v n and the
+    /// wall takes no prescribed rotation.
+    PlaneServo servo;
 
     /// Infinite plane.
     static PlaneWall infinite(const Vec3 &origin, const Vec3 &normal);
