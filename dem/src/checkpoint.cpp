@@ -187,6 +187,8 @@ namespace dem
               add(key + "Servo/Release velocity", label + "Servo/Release velocity",
                   exact(sv.release_velocity.x()) + ", " + exact(sv.release_velocity.y()) + ", " +
                     exact(sv.release_velocity.z()));
+              add(key + "Servo/Release ramp", label + "Servo/Release ramp",
+                  exact(sv.release_ramp));
             }
         }
       add("cylinder walls", "number of cylinder walls", std::to_string(s.walls.cylinders.size()));

@@ -115,6 +115,7 @@ namespace dem
                            "A > 0 [m^2], or four area planes");
         if (!(servo.release_time >= 0.0)) // +inf: never released
           throw InvalidParameter(ctx + "release time", servo.release_time, "t >= 0 [s]");
+        require_in_range(ctx + "release ramp", servo.release_ramp, 0.0, 1e300, "ramp >= 0 [s]");
         if (!servo.release_velocity.allFinite())
           throw InvalidParameter(ctx + "release velocity", servo.release_velocity.norm(),
                                  "finite [m/s]");

@@ -16,6 +16,7 @@
 
 #include "common/unique_dir.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -241,6 +242,43 @@ TEST(ServoWall, AreaFromFourPlanesFollowsTheShrinkingBox)
   EXPECT_NEAR(s.walls.servo_area(4), 0.1 * (h0 - u * t), 1e-12);
 }
 
+// The release: a servo wall at p = 0 (at rest, touching nothing) released at t_r = 9.5 Δt with a
+// ramp of 100 Δt moves in step k (starting at k Δt) at v (k − 9.5)/100 while that is below 1, and
+// at v after: after 300 steps it has moved Δt v (Σ_{k=10}^{109} (k − 9.5)/100 + 190) = 240 Δt v,
+// to round-off.
+TEST(ServoWall, ReleaseRampsTheVelocityLinearly)
+{
+  dem::System s;
+  const unsigned m = s.add_material({"grain", 1e8, 0.3, 2500.0});
+  s.contact.particle = card(-1e5);
+  s.add_particle(dem::Vec3(0, 0, 1.0), radius, m);
+  auto wall = dem::PlaneWall::infinite(dem::Vec3::Zero(), dem::Vec3::UnitZ());
+  wall.name = "platen";
+  wall.coupling = card(-1e5);
+  wall.servo.mass = 1.0;
+  wall.servo.area = 1.0;
+  const double dt = 1e-5, v = 0.2;
+  wall.servo.release_time = 9.5 * dt; // the step starting at t = 10 Δt is the first released
+  wall.servo.release_ramp = 100 * dt;
+  wall.servo.release_velocity = dem::Vec3(0, 0, v);
+  s.walls.planes.push_back(wall);
+  dem::StepperOptions o;
+  o.time_step = dt;
+  auto stepper = dem::make_stepper(s, o);
+  stepper->step(10);
+  EXPECT_EQ(s.walls.planes[0].origin.z(), 0.0);
+  stepper->step(290);
+  // step k starts at (k)Δt: since = (k − 9.5)Δt, v_k = v (k − 9.5)/100 for k = 10 .. 109
+  double expected = 0.0;
+  for (int k = 10; k < 300; ++k)
+    expected += dt * v * std::min(1.0, (k - 9.5) / 100.0);
+  std::printf("after the ramp: wall at %.15g m (closed form %.15g)\n",
+              s.walls.planes[0].origin.z(), expected);
+  EXPECT_NEAR(s.walls.planes[0].origin.z(), expected, 1e-15);
+  EXPECT_EQ(s.walls.planes[0].velocity, dem::Vec3(0, 0, v));
+  EXPECT_NEAR(expected, 240.0 * dt * v, 1e-15);
+}
+
 // (c) 27 spheres in a box of planes, the top a servo wall at 300 Pa pressing them down, released
 // after 4000 steps to move at 1 cm/s (exactly that speed afterwards): a run of N steps equals k
 // steps, a checkpoint before the release, a fresh scene restored, and N − k steps, to the last
@@ -363,4 +401,5 @@ TEST(ServoWall, BadParametersAreRefused)
           "angular velocity");
   refused([](dem::PlaneWall &w) { w.velocity = dem::Vec3(1, 0, 0); }, "servo velocity");
   refused([](dem::PlaneWall &w) { w.servo.release_time = -1.0; }, "servo release time");
+  refused([](dem::PlaneWall &w) { w.servo.release_ramp = -1.0; }, "servo release ramp");
 }

@@ -625,7 +625,10 @@ namespace dem
           servo_on_[k] = system_.time < w.servo.release_time;
           if (!servo_on_[k])
             {
-              w.velocity = w.servo.release_velocity;
+              const double ramp = w.servo.release_ramp;
+              const double since = system_.time - w.servo.release_time;
+              w.velocity = ramp > since ? (since / ramp) * w.servo.release_velocity
+                                        : w.servo.release_velocity;
               continue;
             }
           servo_accel_[k] = system_.walls.servo_force(pl) / w.servo.mass;

@@ -60,7 +60,9 @@ namespace dem
    * opposite planes (a, b), (c, d) (indices into WallSet::planes): a side wall of a biaxial
    * specimen then holds the stress p while the top wall shortens it. Inactive while mass = 0.
    * From `release_time` on the servo lets go and the wall moves at the prescribed
-   * `release_velocity` (a biaxial test's top wall: consolidated at p, then strain-controlled).
+   * `release_velocity` (a biaxial test's top wall: consolidated at p, then strain-controlled),
+   * reached linearly over `release_ramp`: v = release_velocity · min(1, (t − t_r)/ramp), t the
+   * time at the start of the step.
    * The stepper integrates (S1) with the particles' velocity Verlet (Stepper); the wall's state
    * is its origin, WallCommon::velocity (= v n) and WallCommon::force, all in the checkpoint.
    */
@@ -74,6 +76,9 @@ namespace dem
     /// Simulated time [s] from which the wall follows `release_velocity` instead of (S1).
     double release_time = std::numeric_limits<double>::infinity();
     Vec3 release_velocity = Vec3::Zero(); ///< prescribed velocity after release_time [m/s]
+    /// [s] over which the velocity after the release rises linearly from 0 to release_velocity
+    /// (a loading machine's start: no stress wave from a jump); 0: at once.
+    double release_ramp = 0.0;
     /// True when the wall is pressure-controlled.
     bool active() const { return mass > 0.0; }
     /// True when the area is the current cross-section of the four area_planes.
