@@ -29,4 +29,9 @@ if(DEMFEM_BUILD_TESTS)
            COMMAND demfem run ${PROJECT_SOURCE_DIR}/examples/07_wet_pile/wet_pile_smoke.prm --quiet
                    --output-dir ${CMAKE_CURRENT_BINARY_DIR}/example_07_wet_pile_smoke)
   set_tests_properties(example_07_wet_pile_smoke PROPERTIES TIMEOUT 120 LABELS example)
+  # the biaxial test on 300 spheres to 5 % axial strain (a few seconds; the default is biaxial.prm)
+  add_test(NAME example_22_biaxial_smoke
+           COMMAND demfem biaxial ${PROJECT_SOURCE_DIR}/examples/22_biaxial/biaxial_smoke.prm
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(example_22_biaxial_smoke PROPERTIES TIMEOUT 60 LABELS example)
 endif()

@@ -36,60 +36,6 @@ namespace app
       return b;
     }
 
-    /// The columns of a probe CSV by header name.
-    std::map<std::string, std::vector<double>> read_columns(const fs::path &file)
-    {
-      std::ifstream in(file);
-      if (!in)
-        throw std::runtime_error(file.string() + ": cannot be read (did the run finish?)");
-      std::string line;
-      if (!std::getline(in, line))
-        throw std::runtime_error(file.string() + ": empty");
-      std::vector<std::string> names;
-      {
-        std::istringstream h(line);
-        for (std::string n; std::getline(h, n, ',');)
-          names.push_back(n);
-      }
-      std::map<std::string, std::vector<double>> columns;
-      std::size_t row = 1;
-      while (std::getline(in, line))
-        {
-          ++row;
-          if (line.empty())
-            continue;
-          std::istringstream r(line);
-          std::size_t k = 0;
-          for (std::string v; std::getline(r, v, ','); ++k)
-            {
-              char *end = nullptr;
-              const double x = std::strtod(v.c_str(), &end);
-              if (k >= names.size() || end == v.c_str() || *end != '\0')
-                throw std::runtime_error(file.string() + ":" + std::to_string(row) +
-                                         ": not a row of " + std::to_string(names.size()) +
-                                         " numbers");
-              columns[names[k]].push_back(x);
-            }
-          if (k != names.size())
-            throw std::runtime_error(file.string() + ":" + std::to_string(row) + ": " +
-                                     std::to_string(k) + " values, the header has " +
-                                     std::to_string(names.size()));
-        }
-      for (const std::string &n : names)
-        if (columns[n].empty())
-          throw std::runtime_error(file.string() + ": no rows");
-      return columns;
-    }
-
-    const std::vector<double> &column(const std::map<std::string, std::vector<double>> &c,
-                                      const std::string &name, const fs::path &file)
-    {
-      const auto it = c.find(name);
-      if (it == c.end())
-        throw std::runtime_error(file.string() + ": no column " + name);
-      return it->second;
-    }
-
     /// The bulk box's heights: a quarter and half of the bed the fill settles to at a solid
     /// fraction of 0.6 (its expected height, from the largest sphere's volume: an upper bound).
     std::array<double, 2> bulk_box(const HopperSpec &spec, const double r_max)
@@ -405,21 +351,21 @@ namespace app
                                "material or its bulk probe is missing)");
     const fs::path hf = directory / "hopper.csv", ff = directory / "flow.csv",
                    bf = directory / "bulk.csv";
-    const auto hopper = read_columns(hf);
-    const std::vector<double> &mass = column(hopper, "mass_kg", hf);
-    const std::vector<double> &count = column(hopper, "n_particles", hf);
+    const auto hopper = runs::read_columns(hf);
+    const std::vector<double> &mass = runs::column(hopper, "mass_kg", hf);
+    const std::vector<double> &count = runs::column(hopper, "n_particles", hf);
     r.inventory = mass.front();
     r.remaining = mass.back();
     if (!(count.front() > 0.0) || !(r.inventory > 0.0))
       throw std::runtime_error(hf.string() + ": no particles in the silo at the start");
     // the mass-equivalent diameter: m̄ = ρ π d³ / 6
     r.particle_diameter = std::cbrt(6.0 * (r.inventory / count.front()) / (std::numbers::pi * density));
-    const auto flow = read_columns(ff);
-    const std::vector<double> &t = column(flow, "time", ff);
-    r.discharge = calibration::measure_discharge(t, column(flow, "mass_flow_kg_per_s", ff),
+    const auto flow = runs::read_columns(ff);
+    const std::vector<double> &t = runs::column(flow, "time", ff);
+    r.discharge = calibration::measure_discharge(t, runs::column(flow, "mass_flow_kg_per_s", ff),
                                                  r.inventory, spec.discharge);
     {
-      const std::vector<double> &th = column(hopper, "time", hf);
+      const std::vector<double> &th = runs::column(hopper, "time", hf);
       auto nearest = [&](const double time) {
         return std::size_t(std::min_element(th.begin(), th.end(),
                                             [&](const double a, const double b) {
@@ -431,9 +377,9 @@ namespace app
       if (i1 > i0)
         r.silo_rate = -(mass[i1] - mass[i0]) / (th[i1] - th[i0]);
     }
-    const auto bulk = read_columns(bf);
-    const std::vector<double> &tb = column(bulk, "time", bf);
-    const std::vector<double> &mb = column(bulk, "mass_kg", bf);
+    const auto bulk = runs::read_columns(bf);
+    const std::vector<double> &tb = runs::column(bulk, "time", bf);
+    const std::vector<double> &mb = runs::column(bulk, "mass_kg", bf);
     const double r_max_box = 0.5 * spec.silo_diameter;
     const std::array<double, 2> zb = {bulk_probe->point.z, bulk_probe->end_point.z};
     const double volume = std::numbers::pi * r_max_box * r_max_box * (zb[1] - zb[0]);

@@ -1,6 +1,7 @@
 /// @file
 /// The `demfem` command: a thin dispatcher over the app library.
 
+#include <app/biaxial.h>
 #include <app/calibrate.h>
 #include <app/hopper.h>
 #include <app/input_error.h>
@@ -37,6 +38,8 @@ namespace
       "       demfem calibrate <config.prm>   (sweeps, response surfaces, identified pair)\n"
       "       demfem sweep <config.prm>       (one numerical setting: speed against error)\n"
       "       demfem hopper <config.prm>      (hopper discharge against orifice size, Beverloo fit)\n"
+      "       demfem biaxial <config.prm>     (biaxial test: stress-strain, yield, peak and "
+      "residual friction angle)\n"
       "       demfem --print-parameters\n"
       "       demfem --help\n"
       "exit status: 0 success, 1 bad input or failed output, 2 bad command line, 3 blow-up,\n"
@@ -287,7 +290,8 @@ int dispatch(int argc, char **argv)
         return check(rest);
       if (command == "import")
         return import(rest);
-      if (command == "calibrate" || command == "sweep" || command == "hopper")
+      if (command == "calibrate" || command == "sweep" || command == "hopper" ||
+          command == "biaxial")
         {
           if (rest.size() != 1)
             throw UsageError(command + " needs exactly one configuration file");
@@ -297,6 +301,8 @@ int dispatch(int argc, char **argv)
           const std::filesystem::path exe = ec ? std::filesystem::path(argv[0]) : self;
           if (command == "hopper")
             return app::hopper(rest[0], exe, std::cerr);
+          if (command == "biaxial")
+            return app::biaxial(rest[0], exe, std::cerr);
           return command == "calibrate" ? app::calibrate(rest[0], exe, std::cerr)
                                         : app::sweep(rest[0], exe, std::cerr);
         }

@@ -1107,6 +1107,8 @@ namespace app
               return "time,step,n_particles,mass_kg,momentum_x,momentum_y,momentum_z\n";
             case ProbeSpec::Kind::surface:
               return "time,step,n_particles,mass_kg,force_x,force_y,force_z\n";
+            case ProbeSpec::Kind::wall:
+              return "time,step,x,y,z,vx,vy,vz,force_x,force_y,force_z\n";
           }
         return "\n";
       }
@@ -1241,6 +1243,21 @@ namespace app
                 return "," + std::to_string(count) + "," + number(mass) + "," +
                        number(c.force.x()) + "," + number(c.force.y()) + "," +
                        number(c.force.z());
+              }
+            case ProbeSpec::Kind::wall:
+              {
+                // a plane wall's origin and velocity and the last step's load on it (the
+                // scene builder checked that the name is a plane's)
+                unsigned wall = 0;
+                while (s_.walls.planes[wall].name != q.wall)
+                  ++wall;
+                const dem::PlaneWall &w = s_.walls.planes[wall];
+                std::string row;
+                for (const double v : {w.origin.x(), w.origin.y(), w.origin.z(), w.velocity.x(),
+                                       w.velocity.y(), w.velocity.z(), w.force.x(), w.force.y(),
+                                       w.force.z()})
+                  row += "," + number(v);
+                return row;
               }
             case ProbeSpec::Kind::particles:
               break;

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -186,5 +187,57 @@ namespace app::runs
           }
       }
     return result;
+  }
+  std::map<std::string, std::vector<double>> read_columns(const fs::path &file)
+  {
+    std::ifstream in(file);
+    if (!in)
+      throw std::runtime_error(file.string() + ": cannot be read (did the run finish?)");
+    std::string line;
+    if (!std::getline(in, line))
+      throw std::runtime_error(file.string() + ": empty");
+    std::vector<std::string> names;
+    {
+      std::istringstream h(line);
+      for (std::string n; std::getline(h, n, ',');)
+        names.push_back(n);
+    }
+    std::map<std::string, std::vector<double>> columns;
+    std::size_t row = 1;
+    while (std::getline(in, line))
+      {
+        ++row;
+        if (line.empty())
+          continue;
+        std::istringstream r(line);
+        std::size_t k = 0;
+        for (std::string v; std::getline(r, v, ','); ++k)
+          {
+            char *end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            if (k >= names.size() || end == v.c_str() || *end != '\0')
+              throw std::runtime_error(file.string() + ":" + std::to_string(row) +
+                                       ": not a row of " + std::to_string(names.size()) +
+                                       " numbers");
+            columns[names[k]].push_back(x);
+          }
+        if (k != names.size())
+          throw std::runtime_error(file.string() + ":" + std::to_string(row) + ": " +
+                                   std::to_string(k) + " values, the header has " +
+                                   std::to_string(names.size()));
+      }
+    for (const std::string &n : names)
+      if (columns[n].empty())
+        throw std::runtime_error(file.string() + ": no rows");
+    return columns;
+  }
+
+  const std::vector<double> &column(const std::map<std::string, std::vector<double>> &c,
+                                    const std::string &name, const fs::path &file)
+  {
+    const auto it = c.find(name);
+    if (it == c.end())
+      throw std::runtime_error(file.string() + ": no column " + name);
+    return it->second;
   }
 } // namespace app::runs

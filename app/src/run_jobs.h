@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -51,4 +52,13 @@ namespace app::runs
    */
   int run_jobs(std::vector<Job> &list, const std::filesystem::path &exe, unsigned int jobs,
                const std::string &tool, std::ostream &log);
+
+  /// The columns of a probe CSV by header name. Throws std::runtime_error naming the file (and
+  /// line) when it is missing, empty, or has a malformed row.
+  std::map<std::string, std::vector<double>> read_columns(const std::filesystem::path &file);
+
+  /// The column `name` of `columns` (read from `file`); throws std::runtime_error naming the file
+  /// when there is none.
+  const std::vector<double> &column(const std::map<std::string, std::vector<double>> &columns,
+                                    const std::string &name, const std::filesystem::path &file);
 } // namespace app::runs

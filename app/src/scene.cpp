@@ -112,6 +112,18 @@ namespace app
              d.field(p + ".u", x.u, y.u);
              d.field(p + ".half_extent_u", x.half_extent_u, y.half_extent_u);
              d.field(p + ".half_extent_v", x.half_extent_v, y.half_extent_v);
+             d.field(p + ".servo.pressure", x.servo.pressure, y.servo.pressure);
+             d.field(p + ".servo.mass", x.servo.mass, y.servo.mass);
+             d.field(p + ".servo.damping", x.servo.damping, y.servo.damping);
+             d.field(p + ".servo.area", x.servo.area, y.servo.area);
+             d.list(p + ".servo.area_walls", x.servo.area_walls, y.servo.area_walls,
+                    [&](const std::string &q, const unsigned a, const unsigned b) {
+                      d.field(q, a, b);
+                    });
+             d.field(p + ".servo.release_time", x.servo.release_time, y.servo.release_time);
+             d.field(p + ".servo.release_velocity", x.servo.release_velocity,
+                     y.servo.release_velocity);
+             d.field(p + ".servo.release_ramp", x.servo.release_ramp, y.servo.release_ramp);
            });
     d.list("cylinders", a.cylinders, b.cylinders,
            [&](const std::string &p, const CylinderSpec &x, const CylinderSpec &y) {

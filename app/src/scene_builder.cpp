@@ -334,6 +334,19 @@ namespace app
                                               p.half_extent_v);
               }
             set_common(w, p.common, sec, scene, blame);
+            if (p.servo.mass > 0) // dem::PlaneServo; the scene file checked the entries
+              {
+                w.servo.pressure = p.servo.pressure;
+                w.servo.mass = p.servo.mass;
+                w.servo.damping = p.servo.damping;
+                w.servo.area = p.servo.area;
+                for (std::size_t k = 0; k < p.servo.area_walls.size() && k < 4; ++k)
+                  w.servo.area_planes[k] = int(p.servo.area_walls[k]) - 1;
+                if (p.servo.release_time > 0)
+                  w.servo.release_time = p.servo.release_time;
+                w.servo.release_velocity = eigen(p.servo.release_velocity);
+                w.servo.release_ramp = p.servo.release_ramp;
+              }
             s.walls.planes.push_back(w);
           }
         for (std::size_t i = 0; i < scene.cylinders.size(); ++i)
@@ -382,19 +395,23 @@ namespace app
         for (std::size_t k = 0; k < scene.probes.size(); ++k)
           {
             const ProbeSpec &q = scene.probes[k];
-            if (q.kind != ProbeSpec::Kind::surface)
+            if (q.kind != ProbeSpec::Kind::surface && q.kind != ProbeSpec::Kind::wall)
               continue;
             std::string names;
             bool known = false;
-            for (unsigned w = 0; w < s.walls.n_walls(); ++w)
+            const unsigned n_watched = q.kind == ProbeSpec::Kind::wall
+                                           ? unsigned(s.walls.planes.size())
+                                           : s.walls.n_walls(); // a wall probe: planes only
+            for (unsigned w = 0; w < n_watched; ++w)
               {
                 known = known || s.walls.common(w).name == q.wall;
                 names += (names.empty() ? "" : ", ") + s.walls.common(w).name;
               }
             if (!known)
               throw blame("Probe " + std::to_string(k + 1) + "/Wall", q.wall,
-                          "no wall or structure of this name",
-                          names.empty() ? "this scene has no walls" : names);
+                          q.kind == ProbeSpec::Kind::wall ? "no plane wall of this name"
+                                                          : "no wall or structure of this name",
+                          names.empty() ? "this scene has no such walls" : names);
           }
       }
     catch (const dem::InvalidParameter &e)

@@ -580,6 +580,62 @@ namespace app
       f.push_back(real<P>(
           "", "Half extent v", [](P & p) -> auto & { return p.half_extent_v; }, non_negative, "m",
           "Rectangle: half length along Normal x U (> 0 for a rectangle)"));
+      // pressure control (dem::PlaneServo, eq. S1: M dv/dt = p A + F.n - c v)
+      f.push_back(real<P>(
+          "Servo", "Pressure", [](P & p) -> auto & { return p.servo.pressure; }, non_negative,
+          "Pa",
+          "Target pressure p the wall exerts on the particles along its normal (with Mass > 0)"));
+      f.push_back(real<P>(
+          "Servo", "Mass", [](P & p) -> auto & { return p.servo.mass; }, non_negative, "kg",
+          "Servo mass M: the wall moves along its normal as a rigid body under p A minus the "
+          "particles' normal force, M dv/dt = p A + F.n - c v; 0: no servo"));
+      f.push_back(real<P>(
+          "Servo", "Damping", [](P & p) -> auto & { return p.servo.damping; }, non_negative,
+          "N s/m", "Viscous damping c of the servo on the wall's normal velocity"));
+      f.push_back(real<P>(
+          "Servo", "Area", [](P & p) -> auto & { return p.servo.area; }, non_negative, "m^2",
+          "Constant loaded area A (> 0 unless Area walls are given)"));
+      f.push_back(custom<P>(
+          "Servo", "Area walls",
+          "empty, or four Plane wall numbers a, b, c, d (1-based, comma-separated)",
+          "A from the current cross-section of a box: |(o_a - o_b).n_a| |(o_c - o_d).n_c| of the "
+          "origins of two pairs of opposite plane walls (e.g. a side wall of a biaxial specimen "
+          "under a moving top wall); empty: the constant Area",
+          [](const P &p) {
+            std::string s;
+            for (const auto a : p.servo.area_walls)
+              s += (s.empty() ? "" : ", ") + std::to_string(a);
+            return s;
+          },
+          [](P &p, const std::string &t) -> std::string {
+            p.servo.area_walls.clear();
+            if (trim(t).empty())
+              return {};
+            for (const std::string &part : split(t, ','))
+              {
+                long long a;
+                if (!parse(part, a) || a < 1 || a > INT_MAX)
+                  return "'" + part + "' is not a Plane wall number >= 1";
+                p.servo.area_walls.push_back(static_cast<unsigned int>(a));
+              }
+            if (p.servo.area_walls.size() != 4)
+              return std::to_string(p.servo.area_walls.size()) +
+                     " wall numbers, the cross-section needs four";
+            return {};
+          }));
+      f.push_back(real<P>(
+          "Servo", "Release time", [](P & p) -> auto & { return p.servo.release_time; },
+          non_negative, "s",
+          "From this simulated time on the servo lets go and the wall moves at Release velocity "
+          "(a biaxial test's top wall: consolidated, then strain-controlled); 0: never"));
+      f.push_back(vector<P>(
+          "Servo", "Release velocity", [](P & p) -> auto & { return p.servo.release_velocity; },
+          "m/s", "Prescribed wall velocity after the Release time"));
+      f.push_back(real<P>(
+          "Servo", "Release ramp", [](P & p) -> auto & { return p.servo.release_ramp; },
+          non_negative, "s",
+          "Time over which the wall's velocity rises linearly from 0 to Release velocity (a "
+          "loading machine's start, no stress wave from a jump); 0: at once"));
       return f;
     }
 
@@ -919,21 +975,23 @@ namespace app
                     {"sag", P::Kind::sag},
                     {"mass_flow", P::Kind::mass_flow},
                     {"region", P::Kind::region},
-                    {"surface", P::Kind::surface}},
+                    {"surface", P::Kind::surface},
+                    {"wall", P::Kind::wall}},
                    "particles: the state of particles Ids; displacement: a structure's "
                    "displacement at Point; sag: its deflection along gravity on the line Point to "
                    "End point (mean, largest, smallest); mass_flow: the mass flux through the plane "
                    "(Point, Normal), from the particles in a slab of Thickness; region: count and "
                    "mass of the particles in the box Point to End point; surface: count and mass "
                    "of the particles touching the wall or structure Wall, and the force they "
-                   "put on it"));
+                   "put on it; wall: the origin and velocity of the plane wall Wall and the "
+                   "force the particles put on it"));
       f.push_back(text<P>(
           "", "Structure", [](P & p) -> auto & { return p.structure; },
           "displacement, sag: the Name of the structure"));
       f.push_back(text<P>(
           "", "Wall", [](P & p) -> auto & { return p.wall; },
-          "Kind = surface: the Name of a wall or a structure (a wall without a Name: its "
-          "section's, e.g. Plane wall 1)"));
+          "Kind = surface, wall: the Name of a wall or a structure (a wall without a Name: its "
+          "section's, e.g. Plane wall 1); for Kind = wall, of a plane wall"));
       f.push_back(vector<P>(
           "", "Point", [](P & p) -> auto & { return p.point; }, "m",
           "Kind = displacement, sag, mass_flow, region: where (displacement), the line's start "
@@ -1819,6 +1877,37 @@ namespace app
                   fail(sec + "/U", format(p.u), "parallel to the normal: no edge direction",
                        "a direction not parallel to Normal");
               }
+            const ServoSpec &v = p.servo;
+            const bool servo_set = v.pressure != 0 || v.damping != 0 || v.area != 0 ||
+                                   !v.area_walls.empty() || v.release_time != 0 ||
+                                   !(v.release_velocity == Vector3{}) || v.release_ramp != 0;
+            if (servo_set && !(v.mass > 0))
+              fail(sec + "/Servo/Mass", format(v.mass), "a servo entry is set but no servo mass",
+                   "Mass > 0 [kg] (or no Servo entries)");
+            if (v.mass > 0)
+              {
+                if (v.area_walls.empty() && !(v.area > 0))
+                  fail(sec + "/Servo/Area", format(v.area), "a servo wall needs its area",
+                       "Area > 0 [m^2], or four Area walls");
+                if (!v.area_walls.empty() && v.area != 0)
+                  fail(sec + "/Servo/Area", format(v.area), "given with Area walls",
+                       "Area = 0 when Area walls are given (the area is the cross-section)");
+                for (const unsigned a : v.area_walls)
+                  if (a > s.planes.size())
+                    fail(sec + "/Servo/Area walls", std::to_string(a), "no Plane wall of this number",
+                         "1 <= wall <= " + std::to_string(s.planes.size()));
+                if (!(p.common.angular_velocity == Vector3{}))
+                  fail(sec + "/Angular velocity", format(p.common.angular_velocity),
+                       "a servo wall moves along its normal only", "0, 0, 0 with Servo/Mass > 0");
+                const double n2 =
+                    p.normal.x * p.normal.x + p.normal.y * p.normal.y + p.normal.z * p.normal.z;
+                const Vector3 &u = p.common.velocity;
+                const double un = u.x * p.normal.x + u.y * p.normal.y + u.z * p.normal.z;
+                const double u2 = u.x * u.x + u.y * u.y + u.z * u.z;
+                if (u2 - un * un / n2 > 1e-20 * std::max(1.0, u2))
+                  fail(sec + "/Velocity", format(u), "a servo wall moves along its normal only",
+                       "a velocity along Normal (its initial servo velocity)");
+              }
           }
         for (std::size_t i = 0; i < s.cylinders.size(); ++i)
           check_wall(section("Cylinder wall", i), s.cylinders[i].common);
@@ -1861,6 +1950,9 @@ namespace app
             if (q.kind == K::surface && q.wall.empty())
               fail(sec + "/Wall", "", "a surface probe needs the wall or structure it watches",
                    "the Name of a wall or structure");
+            if (q.kind == K::wall && q.wall.empty())
+              fail(sec + "/Wall", "", "a wall probe needs the plane wall it watches",
+                   "the Name of a plane wall");
             if (q.kind == K::mass_flow && !(q.thickness > 0))
               fail(sec + "/Thickness", format(q.thickness),
                    "a mass flow probe needs a slab to count particles in", "Thickness > 0 [m]");

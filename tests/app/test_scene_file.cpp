@@ -39,7 +39,24 @@ namespace
     floor.normal = {0, 0, 2};
     floor.half_extent_u = 0.5;
     floor.half_extent_v = 0.25;
+    floor.servo.pressure = 1.0 / 3.0;
+    floor.servo.mass = 2.5;
+    floor.servo.damping = 0.75;
+    floor.servo.area = 0.125;
+    floor.servo.release_time = 1.5;
+    floor.servo.release_velocity = {0, 1e-3, -1.0 / 7.0};
+    floor.servo.release_ramp = 0.0625;
     s.planes.push_back(floor);
+    app::PlaneSpec top; // a servo wall whose area is the cross-section of four planes
+    top.common.name = "top";
+    top.common.material = "steel";
+    top.origin = {0, 0, 1};
+    top.normal = {0, 0, -1};
+    top.common.velocity = {0, 0, -0.25};
+    top.servo.pressure = 1e5;
+    top.servo.mass = 0.5;
+    top.servo.area_walls = {1, 2, 1, 2};
+    s.planes.push_back(top);
     app::CylinderSpec drum;
     drum.common.name = "drum";
     drum.common.material = "steel";
@@ -100,6 +117,12 @@ namespace
     sag.end_point = {0.5, 0.2, 0};
     sag.n_points = 9;
     s.probes.push_back(sag);
+    app::ProbeSpec pose;
+    pose.name = "pose";
+    pose.kind = app::ProbeSpec::Kind::wall;
+    pose.wall = "top";
+    pose.every_n_steps = 3;
+    s.probes.push_back(pose);
     app::OutletSpec outlet;
     outlet.name = "chute end";
     outlet.point = {0, 0, -1};
@@ -158,7 +181,7 @@ TEST(SceneFile, CompareNamesTheFirstDifference)
   EXPECT_NE(app::compare(a, b).find("insertions[0].particles[1].radius"), std::string::npos);
   b = a;
   b.planes.clear();
-  EXPECT_EQ(app::compare(a, b), "planes: 1 vs 0 entries");
+  EXPECT_EQ(app::compare(a, b), "planes: 2 vs 0 entries");
 }
 
 TEST(SceneFile, JsonReadsLikePrm)

@@ -137,6 +137,22 @@ namespace app
     bool operator==(const WallCommonSpec &) const = default;
   };
 
+  /// Pressure control of a plane wall (dem::PlaneServo): subsection `Servo` of a `Plane wall N`.
+  struct ServoSpec
+  {
+    double pressure = 0.0; ///< target normal pressure p [Pa], ≥ 0
+    double mass = 0.0;     ///< servo mass M [kg]; 0: no servo (the wall's own motion)
+    double damping = 0.0;  ///< viscous damping c [N s/m], ≥ 0
+    double area = 0.0;     ///< constant loaded area A [m²] (when area_walls is empty)
+    /// The current cross-section from four plane walls a, b, c, d (their 1-based `Plane wall N`
+    /// numbers): A = |(o_a − o_b)·n_a| |(o_c − o_d)·n_c|; empty: the constant `area`.
+    std::vector<unsigned int> area_walls;
+    double release_time = 0.0; ///< [s] from which the wall moves at release_velocity; 0: never
+    Vector3 release_velocity;  ///< prescribed velocity after the release [m/s]
+    double release_ramp = 0.0; ///< [s] over which that velocity is reached linearly; 0: at once
+    bool operator==(const ServoSpec &) const = default;
+  };
+
   /// A plane wall: infinite (`half_extent_u` = `half_extent_v` = 0) or a rectangle.
   struct PlaneSpec
   {
@@ -152,6 +168,7 @@ namespace app
     Vector3 u{1, 0, 0};         ///< rectangle edge direction (made orthogonal to the normal)
     double half_extent_u = 0.0; ///< rectangle half length along u [m], > 0
     double half_extent_v = 0.0; ///< rectangle half length along normal × u [m], > 0
+    ServoSpec servo;            ///< pressure control (off while servo.mass = 0)
     bool operator==(const PlaneSpec &) const = default;
   };
 
@@ -347,7 +364,11 @@ namespace app
    *   estimated from the particles whose centres lie in a slab of `thickness` around it,
    *   (1/h) Σ m v·n [kg/s] (unbiased; average rows over time for a steady rate);
    * - `region`: the count, mass and momentum of the particles whose centres lie in the box
-   *   [`point`, `end_point`].
+   *   [`point`, `end_point`];
+   * - `surface`: the count and mass of the particles touching the wall (or structure) `wall`,
+   *   and the force they put on it;
+   * - `wall`: the pose of the plane wall `wall` — its origin and velocity — and the force the
+   *   particles put on it (a servo wall's motion, a biaxial specimen's size).
    */
   struct ProbeSpec
   {
@@ -358,7 +379,8 @@ namespace app
       sag,
       mass_flow,
       region,
-      surface
+      surface,
+      wall
     };
     std::string name;                ///< file stem; unique
     Kind kind = Kind::particles;
