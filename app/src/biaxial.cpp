@@ -48,11 +48,27 @@ namespace app
       const std::string h = "Biaxial/";
       const std::set<std::string> sections = {"Biaxial"};
       std::set<std::string> known;
-      for (const char *e :
-           {"Output directory", "Jobs", "Scene", "Pressure", "Width", "Depth", "Height",
-            "Particles", "Consolidation time", "Axial strain rate", "Axial strain", "Ramp time",
-            "Servo mass factor", "Servo speed", "Probe interval", "VTU interval", "Seeds",
-            "Elastic strain", "Yield fraction", "Residual share", "Smoothing"})
+      for (const char *e : {"Output directory",
+                            "Jobs",
+                            "Scene",
+                            "Pressure",
+                            "Width",
+                            "Depth",
+                            "Height",
+                            "Particles",
+                            "Consolidation time",
+                            "Axial strain rate",
+                            "Axial strain",
+                            "Ramp time",
+                            "Servo mass factor",
+                            "Servo speed",
+                            "Probe interval",
+                            "VTU interval",
+                            "Seeds",
+                            "Elastic strain",
+                            "Yield fraction",
+                            "Residual share",
+                            "Smoothing"})
         known.insert(h + e);
       const PrmConfig t(file, sections, known);
       const std::string name = file.string();
@@ -60,8 +76,8 @@ namespace app
       cfg.spec.source = name;
       cfg.output = t.text(h + "Output directory", "output/biaxial");
       if (cfg.output.empty())
-        throw InputError(name, t.line(h + "Output directory"), h + "Output directory", "",
-                         "empty", "a directory, relative to the working directory");
+        throw InputError(name, t.line(h + "Output directory"), h + "Output directory", "", "empty",
+                         "a directory, relative to the working directory");
       cfg.jobs = unsigned(t.integer(h + "Jobs", 2, 1, 64, "1 <= Jobs <= 64"));
       cfg.seeds = unsigned(t.integer(h + "Seeds", 1, 1, 100, "1 <= Seeds <= 100"));
       const std::string scene = t.text(h + "Scene", "");
@@ -75,31 +91,32 @@ namespace app
       s.depth = t.number(h + "Depth", 0.02, 1e-6, 1e3, "0 < Depth [m]");
       s.height = t.number(h + "Height", 0.08, 1e-6, 1e3, "0 < Height [m]");
       s.particles =
-        (unsigned long)(t.integer(h + "Particles", 2000, 50, 1e7, "50 <= Particles <= 1e7"));
+          (unsigned long)(t.integer(h + "Particles", 2000, 50, 1e7, "50 <= Particles <= 1e7"));
       s.consolidation_time =
-        t.number(h + "Consolidation time", 0.3, 1e-9, 1e4, "0 < Consolidation time [s]");
+          t.number(h + "Consolidation time", 0.3, 1e-9, 1e4, "0 < Consolidation time [s]");
       s.strain_rate =
-        t.number(h + "Axial strain rate", 0.1, 1e-9, 1e6, "0 < Axial strain rate [1/s]");
+          t.number(h + "Axial strain rate", 0.1, 1e-9, 1e6, "0 < Axial strain rate [1/s]");
       s.axial_strain = t.number(h + "Axial strain", 0.15, 1e-6, 0.5, "0 < Axial strain <= 0.5");
       s.ramp_time = t.number(h + "Ramp time", 0.1, 0.0, 1e4, "0 <= Ramp time [s]");
       s.servo_mass_factor =
-        t.number(h + "Servo mass factor", 0.1, 1e-6, 1e6, "0 < Servo mass factor");
+          t.number(h + "Servo mass factor", 0.1, 1e-6, 1e6, "0 < Servo mass factor");
       s.servo_speed = t.number(h + "Servo speed", 0.0, 0.0, 1e6,
                                "0 <= Servo speed [m/s] (0: 20 x Axial strain rate x Height)");
-      s.probe_interval =
-        (unsigned long)(t.integer(h + "Probe interval", 50, 1, 1e9, "1 <= Probe interval [steps]"));
+      s.probe_interval = (unsigned long)(t.integer(h + "Probe interval", 50, 1, 1e9,
+                                                   "1 <= Probe interval [steps]"));
       s.vtu_interval = t.number(h + "VTU interval", 0.0, 0.0, 1e4, "0 <= VTU interval [s]");
       s.measure.elastic_strain =
-        t.number(h + "Elastic strain", 2e-3, 1e-9, 0.5, "0 < Elastic strain < Axial strain");
+          t.number(h + "Elastic strain", 2e-3, 1e-9, 0.5, "0 < Elastic strain < Axial strain");
       if (!(s.measure.elastic_strain < s.axial_strain))
         throw InputError(name, t.line(h + "Elastic strain"), h + "Elastic strain",
                          format(s.measure.elastic_strain), "not below Axial strain",
                          "0 < Elastic strain < Axial strain = " + format(s.axial_strain));
       s.measure.yield_fraction =
-        t.number(h + "Yield fraction", 0.9, 1e-6, 1.0 - 1e-9, "0 < Yield fraction < 1");
+          t.number(h + "Yield fraction", 0.9, 1e-6, 1.0 - 1e-9, "0 < Yield fraction < 1");
       s.measure.residual_share =
-        t.number(h + "Residual share", 0.2, 1e-6, 1.0, "0 < Residual share <= 1");
-      const double smoothing = t.integer(h + "Smoothing", 5, 1, 1001, "1 <= Smoothing <= 1001, odd");
+          t.number(h + "Residual share", 0.2, 1e-6, 1.0, "0 < Residual share <= 1");
+      const double smoothing =
+          t.integer(h + "Smoothing", 5, 1, 1001, "1 <= Smoothing <= 1001, odd");
       if (int(smoothing) % 2 == 0)
         throw InputError(name, t.line(h + "Smoothing"), h + "Smoothing", format(smoothing),
                          "even: the running mean needs a centre row", "an odd number of rows");
@@ -135,11 +152,11 @@ namespace app
          << "set xlabel 'axial strain [%]'\nset ylabel 'stress ratio sigma1/sigma3'\n";
       const BiaxialRun &first = runs.front();
       const calibration::BiaxialMeasurement &m = first.measurement;
-      gp << "set title 'biaxial test, seed " << seeds.front() << ": peak sigma1/sigma3 = "
-         << format(m.peak_stress_ratio, "%.3f")
+      gp << "set title 'biaxial test, seed " << seeds.front()
+         << ": peak sigma1/sigma3 = " << format(m.peak_stress_ratio, "%.3f")
          << " (phi = " << format(m.peak_friction_angle, "%.1f") << " deg), residual "
-         << format(m.residual_stress_ratio, "%.3f") << " (phi = "
-         << format(m.residual_friction_angle, "%.1f") << " deg)'\n";
+         << format(m.residual_stress_ratio, "%.3f")
+         << " (phi = " << format(m.residual_friction_angle, "%.1f") << " deg)'\n";
       if (std::isfinite(m.yield_strain))
         gp << "set arrow from " << 100.0 * m.yield_strain << ", graph 0 to "
            << 100.0 * m.yield_strain << ", graph 1 nohead dt 2 lc rgb 'gray'\n"
@@ -200,7 +217,7 @@ namespace app
     const double v_top = spec.strain_rate * h_c;
     // the top moves axial_strain H_c: at full speed after the ramp, half of it during the ramp
     s.time.end_time =
-      spec.consolidation_time + 0.5 * spec.ramp_time + spec.axial_strain / spec.strain_rate;
+        spec.consolidation_time + 0.5 * spec.ramp_time + spec.axial_strain / spec.strain_rate;
     if (s.time.n_threads == 0)
       s.time.n_threads = 1; // seeds run as processes of their own
     s.seed = material.seed;
@@ -237,12 +254,12 @@ namespace app
       p.servo.damping = spec.pressure * area0 / speed; // (S1): v = p A0 / c at full imbalance
       p.servo.area_walls = std::move(area_walls);
     };
-    s.planes.push_back(plane("bottom", {0, 0, 0}, {0, 0, 1}));  // 1
-    s.planes.push_back(plane("top", {0, 0, H}, {0, 0, -1}));    // 2
-    s.planes.push_back(plane("front", {0, 0, 0}, {0, 1, 0}));   // 3
-    s.planes.push_back(plane("back", {0, D, 0}, {0, -1, 0}));   // 4
-    s.planes.push_back(plane("left", {0, 0, 0}, {1, 0, 0}));    // 5
-    s.planes.push_back(plane("right", {W, 0, 0}, {-1, 0, 0}));  // 6
+    s.planes.push_back(plane("bottom", {0, 0, 0}, {0, 0, 1})); // 1
+    s.planes.push_back(plane("top", {0, 0, H}, {0, 0, -1}));   // 2
+    s.planes.push_back(plane("front", {0, 0, 0}, {0, 1, 0}));  // 3
+    s.planes.push_back(plane("back", {0, D, 0}, {0, -1, 0}));  // 4
+    s.planes.push_back(plane("left", {0, 0, 0}, {1, 0, 0}));   // 5
+    s.planes.push_back(plane("right", {W, 0, 0}, {-1, 0, 0})); // 6
     servo(s.planes[1], W * D, {5, 6, 3, 4});
     s.planes[1].servo.release_time = spec.consolidation_time;
     s.planes[1].servo.release_velocity = {0, 0, -v_top};
@@ -321,8 +338,8 @@ namespace app
         calibration::BiaxialSample s;
         s.axial_strain = (H0 - H) / H0;
         s.volumetric_strain = 1.0 - (W * H) / (W0 * H0); // D is fixed
-        s.sigma1 = fz[i] / (W * D);                       // the particles push the top up
-        s.sigma3 = 0.5 * (-fl[i] + fr[i]) / (D * H);      // and the side walls outwards
+        s.sigma1 = fz[i] / (W * D);                      // the particles push the top up
+        s.sigma3 = 0.5 * (-fl[i] + fr[i]) / (D * H);     // and the side walls outwards
         r.record.push_back(s);
         r.time.push_back(t[i]);
       }
@@ -337,11 +354,12 @@ namespace app
     r.inertial_number = r.strain_rate * r.particle_diameter * std::sqrt(rho / spec.pressure);
     r.measurement = calibration::measure_biaxial(r.record, spec.measure);
     const double p = spec.pressure;
-    if (std::abs(r.sigma1_at_release / p - 1.0) > 0.05 || std::abs(r.sigma3_at_release / p - 1.0) > 0.05)
+    if (std::abs(r.sigma1_at_release / p - 1.0) > 0.05 ||
+        std::abs(r.sigma3_at_release / p - 1.0) > 0.05)
       r.measurement.warnings.push_back(
-        "at the release sigma1 = " + format(r.sigma1_at_release) + " Pa and sigma3 = " +
-        format(r.sigma3_at_release) + " Pa are not within 5 % of p = " + format(p) +
-        " Pa: the consolidation had not settled (a longer Consolidation time)");
+          "at the release sigma1 = " + format(r.sigma1_at_release) + " Pa and sigma3 = " +
+          format(r.sigma3_at_release) + " Pa are not within 5 % of p = " + format(p) +
+          " Pa: the consolidation had not settled (a longer Consolidation time)");
     if (r.inertial_number > 1e-3)
       r.measurement.warnings.push_back("the inertial number I = " + format(r.inertial_number) +
                                        " is above 1e-3: not quasi-static (a lower Axial strain "
@@ -367,11 +385,11 @@ namespace app
         s.seed = material.seed + k;
         scenes.push_back(s);
         seeds.push_back(s.seed);
-        jobs.push_back(runs::make_job(s, cfg.output / "runs", "biaxial",
-                                      "seed " + std::to_string(s.seed)));
+        jobs.push_back(
+            runs::make_job(s, cfg.output / "runs", "biaxial", "seed " + std::to_string(s.seed)));
       }
     const std::size_t cached =
-      std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
+        std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
     const double h_c = expected_consolidated_height(material, cfg.spec);
     log << "demfem biaxial: " << jobs.size() << " run(s), " << cached << " cached, "
         << jobs.size() - cached << " to run, " << cfg.jobs << " at once; " << cfg.spec.particles
@@ -397,21 +415,20 @@ namespace app
           {
             BiaxialRun r = measure_biaxial_run(jobs[k].directory, scenes[k], cfg.spec);
             const calibration::BiaxialMeasurement &m = r.measurement;
-            log << "  seed " << seeds[k] << ": consolidated to H = "
-                << format(r.height_at_release) << " m, W = " << format(r.width_at_release)
-                << " m, solid fraction " << format(r.solid_fraction, "%.3f") << " (sigma1 "
-                << format(r.sigma1_at_release) << ", sigma3 " << format(r.sigma3_at_release)
-                << " Pa); rate " << format(r.strain_rate) << " /s, I = "
-                << format(r.inertial_number, "%.2g") << "\n"
+            log << "  seed " << seeds[k] << ": consolidated to H = " << format(r.height_at_release)
+                << " m, W = " << format(r.width_at_release) << " m, solid fraction "
+                << format(r.solid_fraction, "%.3f") << " (sigma1 " << format(r.sigma1_at_release)
+                << ", sigma3 " << format(r.sigma3_at_release) << " Pa); rate "
+                << format(r.strain_rate) << " /s, I = " << format(r.inertial_number, "%.2g") << "\n"
                 << "    elastic slope dq/de = " << format(m.elastic_slope) << " Pa; yield at "
-                << format(100 * m.yield_strain, "%.3f") << " % (sigma1/sigma3 = "
-                << format(m.yield_stress_ratio, "%.3f") << "); peak sigma1/sigma3 = "
-                << format(m.peak_stress_ratio, "%.3f") << " at "
-                << format(100 * m.peak_strain, "%.2f") << " % (phi = "
-                << format(m.peak_friction_angle, "%.2f") << " deg); residual "
+                << format(100 * m.yield_strain, "%.3f")
+                << " % (sigma1/sigma3 = " << format(m.yield_stress_ratio, "%.3f")
+                << "); peak sigma1/sigma3 = " << format(m.peak_stress_ratio, "%.3f") << " at "
+                << format(100 * m.peak_strain, "%.2f")
+                << " % (phi = " << format(m.peak_friction_angle, "%.2f") << " deg); residual "
                 << format(m.residual_stress_ratio, "%.3f") << " +- "
-                << format(m.residual_stress_ratio_error, "%.3f") << " (phi = "
-                << format(m.residual_friction_angle, "%.2f") << " deg); eps_v max "
+                << format(m.residual_stress_ratio_error, "%.3f")
+                << " (phi = " << format(m.residual_friction_angle, "%.2f") << " deg); eps_v max "
                 << format(100 * m.max_contraction, "%.3f") << " %, end "
                 << format(100 * m.final_volumetric_strain, "%.3f") << " %, dilatancy angle "
                 << format(m.dilatancy_angle, "%.1f") << " deg; sigma3 within "
@@ -474,9 +491,9 @@ namespace app
     log << "demfem biaxial: over " << measured.size() << " run(s): elastic slope "
         << format(slope.first) << err(slope, "%.3g") << " Pa, yield at "
         << format(100 * yield.first, "%.3f") << err({0, 100 * yield.second}, "%.3f")
-        << " % axial strain, peak sigma1/sigma3 " << format(peak.first, "%.3f")
-        << err(peak, "%.3f") << " (phi = " << format(phi.first, "%.2f") << err(phi, "%.2f")
-        << " deg), residual " << format(residual.first, "%.3f") << err(residual, "%.3f")
+        << " % axial strain, peak sigma1/sigma3 " << format(peak.first, "%.3f") << err(peak, "%.3f")
+        << " (phi = " << format(phi.first, "%.2f") << err(phi, "%.2f") << " deg), residual "
+        << format(residual.first, "%.3f") << err(residual, "%.3f")
         << " (phi = " << format(phi_r.first, "%.2f") << err(phi_r, "%.2f") << " deg)\n";
 
     std::ostringstream md;
@@ -488,8 +505,9 @@ namespace app
        << format(sp.consolidation_time) << " s by servo walls at p = " << format(sp.pressure)
        << " Pa on the sides (x) and the top (front, back and bottom fixed, frictionless unless "
           "the material scene's first wall has friction, no gravity), then compressed by the top "
-          "wall at a constant speed (reached over " << format(sp.ramp_time) << " s) to "
-       << format(100 * sp.axial_strain) << " % axial strain while the side walls hold p. "
+          "wall at a constant speed (reached over "
+       << format(sp.ramp_time) << " s) to " << format(100 * sp.axial_strain)
+       << " % axial strain while the side walls hold p. "
        << "sigma1 = top load / current top area, sigma3 = the side walls' mean load / current "
           "side area; strains from the walls' positions, compression positive. Elastic slope: "
           "the least-squares dq/d(eps_a) of q = sigma1 - sigma3 over the first "

@@ -1253,9 +1253,9 @@ namespace app
                   ++wall;
                 const dem::PlaneWall &w = s_.walls.planes[wall];
                 std::string row;
-                for (const double v : {w.origin.x(), w.origin.y(), w.origin.z(), w.velocity.x(),
-                                       w.velocity.y(), w.velocity.z(), w.force.x(), w.force.y(),
-                                       w.force.z()})
+                for (const double v :
+                     {w.origin.x(), w.origin.y(), w.origin.z(), w.velocity.x(), w.velocity.y(),
+                      w.velocity.z(), w.force.x(), w.force.y(), w.force.z()})
                   row += "," + number(v);
                 return row;
               }

@@ -582,8 +582,7 @@ namespace app
           "Rectangle: half length along Normal x U (> 0 for a rectangle)"));
       // pressure control (dem::PlaneServo, eq. S1: M dv/dt = p A + F.n - c v)
       f.push_back(real<P>(
-          "Servo", "Pressure", [](P & p) -> auto & { return p.servo.pressure; }, non_negative,
-          "Pa",
+          "Servo", "Pressure", [](P & p) -> auto & { return p.servo.pressure; }, non_negative, "Pa",
           "Target pressure p the wall exerts on the particles along its normal (with Mass > 0)"));
       f.push_back(real<P>(
           "Servo", "Mass", [](P & p) -> auto & { return p.servo.mass; }, non_negative, "kg",
@@ -967,24 +966,25 @@ namespace app
       f.push_back(integer<P>(
           "", "Every n steps", [](P & p) -> auto & { return p.every_n_steps; }, 1, INT_MAX,
           "Steps between two rows"));
-      f.insert(f.begin() + 1,
-               choice<P, P::Kind>(
-                   "", "Kind", [](P & p) -> auto & { return p.kind; },
-                   {{"particles", P::Kind::particles},
-                    {"displacement", P::Kind::displacement},
-                    {"sag", P::Kind::sag},
-                    {"mass_flow", P::Kind::mass_flow},
-                    {"region", P::Kind::region},
-                    {"surface", P::Kind::surface},
-                    {"wall", P::Kind::wall}},
-                   "particles: the state of particles Ids; displacement: a structure's "
-                   "displacement at Point; sag: its deflection along gravity on the line Point to "
-                   "End point (mean, largest, smallest); mass_flow: the mass flux through the plane "
-                   "(Point, Normal), from the particles in a slab of Thickness; region: count and "
-                   "mass of the particles in the box Point to End point; surface: count and mass "
-                   "of the particles touching the wall or structure Wall, and the force they "
-                   "put on it; wall: the origin and velocity of the plane wall Wall and the "
-                   "force the particles put on it"));
+      f.insert(
+          f.begin() + 1,
+          choice<P, P::Kind>(
+              "", "Kind", [](P & p) -> auto & { return p.kind; },
+              {{"particles", P::Kind::particles},
+               {"displacement", P::Kind::displacement},
+               {"sag", P::Kind::sag},
+               {"mass_flow", P::Kind::mass_flow},
+               {"region", P::Kind::region},
+               {"surface", P::Kind::surface},
+               {"wall", P::Kind::wall}},
+              "particles: the state of particles Ids; displacement: a structure's "
+              "displacement at Point; sag: its deflection along gravity on the line Point to "
+              "End point (mean, largest, smallest); mass_flow: the mass flux through the plane "
+              "(Point, Normal), from the particles in a slab of Thickness; region: count and "
+              "mass of the particles in the box Point to End point; surface: count and mass "
+              "of the particles touching the wall or structure Wall, and the force they "
+              "put on it; wall: the origin and velocity of the plane wall Wall and the "
+              "force the particles put on it"));
       f.push_back(text<P>(
           "", "Structure", [](P & p) -> auto & { return p.structure; },
           "displacement, sag: the Name of the structure"));
@@ -1894,7 +1894,8 @@ namespace app
                        "Area = 0 when Area walls are given (the area is the cross-section)");
                 for (const unsigned a : v.area_walls)
                   if (a > s.planes.size())
-                    fail(sec + "/Servo/Area walls", std::to_string(a), "no Plane wall of this number",
+                    fail(sec + "/Servo/Area walls", std::to_string(a),
+                         "no Plane wall of this number",
                          "1 <= wall <= " + std::to_string(s.planes.size()));
                 if (!(p.common.angular_velocity == Vector3{}))
                   fail(sec + "/Angular velocity", format(p.common.angular_velocity),

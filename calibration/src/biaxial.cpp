@@ -31,7 +31,10 @@ namespace calibration
       return {my - b * mx, b};
     }
 
-    double degrees(const double rad) { return rad * 180.0 / std::numbers::pi; }
+    double degrees(const double rad)
+    {
+      return rad * 180.0 / std::numbers::pi;
+    }
   } // namespace
 
   double friction_angle(const double stress_ratio)
@@ -64,10 +67,9 @@ namespace calibration
           throw dem::InvalidParameter("biaxial record row " + std::to_string(i) + ": sigma3",
                                       s.sigma3, "> 0 Pa, with finite strains and sigma1");
         if (i > 0 && !(s.axial_strain >= record[i - 1].axial_strain))
-          throw dem::InvalidParameter("biaxial record row " + std::to_string(i) + ": axial strain",
-                                      s.axial_strain,
-                                      ">= the row before's " +
-                                        std::to_string(record[i - 1].axial_strain));
+          throw dem::InvalidParameter(
+              "biaxial record row " + std::to_string(i) + ": axial strain", s.axial_strain,
+              ">= the row before's " + std::to_string(record[i - 1].axial_strain));
       }
     BiaxialMeasurement m;
     const double eps0 = n > 0 ? record[0].axial_strain : 0.0;
@@ -82,7 +84,7 @@ namespace calibration
     if (xe.size() < 3)
       throw dem::InvalidParameter("biaxial elastic strain", settings.elastic_strain,
                                   "a window holding at least 3 rows (it holds " +
-                                    std::to_string(xe.size()) + "; record more often)");
+                                      std::to_string(xe.size()) + "; record more often)");
     const auto [a, b] = fit_line(xe, ye);
     m.elastic_slope = b;
     m.elastic_intercept = a;
@@ -150,7 +152,8 @@ namespace calibration
     for (const double r : ratio)
       ss += (r - mean) * (r - mean);
     m.residual_stress_ratio = mean;
-    m.residual_stress_ratio_error = ratio.size() > 1 ? std::sqrt(ss / double(ratio.size() - 1)) : 0.0;
+    m.residual_stress_ratio_error =
+        ratio.size() > 1 ? std::sqrt(ss / double(ratio.size() - 1)) : 0.0;
     m.residual_friction_angle = friction_angle(mean);
     if (xr.size() >= 2)
       {

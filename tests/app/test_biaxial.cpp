@@ -95,7 +95,8 @@ end
 TEST(ServoScene, SphereUnderServoTopSettlesWhereTheContactCarriesPA)
 {
   const double r = 0.01, m = 2500.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r, K = 1e4;
-  const double c = 2.0 * std::sqrt(m * K / 2.0), period = 2 * std::numbers::pi * std::sqrt(m / (K / 2));
+  const double c = 2.0 * std::sqrt(m * K / 2.0),
+               period = 2 * std::numbers::pi * std::sqrt(m / (K / 2));
   std::ostringstream servo;
   servo.precision(17);
   servo << "  subsection Servo\n    set Pressure = 50\n    set Mass = " << m
@@ -105,7 +106,8 @@ TEST(ServoScene, SphereUnderServoTopSettlesWhereTheContactCarriesPA)
   scene << "set Gravity = 0, 0, 0\nsubsection Time\n  set End time = " << 40 * period
         << "\nend\nsubsection Contact\n  set NORMK = -1e4\n  set NDAMP = 0.5\nend\n"
         << "subsection Material 1\n  set Name = rock\n  set Density = 2500\nend\n"
-        << plane(1, "floor", "0, 0, 0", "0, 0, 1") << plane(2, "top", "0, 0, 0.02", "0, 0, -1", servo.str())
+        << plane(1, "floor", "0, 0, 0", "0, 0, 1")
+        << plane(2, "top", "0, 0, 0.02", "0, 0, -1", servo.str())
         << plane(3, "x-", "-0.1, 0, 0", "1, 0, 0") << plane(4, "x+", "0.1, 0, 0", "-1, 0, 0")
         << plane(5, "y-", "0, -0.05, 0", "0, 1, 0") << plane(6, "y+", "0, 0.05, 0", "0, -1, 0")
         << "subsection Insertion 1\n  set Kind = list\n  set Material = rock\n"
@@ -155,34 +157,39 @@ TEST(ServoScene, BadEntriesAreRefused)
     std::vector<std::string> expected;
   };
   const std::vector<Case> cases = {
-    {"a servo entry without a mass", base + top("    set Pressure = 100\n"),
-     {"Plane wall 2/Servo/Mass = 0: a servo entry is set but no servo mass",
-      "valid: Mass > 0 [kg]"}},
-    {"no area", base + top("    set Pressure = 100\n    set Mass = 1\n"),
-     {"Plane wall 2/Servo/Area = 0: a servo wall needs its area",
-      "valid: Area > 0 [m^2], or four Area walls"}},
-    {"three area walls", base + top("    set Mass = 1\n    set Area walls = 1, 2, 1\n"),
-     {"Plane wall 2/Servo/Area walls", "3 wall numbers, the cross-section needs four"}},
-    {"an area wall that does not exist",
-     base + top("    set Mass = 1\n    set Area walls = 1, 2, 1, 7\n"),
-     {"Plane wall 2/Servo/Area walls = 7: no Plane wall of this number", "1 <= wall <= 2"}},
-    {"area and area walls", base + top("    set Mass = 1\n    set Area = 1\n    set Area walls = 1, 2, 1, 2\n"),
-     {"Plane wall 2/Servo/Area = 1: given with Area walls"}},
-    {"a negative pressure", base + top("    set Mass = 1\n    set Area = 1\n    set Pressure = -5\n"),
-     {"Plane wall 2/Servo/Pressure = -5: out of range"}},
-    {"a rotating servo wall",
-     base + top("    set Mass = 1\n    set Area = 1\n", "  set Angular velocity = 0, 1, 0\n"),
-     {"Plane wall 2/Angular velocity", "a servo wall moves along its normal only"}},
-    {"a servo wall moving sideways",
-     base + top("    set Mass = 1\n    set Area = 1\n", "  set Velocity = 1, 0, 0\n"),
-     {"Plane wall 2/Velocity", "a servo wall moves along its normal only",
-      "a velocity along Normal"}},
-    {"a wall probe without a wall",
-     base + "subsection Probe 1\n  set Name = w\n  set Kind = wall\nend\n",
-     {"Probe 1/Wall", "a wall probe needs the plane wall it watches"}},
-    {"a wall probe of a cylinder",
-     base + "subsection Probe 1\n  set Name = w\n  set Kind = wall\n  set Wall = drum\nend\n",
-     {"Probe 1/Wall = drum: no plane wall of this name", "floor"}},
+      {"a servo entry without a mass",
+       base + top("    set Pressure = 100\n"),
+       {"Plane wall 2/Servo/Mass = 0: a servo entry is set but no servo mass",
+        "valid: Mass > 0 [kg]"}},
+      {"no area",
+       base + top("    set Pressure = 100\n    set Mass = 1\n"),
+       {"Plane wall 2/Servo/Area = 0: a servo wall needs its area",
+        "valid: Area > 0 [m^2], or four Area walls"}},
+      {"three area walls",
+       base + top("    set Mass = 1\n    set Area walls = 1, 2, 1\n"),
+       {"Plane wall 2/Servo/Area walls", "3 wall numbers, the cross-section needs four"}},
+      {"an area wall that does not exist",
+       base + top("    set Mass = 1\n    set Area walls = 1, 2, 1, 7\n"),
+       {"Plane wall 2/Servo/Area walls = 7: no Plane wall of this number", "1 <= wall <= 2"}},
+      {"area and area walls",
+       base + top("    set Mass = 1\n    set Area = 1\n    set Area walls = 1, 2, 1, 2\n"),
+       {"Plane wall 2/Servo/Area = 1: given with Area walls"}},
+      {"a negative pressure",
+       base + top("    set Mass = 1\n    set Area = 1\n    set Pressure = -5\n"),
+       {"Plane wall 2/Servo/Pressure = -5: out of range"}},
+      {"a rotating servo wall",
+       base + top("    set Mass = 1\n    set Area = 1\n", "  set Angular velocity = 0, 1, 0\n"),
+       {"Plane wall 2/Angular velocity", "a servo wall moves along its normal only"}},
+      {"a servo wall moving sideways",
+       base + top("    set Mass = 1\n    set Area = 1\n", "  set Velocity = 1, 0, 0\n"),
+       {"Plane wall 2/Velocity", "a servo wall moves along its normal only",
+        "a velocity along Normal"}},
+      {"a wall probe without a wall",
+       base + "subsection Probe 1\n  set Name = w\n  set Kind = wall\nend\n",
+       {"Probe 1/Wall", "a wall probe needs the plane wall it watches"}},
+      {"a wall probe of a cylinder",
+       base + "subsection Probe 1\n  set Name = w\n  set Kind = wall\n  set Wall = drum\nend\n",
+       {"Probe 1/Wall = drum: no plane wall of this name", "floor"}},
   };
   const demfem_test::UniqueDir dir;
   for (const Case &c : cases)
@@ -200,7 +207,7 @@ TEST(ServoScene, BadEntriesAreRefused)
         {
           for (const std::string &piece : c.expected)
             EXPECT_NE(std::string(e.what()).find(piece), std::string::npos)
-              << "case '" << c.name << "'\n  message: " << e.what() << "\n  expected: " << piece;
+                << "case '" << c.name << "'\n  message: " << e.what() << "\n  expected: " << piece;
           EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
         }
     }
@@ -278,7 +285,8 @@ end
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err.str();
   std::printf("%s", err.str().c_str());
   const auto curve = demfem_test::read_csv(dir / "out" / "biaxial.csv");
-  const auto &s1 = curve.at("sigma1_Pa"), &s3 = curve.at("sigma3_Pa"), &ea = curve.at("axial_strain");
+  const auto &s1 = curve.at("sigma1_Pa"), &s3 = curve.at("sigma3_Pa"),
+             &ea = curve.at("axial_strain");
   ASSERT_GT(s3.size(), 20u);
   double worst = 0.0, peak = 0.0;
   for (std::size_t i = 0; i < s3.size(); ++i)

@@ -19,8 +19,8 @@
 
 namespace
 {
-  constexpr double p = 1e5, E = 5e7, H = 5e6, eps_y = 2e-3, eps_p = 0.03, eps_s = 0.06,
-                   R_r = 2.5, c = 0.5, d = 0.4, step = 1e-5;
+  constexpr double p = 1e5, E = 5e7, H = 5e6, eps_y = 2e-3, eps_p = 0.03, eps_s = 0.06, R_r = 2.5,
+                   c = 0.5, d = 0.4, step = 1e-5;
 
   double deviator(const double e, const double R_p)
   {
@@ -78,8 +78,8 @@ TEST(Biaxial, SyntheticRecordGivesItsSlopeYieldPeakResidualAndDilatancy)
   // the peak is a row of the record
   EXPECT_NEAR(m.peak_stress_ratio, R_p, 1e-12 * R_p);
   EXPECT_NEAR(m.peak_strain, eps_p, 1e-12);
-  EXPECT_NEAR(m.peak_friction_angle,
-              std::asin((R_p - 1) / (R_p + 1)) * 180 / std::numbers::pi, 1e-10);
+  EXPECT_NEAR(m.peak_friction_angle, std::asin((R_p - 1) / (R_p + 1)) * 180 / std::numbers::pi,
+              1e-10);
   EXPECT_NEAR(m.residual_stress_ratio, R_r, 1e-12);
   EXPECT_NEAR(m.residual_stress_ratio_error, 0.0, 1e-12);
   EXPECT_NEAR(m.residual_friction_angle, std::asin(1.5 / 3.5) * 180 / std::numbers::pi, 1e-10);
@@ -118,7 +118,7 @@ TEST(Biaxial, ShortRecordWarnsAndSmoothingTamesNoise)
   s.smoothing = 3;
   const double smooth = calibration::measure_biaxial(noisy, s).peak_stress_ratio;
   std::printf("noisy peak %.5f, smoothed %.5f, true %.5f\n", raw, smooth, R_p);
-  EXPECT_GT(raw, R_p * 1.04);                    // the +5 % spike
+  EXPECT_GT(raw, R_p * 1.04); // the +5 % spike
   // a window centred on a −2.5 % row holds two +5 % rows: (5 + 5 − 2.5)/3 = +2.5 %, half the
   // raw spike (the rows' own slope near the peak moves it by less than 0.1 %)
   EXPECT_NEAR(smooth, R_p * 1.025, 0.002 * R_p);

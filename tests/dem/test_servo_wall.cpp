@@ -209,11 +209,11 @@ TEST(ServoWall, AreaFromFourPlanesFollowsTheShrinkingBox)
     w.coupling = card(-1e5);
     return w;
   };
-  s.walls.planes.push_back(plane(dem::Vec3(0, 0, 0), dem::Vec3::UnitZ(), "bottom"));    // 0
-  s.walls.planes.push_back(plane(dem::Vec3(0, 0, h0), -dem::Vec3::UnitZ(), "top"));     // 1
-  s.walls.planes.push_back(plane(dem::Vec3(0, 0, 0), dem::Vec3::UnitY(), "front"));     // 2
-  s.walls.planes.push_back(plane(dem::Vec3(0, 0.1, 0), -dem::Vec3::UnitY(), "back"));   // 3
-  s.walls.planes.push_back(plane(dem::Vec3(-0.3, 0, 0), dem::Vec3::UnitX(), "side"));   // 4
+  s.walls.planes.push_back(plane(dem::Vec3(0, 0, 0), dem::Vec3::UnitZ(), "bottom"));  // 0
+  s.walls.planes.push_back(plane(dem::Vec3(0, 0, h0), -dem::Vec3::UnitZ(), "top"));   // 1
+  s.walls.planes.push_back(plane(dem::Vec3(0, 0, 0), dem::Vec3::UnitY(), "front"));   // 2
+  s.walls.planes.push_back(plane(dem::Vec3(0, 0.1, 0), -dem::Vec3::UnitY(), "back")); // 3
+  s.walls.planes.push_back(plane(dem::Vec3(-0.3, 0, 0), dem::Vec3::UnitX(), "side")); // 4
   s.walls.planes[1].velocity = dem::Vec3(0, 0, -u);
   s.walls.planes[4].servo.pressure = p;
   s.walls.planes[4].servo.mass = M;
@@ -272,8 +272,8 @@ TEST(ServoWall, ReleaseRampsTheVelocityLinearly)
   double expected = 0.0;
   for (int k = 10; k < 300; ++k)
     expected += dt * v * std::min(1.0, (k - 9.5) / 100.0);
-  std::printf("after the ramp: wall at %.15g m (closed form %.15g)\n",
-              s.walls.planes[0].origin.z(), expected);
+  std::printf("after the ramp: wall at %.15g m (closed form %.15g)\n", s.walls.planes[0].origin.z(),
+              expected);
   EXPECT_NEAR(s.walls.planes[0].origin.z(), expected, 1e-15);
   EXPECT_EQ(s.walls.planes[0].velocity, dem::Vec3(0, 0, v));
   EXPECT_NEAR(expected, 240.0 * dt * v, 1e-15);
@@ -312,9 +312,9 @@ TEST(ServoWall, CheckpointRestartsBitwise)
     for (int k = 0; k < 3; ++k)
       for (int j = 0; j < 3; ++j)
         for (int i = 0; i < 3; ++i)
-          s.add_particle(dem::Vec3(0.006 + 0.009 * i + 0.0005 * k, 0.006 + 0.009 * j,
-                                   0.005 + 0.009 * k),
-                         4e-3 * (0.9 + 0.05 * ((i + j + k) % 3)), m);
+          s.add_particle(
+              dem::Vec3(0.006 + 0.009 * i + 0.0005 * k, 0.006 + 0.009 * j, 0.005 + 0.009 * k),
+              4e-3 * (0.9 + 0.05 * ((i + j + k) % 3)), m);
     dem::StepperOptions o;
     o.time_step_fraction = 0.1;
     o.energy = dem::EnergyTracking::on;
@@ -397,8 +397,7 @@ TEST(ServoWall, BadParametersAreRefused)
   refused([](dem::PlaneWall &w) { w.servo.damping = -1.0; }, "servo damping");
   refused([](dem::PlaneWall &w) { w.servo.area = 0.0; }, "servo area");
   refused([](dem::PlaneWall &w) { w.servo.area_planes[0] = 7; }, "servo area plane");
-  refused([](dem::PlaneWall &w) { w.angular_velocity = dem::Vec3(0, 1, 0); },
-          "angular velocity");
+  refused([](dem::PlaneWall &w) { w.angular_velocity = dem::Vec3(0, 1, 0); }, "angular velocity");
   refused([](dem::PlaneWall &w) { w.velocity = dem::Vec3(1, 0, 0); }, "servo velocity");
   refused([](dem::PlaneWall &w) { w.servo.release_time = -1.0; }, "servo release time");
   refused([](dem::PlaneWall &w) { w.servo.release_ramp = -1.0; }, "servo release ramp");

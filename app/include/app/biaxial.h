@@ -17,7 +17,7 @@
 ///   set Output directory   = output/biaxial # relative to the working directory
 ///   set Jobs               = 2              # runs at once (one per seed)
 ///   set Scene              = material.prm   # relative to this file: the material
-///   set Pressure           = 1000           # p [Pa] on the side walls (and the top, consolidating)
+///   set Pressure           = 1000           # p [Pa] on the sides (and the top, consolidating)
 ///   set Width              = 0.04           # [m], x: the loose box the fill starts in
 ///   set Depth              = 0.02           # [m], y: fixed (plane strain along y)
 ///   set Height             = 0.08           # [m], z
@@ -32,7 +32,7 @@
 ///   set VTU interval       = 0              # [s] snapshots; 0: the last only
 ///   set Seeds              = 1              # replicates (seeds Random seed, +1, ...)
 ///   set Elastic strain     = 0.002          # the window of the initial slope
-///   set Yield fraction     = 0.9            # yield: the secant slope below this x the initial
+///   set Yield fraction     = 0.9            # yield: secant slope below this x the initial
 ///   set Residual share     = 0.2            # the last share of the strain range
 ///   set Smoothing          = 5              # rows of the running mean of sigma1/sigma3
 /// end
@@ -48,10 +48,10 @@
 /// loose fill of solid fraction φ0 consolidates to if it shrinks evenly to φ = 0.6 (the actual
 /// rate is measured and reported), reached linearly over the ramp time (a jump to full speed
 /// sends a stress wave of about ρ c v through the specimen: 20 % of p in examples/22_biaxial).
-/// The run ends when the top has moved Axial strain × H_c. Servo mass M = factor × N ρ 4/3 π r_max³; damping
-/// c = p A0 / speed (the servo moves at most at `speed` under a full imbalance p A0, and a wall
-/// that must follow the specimen at speed v lags by the stress p v / speed). Gravity is off:
-/// an element test (ρ g H would be of the order of p). The fill is a random `fill_box` of
+/// The run ends when the top has moved Axial strain × H_c. Servo mass M = factor × N ρ 4/3 π
+/// r_max³; damping c = p A0 / speed (the servo moves at most at `speed` under a full imbalance p
+/// A0, and a wall that must follow the specimen at speed v lags by the stress p v / speed). Gravity
+/// is off: an element test (ρ g H would be of the order of p). The fill is a random `fill_box` of
 /// `Particles` spheres in the loose box. Probes: `top`, `left`, `right` (Kind = wall: the walls'
 /// origins and loads) and `specimen` (a region probe of all particles: count and mass).
 /// Unless the scene sets them, each run has one thread.
@@ -70,21 +70,21 @@ namespace app
   /// The biaxial template's settings.
   struct BiaxialSpec
   {
-    double pressure = 1e3;           ///< p [Pa], > 0
-    double width = 0.04;             ///< loose box x [m]
-    double depth = 0.02;             ///< y [m], fixed
-    double height = 0.08;            ///< loose box z [m]
-    unsigned long particles = 2000;  ///< spheres of the fill
-    double consolidation_time = 0.3; ///< [s]: the top wall's release
-    double strain_rate = 0.1;        ///< [1/s]
-    double axial_strain = 0.15;      ///< the strain to run to [-]
-    double ramp_time = 0.1;          ///< [s] over which the top reaches its speed
-    double servo_mass_factor = 0.1;  ///< M over the specimen's mass
-    double servo_speed = 0.0;        ///< [m/s]; 0: 20 × strain_rate × height
-    unsigned long probe_interval = 50; ///< steps between rows
-    double vtu_interval = 0.0;       ///< [s]; 0: the run's last snapshot only
+    double pressure = 1e3;                ///< p [Pa], > 0
+    double width = 0.04;                  ///< loose box x [m]
+    double depth = 0.02;                  ///< y [m], fixed
+    double height = 0.08;                 ///< loose box z [m]
+    unsigned long particles = 2000;       ///< spheres of the fill
+    double consolidation_time = 0.3;      ///< [s]: the top wall's release
+    double strain_rate = 0.1;             ///< [1/s]
+    double axial_strain = 0.15;           ///< the strain to run to [-]
+    double ramp_time = 0.1;               ///< [s] over which the top reaches its speed
+    double servo_mass_factor = 0.1;       ///< M over the specimen's mass
+    double servo_speed = 0.0;             ///< [m/s]; 0: 20 × strain_rate × height
+    unsigned long probe_interval = 50;    ///< steps between rows
+    double vtu_interval = 0.0;            ///< [s]; 0: the run's last snapshot only
     calibration::BiaxialSettings measure; ///< how the record is read
-    std::string source = "biaxial";  ///< the configuration file, for messages
+    std::string source = "biaxial";       ///< the configuration file, for messages
   };
 
   /// The consolidated height the template expects, H (φ0/0.6)^{1/3} with φ0 the fill's solid
@@ -107,7 +107,7 @@ namespace app
     std::vector<double> time;                       ///< of each row [s]
     calibration::BiaxialMeasurement measurement;
     double sigma1_at_release = 0.0, sigma3_at_release = 0.0; ///< consolidated state [Pa]
-    double solid_fraction = 0.0;   ///< particle volume over the box volume at the release
+    double solid_fraction = 0.0;    ///< particle volume over the box volume at the release
     double height_at_release = 0.0; ///< H_c [m]
     double width_at_release = 0.0;  ///< W_c [m]
     double strain_rate = 0.0;       ///< the top's speed over H_c [1/s]
@@ -119,9 +119,9 @@ namespace app
    * Reads a finished run of `scene` (made by biaxial_scene()) from its `top`, `left`, `right` and
    * `specimen` probe CSVs in `directory` and measures it: σ1 = F_top / (W D), σ3 the mean of the
    * side walls' loads over D H, ε_a = (H_c − H)/H_c and ε_v = 1 − W H/(W_c H_c) from the last
-   * row before the release (the consolidated state, whose σ1 and σ3 are reported). Throws std::runtime_error naming the file for a missing or
-   * malformed CSV or a run that ended before the release, dem::InvalidParameter from
-   * measure_biaxial().
+   * row before the release (the consolidated state, whose σ1 and σ3 are reported). Throws
+   * std::runtime_error naming the file for a missing or malformed CSV or a run that ended before
+   * the release, dem::InvalidParameter from measure_biaxial().
    */
   BiaxialRun measure_biaxial_run(const std::filesystem::path &directory, const Scene &scene,
                                  const BiaxialSpec &spec);

@@ -38,23 +38,23 @@ namespace calibration
   /// What the record says.
   struct BiaxialMeasurement
   {
-    double elastic_slope = 0.0;   ///< E = dq/dε_a at the start [Pa]
-    double elastic_intercept = 0.0; ///< q of the elastic line at ε_a = 0 [Pa]
-    double yield_strain = 0.0;    ///< ε_a at the onset of yield [-] (NaN: not reached)
-    double yield_stress_ratio = 0.0; ///< σ1/σ3 there
-    double peak_stress_ratio = 0.0;  ///< max of the (smoothed) σ1/σ3
-    double peak_strain = 0.0;        ///< ε_a at the peak
-    double peak_friction_angle = 0.0; ///< φ = asin((σ1 − σ3)/(σ1 + σ3)) at the peak [deg]
+    double elastic_slope = 0.0;         ///< E = dq/dε_a at the start [Pa]
+    double elastic_intercept = 0.0;     ///< q of the elastic line at ε_a = 0 [Pa]
+    double yield_strain = 0.0;          ///< ε_a at the onset of yield [-] (NaN: not reached)
+    double yield_stress_ratio = 0.0;    ///< σ1/σ3 there
+    double peak_stress_ratio = 0.0;     ///< max of the (smoothed) σ1/σ3
+    double peak_strain = 0.0;           ///< ε_a at the peak
+    double peak_friction_angle = 0.0;   ///< φ = asin((σ1 − σ3)/(σ1 + σ3)) at the peak [deg]
     double residual_stress_ratio = 0.0; ///< mean σ1/σ3 over the residual window
     double residual_stress_ratio_error = 0.0; ///< standard deviation over that window
-    double residual_friction_angle = 0.0; ///< φ of the residual ratio [deg]
-    double max_contraction = 0.0;    ///< largest ε_v [-]
-    double final_volumetric_strain = 0.0; ///< ε_v of the last row [-]
+    double residual_friction_angle = 0.0;     ///< φ of the residual ratio [deg]
+    double max_contraction = 0.0;             ///< largest ε_v [-]
+    double final_volumetric_strain = 0.0;     ///< ε_v of the last row [-]
     /// The dilatancy angle ψ = asin(−dε_v/dε_a / (2 − dε_v/dε_a)) (plane strain: ε_v = ε_1 + ε_3)
     /// from the slope of ε_v over the residual window [deg]; > 0 dilates.
     double dilatancy_angle = 0.0;
-    double mean_sigma3 = 0.0; ///< mean confining stress over the record [Pa]
-    double sigma3_spread = 0.0; ///< its largest relative deviation from the mean [-]
+    double mean_sigma3 = 0.0;          ///< mean confining stress over the record [Pa]
+    double sigma3_spread = 0.0;        ///< its largest relative deviation from the mean [-]
     std::vector<std::string> warnings; ///< e.g. the peak at the record's end, no yield found
   };
 
