@@ -87,13 +87,13 @@ namespace app
       cfg.scene = fs::path(scene).is_absolute() ? fs::path(scene) : file.parent_path() / scene;
       BiaxialSpec &s = cfg.spec;
       s.pressure = t.number(h + "Pressure", 1e3, 1e-6, 1e12, "0 < Pressure [Pa]");
-      s.width = t.number(h + "Width", 0.04, 1e-6, 1e3, "0 < Width [m]");
-      s.depth = t.number(h + "Depth", 0.02, 1e-6, 1e3, "0 < Depth [m]");
-      s.height = t.number(h + "Height", 0.08, 1e-6, 1e3, "0 < Height [m]");
+      s.width = t.number(h + "Width", 0.085, 1e-6, 1e3, "0 < Width [m]");
+      s.depth = t.number(h + "Depth", 0.028, 1e-6, 1e3, "0 < Depth [m]");
+      s.height = t.number(h + "Height", 0.19, 1e-6, 1e3, "0 < Height [m]");
       s.particles =
-          (unsigned long)(t.integer(h + "Particles", 2000, 50, 1e7, "50 <= Particles <= 1e7"));
+          (unsigned long)(t.integer(h + "Particles", 4000, 50, 1e7, "50 <= Particles <= 1e7"));
       s.consolidation_time =
-          t.number(h + "Consolidation time", 0.3, 1e-9, 1e4, "0 < Consolidation time [s]");
+          t.number(h + "Consolidation time", 0.8, 1e-9, 1e4, "0 < Consolidation time [s]");
       s.strain_rate =
           t.number(h + "Axial strain rate", 0.1, 1e-9, 1e6, "0 < Axial strain rate [1/s]");
       s.axial_strain = t.number(h + "Axial strain", 0.15, 1e-6, 0.5, "0 < Axial strain <= 0.5");

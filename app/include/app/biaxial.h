@@ -18,11 +18,11 @@
 ///   set Jobs               = 2              # runs at once (one per seed)
 ///   set Scene              = material.prm   # relative to this file: the material
 ///   set Pressure           = 1000           # p [Pa] on the sides (and the top, consolidating)
-///   set Width              = 0.04           # [m], x: the loose box the fill starts in
-///   set Depth              = 0.02           # [m], y: fixed (plane strain along y)
-///   set Height             = 0.08           # [m], z
-///   set Particles          = 2000           # spheres of the fill, >= 50
-///   set Consolidation time = 0.3            # [s]: the top wall is released then
+///   set Width              = 0.085          # [m], x: the loose box the fill starts in
+///   set Depth              = 0.028          # [m], y: fixed (plane strain along y)
+///   set Height             = 0.19           # [m], z
+///   set Particles          = 4000           # spheres of the fill, >= 50
+///   set Consolidation time = 0.8            # [s]: the top wall is released then
 ///   set Axial strain rate  = 0.1            # [1/s], of the consolidated height (estimated)
 ///   set Axial strain       = 0.15           # the strain the test runs to
 ///   set Ramp time          = 0.1            # [s]: the top's speed rises linearly to its value
@@ -71,11 +71,11 @@ namespace app
   struct BiaxialSpec
   {
     double pressure = 1e3;                ///< p [Pa], > 0
-    double width = 0.04;                  ///< loose box x [m]
-    double depth = 0.02;                  ///< y [m], fixed
-    double height = 0.08;                 ///< loose box z [m]
-    unsigned long particles = 2000;       ///< spheres of the fill
-    double consolidation_time = 0.3;      ///< [s]: the top wall's release
+    double width = 0.085;                 ///< loose box x [m]
+    double depth = 0.028;                 ///< y [m], fixed
+    double height = 0.19;                 ///< loose box z [m]
+    unsigned long particles = 4000;       ///< spheres of the fill
+    double consolidation_time = 0.8;      ///< [s]: the top wall's release
     double strain_rate = 0.1;             ///< [1/s]
     double axial_strain = 0.15;           ///< the strain to run to [-]
     double ramp_time = 0.1;               ///< [s] over which the top reaches its speed
