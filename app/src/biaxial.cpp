@@ -27,12 +27,7 @@ namespace app
   {
     namespace fs = std::filesystem;
 
-    std::string format(const double x, const char *f = "%.6g")
-    {
-      char b[48];
-      std::snprintf(b, sizeof b, f, x);
-      return b;
-    }
+    using runs::format;
 
     struct Config
     {
@@ -226,15 +221,7 @@ namespace app
     s.coarse_graining.length = spec.width;
     s.output.vtu_interval = spec.vtu_interval;
 
-    WallCommonSpec common;
-    common.coupling = material.contact.control.particle;
-    if (!material.planes.empty())
-      common = material.planes.front().common;
-    else if (!material.cylinders.empty())
-      common = material.cylinders.front().common;
-    else if (!material.meshes.empty())
-      common = material.meshes.front().common;
-    common.velocity = common.angular_velocity = common.pivot = common.surface_velocity = Vector3{};
+    WallCommonSpec common = runs::template_wall_card(material);
 
     const double W = spec.width, D = spec.depth, H = spec.height;
     const double mass = double(spec.particles) * rho * 4.0 / 3.0 * std::numbers::pi *

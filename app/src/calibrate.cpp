@@ -288,12 +288,7 @@ namespace app
       std::vector<std::string> warnings;
     };
 
-    std::string format(const double x)
-    {
-      char b[32];
-      std::snprintf(b, sizeof b, "%.6g", x);
-      return b;
-    }
+    using runs::format;
 
     /// Measures a finished run from its particle snapshots.
     void measure(const ExperimentSpec &e, const Scene &scene, Run &run)

@@ -29,12 +29,7 @@ namespace app
   {
     namespace fs = std::filesystem;
 
-    std::string format(const double x, const char *f = "%.6g")
-    {
-      char b[48];
-      std::snprintf(b, sizeof b, f, x);
-      return b;
-    }
+    using runs::format;
 
     /// The bulk box's heights: a quarter and half of the bed the fill settles to at a solid
     /// fraction of 0.6 (its expected height, from the largest sphere's volume: an upper bound).
@@ -259,15 +254,7 @@ namespace app
     s.output.vtu_interval = spec.vtu_interval;
 
     // the walls' card: the material scene's first wall's, else its particle card
-    WallCommonSpec common;
-    common.coupling = material.contact.control.particle;
-    if (!material.planes.empty())
-      common = material.planes.front().common;
-    else if (!material.cylinders.empty())
-      common = material.cylinders.front().common;
-    else if (!material.meshes.empty())
-      common = material.meshes.front().common;
-    common.velocity = common.angular_velocity = common.pivot = common.surface_velocity = Vector3{};
+    WallCommonSpec common = runs::template_wall_card(material);
 
     CylinderSpec silo;
     silo.common = common;

@@ -240,4 +240,24 @@ namespace app::runs
       throw std::runtime_error(file.string() + ": no column " + name);
     return it->second;
   }
+  std::string format(const double x, const char *f)
+  {
+    char b[48];
+    std::snprintf(b, sizeof b, f, x);
+    return b;
+  }
+
+  WallCommonSpec template_wall_card(const Scene &material)
+  {
+    WallCommonSpec common;
+    common.coupling = material.contact.control.particle;
+    if (!material.planes.empty())
+      common = material.planes.front().common;
+    else if (!material.cylinders.empty())
+      common = material.cylinders.front().common;
+    else if (!material.meshes.empty())
+      common = material.meshes.front().common;
+    common.velocity = common.angular_velocity = common.pivot = common.surface_velocity = Vector3{};
+    return common;
+  }
 } // namespace app::runs

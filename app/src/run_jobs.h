@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// What `demfem calibrate` and `demfem sweep` share (internal to app/): a scene turned into a
-/// run in a cache folder named by a hash of its text, and the runs started as `demfem run`
-/// processes of their own, several at once, timed by their CPU time.
+/// What `demfem calibrate`, `sweep`, `hopper` and `biaxial` share (internal to app/): a scene
+/// turned into a run in a cache folder named by a hash of its text, the runs started as `demfem
+/// run` processes of their own, several at once, timed by their CPU time, and what their reports
+/// and templates read and print.
 
 #include <app/scene.h>
 
@@ -61,4 +62,11 @@ namespace app::runs
   /// when there is none.
   const std::vector<double> &column(const std::map<std::string, std::vector<double>> &columns,
                                     const std::string &name, const std::filesystem::path &file);
+
+  /// `x` printed with the printf format `f` (the reports' numbers).
+  std::string format(double x, const char *f = "%.6g");
+
+  /// The walls' card of a virtual experiment's template: that of the material scene's first
+  /// wall (plane, cylinder or mesh), else its particle card; with no motion of its own.
+  WallCommonSpec template_wall_card(const Scene &material);
 } // namespace app::runs

@@ -52,12 +52,7 @@ namespace app
         s.coarse_graining.scale_factor = v;
     }
 
-    std::string format(const double x)
-    {
-      char b[32];
-      std::snprintf(b, sizeof b, "%.6g", x);
-      return b;
-    }
+    using runs::format;
 
     /// The time column and the chosen column of a run's CSV.
     struct Series

@@ -71,14 +71,12 @@ namespace
     return {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
   }
 
-  /// Adds `cell` with dofs first_dof + [component][lexicographic node] to the kernel.
-  void add(HexElasticKernel &kernel, const AffineCell &cell, const unsigned int first_dof,
+  /// Adds `cell` with the given dofs ([component][lexicographic node]) to the kernel: its J⁻¹
+  /// and JxW at the kernel's Gauss points.
+  void add(HexElasticKernel &kernel, const AffineCell &cell, const std::vector<unsigned int> &dofs,
            const HexCellMaterial &material)
   {
-    const int n = int(kernel.degree()) + 1, nodes = n * n * n;
-    std::vector<unsigned int> dofs(3 * nodes);
-    for (int i = 0; i < 3 * nodes; ++i)
-      dofs[i] = first_dof + i;
+    const int n = int(kernel.degree()) + 1;
     const Mat3 inv = cell.inverse();
     const std::vector<double> w = gauss_weights(n);
     std::vector<double> inverse_jacobians, jxw;
@@ -92,6 +90,16 @@ namespace
             jxw.push_back(cell.det() * w[i] * w[j] * w[k]);
           }
     kernel.add_cell(dofs.data(), inverse_jacobians.data(), jxw.data(), material);
+  }
+
+  /// Adds `cell` with the dofs first_dof, first_dof + 1, ... of its own.
+  void add(HexElasticKernel &kernel, const AffineCell &cell, const unsigned int first_dof,
+           const HexCellMaterial &material)
+  {
+    std::vector<unsigned int> dofs(3 * kernel.nodes_per_cell());
+    for (unsigned int i = 0; i < dofs.size(); ++i)
+      dofs[i] = first_dof + i;
+    add(kernel, cell, dofs, material);
   }
 
   /// The nodal values of a field at the cell's nodes, [component][lexicographic node].
@@ -379,7 +387,6 @@ namespace
     void add_to(HexElasticKernel &kernel, const HexCellMaterial &m) const
     {
       const int n = int(degree) + 1, nodes = n * n * n;
-      const std::vector<double> w = gauss_weights(n);
       for (unsigned int c = 0; c < nz; ++c)
         for (unsigned int b = 0; b < ny; ++b)
           for (unsigned int a = 0; a < nx; ++a)
@@ -391,19 +398,7 @@ namespace
                     for (unsigned int comp = 0; comp < 3; ++comp)
                       dofs[comp * nodes + (k * n + j) * n + i] =
                         comp * n_nodes() + node(a * degree + i, b * degree + j, c * degree + k);
-              const AffineCell shape = cell(a, b, c);
-              const Mat3 inv = shape.inverse();
-              std::vector<double> inverse_jacobians, jxw;
-              for (int k = 0; k < n; ++k)
-                for (int j = 0; j < n; ++j)
-                  for (int i = 0; i < n; ++i)
-                    {
-                      for (int e = 0; e < 3; ++e)
-                        for (int d = 0; d < 3; ++d)
-                          inverse_jacobians.push_back(inv[e][d]);
-                      jxw.push_back(shape.det() * w[i] * w[j] * w[k]);
-                    }
-              kernel.add_cell(dofs.data(), inverse_jacobians.data(), jxw.data(), m);
+              add(kernel, cell(a, b, c), dofs, m);
             }
     }
     /// The nodal values of a field, [component][node].
