@@ -391,11 +391,7 @@ namespace app
   int hopper(const fs::path &config_file, const fs::path &exe, std::ostream &log)
   {
     const Config cfg = read_config(config_file);
-    Scene material = read_scene_file(cfg.scene);
-    runs::absolutize_files(material, cfg.scene);
-    if (material.insertions.empty())
-      throw InputError(cfg.scene.string(), 0, "Insertion 1", "", "no insertion",
-                       "a scene whose first insertion gives the material and size distribution");
+    Scene material = runs::read_material_scene(cfg.scene);
     double density = 0.0;
     for (const MaterialSpec &m : material.materials)
       if (m.name == material.insertions.front().material)

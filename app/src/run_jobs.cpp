@@ -1,5 +1,6 @@
 #include "run_jobs.h"
 
+#include <app/input_error.h>
 #include <app/output.h>
 #include <app/scene_file.h>
 
@@ -245,6 +246,16 @@ namespace app::runs
     char b[48];
     std::snprintf(b, sizeof b, f, x);
     return b;
+  }
+
+  Scene read_material_scene(const std::filesystem::path &file)
+  {
+    Scene material = read_scene_file(file);
+    absolutize_files(material, file);
+    if (material.insertions.empty())
+      throw InputError(file.string(), 0, "Insertion 1", "", "no insertion",
+                       "a scene whose first insertion gives the material and size distribution");
+    return material;
   }
 
   WallCommonSpec template_wall_card(const Scene &material)

@@ -66,6 +66,11 @@ namespace app::runs
   /// `x` printed with the printf format `f` (the reports' numbers).
   std::string format(double x, const char *f = "%.6g");
 
+  /// The material scene of a virtual experiment's template (its cards, and the material and
+  /// size distribution of its first insertion), its file names made absolute; throws
+  /// InputError when it has no insertion.
+  Scene read_material_scene(const std::filesystem::path &file);
+
   /// The walls' card of a virtual experiment's template: that of the material scene's first
   /// wall (plane, cylinder or mesh), else its particle card; with no motion of its own.
   WallCommonSpec template_wall_card(const Scene &material);
