@@ -787,11 +787,13 @@ namespace fem_plugin
           hex_kernel.add_cell(local.data(), inverse_jacobians.data(), jxw.data(), law);
         }
     hex_kernel.finalize();
-    // All cores for a rank with enough cells (a thread team costs a few µs per colour), as asked
-    // otherwise; the forces are the same bits for any count.
+    // Automatic: all cores for a lone rank with enough cells (a thread team costs a few µs per
+    // colour), one thread per rank on several ranks (the ranks share the cores); as asked
+    // otherwise. The forces are the same bits for any count.
     constexpr std::size_t min_parallel_cells = 128;
     hex_kernel_threads = prm.threads > 0 ? prm.threads
-                         : hex_kernel.n_cells() >= min_parallel_cells
+                         : Utilities::MPI::n_mpi_processes(mpi_communicator) == 1 &&
+                             hex_kernel.n_cells() >= min_parallel_cells
                            ? static_cast<unsigned int>(omp_get_max_threads())
                            : 1u;
   }

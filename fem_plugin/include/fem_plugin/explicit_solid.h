@@ -238,8 +238,9 @@ namespace fem_plugin
     /// Step of step() as a fraction of the stable step, 0 < f ≤ 1 (advance(dt) takes the dt given).
     double time_step_fraction = 0.9;
     StiffnessOperator stiffness_operator = StiffnessOperator::automatic;
-    /// Threads of the batched internal force (OpenMP); 0: all cores when a rank owns at least
-    /// 128 cells, else one. The forces do not depend on it, bit for bit.
+    /// Threads of the batched internal force (OpenMP); 0: all cores when a lone rank owns at
+    /// least 128 cells, else one (on several ranks, one per rank). The forces do not depend on
+    /// it, bit for bit.
     unsigned int threads = 0;
     /// Selective mass scaling of the motion through the thickness of a thin structure; off by
     /// default. See ThicknessMassScaling.
