@@ -29,12 +29,8 @@ namespace app
 
     using runs::format;
 
-    struct Config
+    struct Config : runs::ExperimentHead
     {
-      fs::path output = "output/biaxial";
-      unsigned int jobs = 2;
-      unsigned int seeds = 1;
-      fs::path scene;
       BiaxialSpec spec;
     };
 
@@ -42,44 +38,18 @@ namespace app
     {
       const std::string h = "Biaxial/";
       const std::set<std::string> sections = {"Biaxial"};
-      std::set<std::string> known;
-      for (const char *e : {"Output directory",
-                            "Jobs",
-                            "Scene",
-                            "Pressure",
-                            "Width",
-                            "Depth",
-                            "Height",
-                            "Particles",
-                            "Consolidation time",
-                            "Axial strain rate",
-                            "Axial strain",
-                            "Ramp time",
-                            "Servo mass factor",
-                            "Servo speed",
-                            "Probe interval",
-                            "VTU interval",
-                            "Seeds",
-                            "Elastic strain",
-                            "Yield fraction",
-                            "Residual share",
-                            "Smoothing"})
-        known.insert(h + e);
-      const PrmConfig t(file, sections, known);
+      const PrmConfig t(file, sections,
+                        runs::experiment_entries(
+                          "Biaxial", {"Pressure", "Width", "Depth", "Height", "Particles",
+                                      "Consolidation time", "Axial strain rate", "Axial strain",
+                                      "Ramp time", "Servo mass factor", "Servo speed",
+                                      "Probe interval", "VTU interval", "Elastic strain",
+                                      "Yield fraction", "Residual share", "Smoothing"}));
       const std::string name = file.string();
       Config cfg;
+      static_cast<runs::ExperimentHead &>(cfg) =
+        runs::read_experiment_head(t, "Biaxial", "output/biaxial");
       cfg.spec.source = name;
-      cfg.output = t.text(h + "Output directory", "output/biaxial");
-      if (cfg.output.empty())
-        throw InputError(name, t.line(h + "Output directory"), h + "Output directory", "", "empty",
-                         "a directory, relative to the working directory");
-      cfg.jobs = unsigned(t.integer(h + "Jobs", 2, 1, 64, "1 <= Jobs <= 64"));
-      cfg.seeds = unsigned(t.integer(h + "Seeds", 1, 1, 100, "1 <= Seeds <= 100"));
-      const std::string scene = t.text(h + "Scene", "");
-      if (scene.empty())
-        throw InputError(name, t.line(h + "Scene"), h + "Scene", "", "not set",
-                         "a scene file (.prm or .json) with the material, relative to this file");
-      cfg.scene = fs::path(scene).is_absolute() ? fs::path(scene) : file.parent_path() / scene;
       BiaxialSpec &s = cfg.spec;
       s.pressure = t.number(h + "Pressure", 1e3, 1e-6, 1e12, "0 < Pressure [Pa]");
       s.width = t.number(h + "Width", 0.085, 1e-6, 1e3, "0 < Width [m]");

@@ -41,12 +41,8 @@ namespace app
       return {0.25 * bed, 0.5 * bed};
     }
 
-    struct Config
+    struct Config : runs::ExperimentHead // seeds: replicates per orifice
     {
-      fs::path output = "output/hopper";
-      unsigned int jobs = 2;
-      unsigned int seeds = 1; ///< replicates per orifice, seeds Random seed, +1, ...
-      fs::path scene;
       HopperSpec spec;
       std::map<std::string, std::size_t> lines; ///< of the entries hopper_scene() may refuse
     };
@@ -55,29 +51,18 @@ namespace app
     {
       const std::string h = "Hopper/";
       const std::set<std::string> sections = {"Hopper"};
-      std::set<std::string> known;
-      for (const char *e : {"Output directory", "Jobs", "Scene", "Orifice diameters",
-                            "Silo diameter", "Particles", "Fill height", "End time",
-                            "Probe interval", "VTU interval", "Seeds", "Start time", "Start fraction", "End fraction",
-                            "Blocks"})
-        known.insert(h + e);
-      const PrmConfig t(file, sections, known);
+      const PrmConfig t(file, sections,
+                        runs::experiment_entries(
+                          "Hopper", {"Orifice diameters", "Silo diameter", "Particles",
+                                     "Fill height", "End time", "Probe interval", "VTU interval",
+                                     "Start time", "Start fraction", "End fraction", "Blocks"}));
       const std::string name = file.string();
       Config cfg;
+      static_cast<runs::ExperimentHead &>(cfg) =
+        runs::read_experiment_head(t, "Hopper", "output/hopper");
       cfg.spec.source = name;
-      cfg.output = t.text(h + "Output directory", "output/hopper");
-      if (cfg.output.empty())
-        throw InputError(name, t.line(h + "Output directory"), h + "Output directory", "",
-                         "empty", "a directory, relative to the working directory");
-      cfg.jobs = unsigned(t.integer(h + "Jobs", 2, 1, 64, "1 <= Jobs <= 64"));
-      cfg.seeds = unsigned(t.integer(h + "Seeds", 1, 1, 100, "1 <= Seeds <= 100"));
-      const std::string scene = t.text(h + "Scene", "");
-      if (scene.empty())
-        throw InputError(name, t.line(h + "Scene"), h + "Scene", "", "not set",
-                         "a scene file (.prm or .json) with the material, relative to this file");
       for (const char *e : {"Scene", "Silo diameter", "Fill height"})
         cfg.lines[h + e] = t.line(h + e);
-      cfg.scene = fs::path(scene).is_absolute() ? fs::path(scene) : file.parent_path() / scene;
       HopperSpec &s = cfg.spec;
       if (t.text(h + "Orifice diameters").empty())
         throw InputError(name, t.line(h + "Orifice diameters"), h + "Orifice diameters", "",

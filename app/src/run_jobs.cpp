@@ -2,6 +2,7 @@
 
 #include <app/input_error.h>
 #include <app/output.h>
+#include <app/prm_text.h>
 #include <app/scene_file.h>
 
 #include <fcntl.h>
@@ -270,5 +271,38 @@ namespace app::runs
       common = material.meshes.front().common;
     common.velocity = common.angular_velocity = common.pivot = common.surface_velocity = Vector3{};
     return common;
+  }
+
+  std::set<std::string> experiment_entries(const std::string &section,
+                                           std::initializer_list<const char *> own)
+  {
+    std::set<std::string> known;
+    for (const char *e : {"Output directory", "Jobs", "Seeds", "Scene"})
+      known.insert(section + "/" + e);
+    for (const char *e : own)
+      known.insert(section + "/" + e);
+    return known;
+  }
+
+  ExperimentHead read_experiment_head(const PrmConfig &t, const std::string &section,
+                                      const std::string &default_output)
+  {
+    const std::string h = section + "/";
+    const std::string &name = t.file();
+    ExperimentHead head;
+    head.output = t.text(h + "Output directory", default_output);
+    if (head.output.empty())
+      throw InputError(name, t.line(h + "Output directory"), h + "Output directory", "", "empty",
+                       "a directory, relative to the working directory");
+    head.jobs = unsigned(t.integer(h + "Jobs", 2, 1, 64, "1 <= Jobs <= 64"));
+    head.seeds = unsigned(t.integer(h + "Seeds", 1, 1, 100, "1 <= Seeds <= 100"));
+    const std::string scene = t.text(h + "Scene", "");
+    if (scene.empty())
+      throw InputError(name, t.line(h + "Scene"), h + "Scene", "", "not set",
+                       "a scene file (.prm or .json) with the material, relative to this file");
+    const std::filesystem::path file(name);
+    head.scene = std::filesystem::path(scene).is_absolute() ? std::filesystem::path(scene)
+                                                            : file.parent_path() / scene;
+    return head;
   }
 } // namespace app::runs

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// What `demfem calibrate`, `sweep`, `hopper` and `biaxial` share (internal to app/): a scene
+/// What `demfem calibrate`, `sweep`, `hopper`, `biaxial` and `shear` share (internal to app/): a scene
 /// turned into a run in a cache folder named by a hash of its text, the runs started as `demfem
 /// run` processes of their own, several at once, timed by their CPU time, and what their reports
 /// and templates read and print.
@@ -9,9 +9,16 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <initializer_list>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
+
+namespace app
+{
+  class PrmConfig;
+}
 
 namespace app::runs
 {
@@ -74,4 +81,24 @@ namespace app::runs
   /// The walls' card of a virtual experiment's template: that of the material scene's first
   /// wall (plane, cylinder or mesh), else its particle card; with no motion of its own.
   WallCommonSpec template_wall_card(const Scene &material);
+
+  /// The entries a virtual experiment's configuration section opens with (`demfem hopper`,
+  /// `biaxial`, `shear`): where its reports go, how many runs at once, replicates, and the
+  /// material scene.
+  struct ExperimentHead
+  {
+    std::filesystem::path output;   ///< `Output directory`, relative to the working directory
+    unsigned int jobs = 2;          ///< `Jobs`: runs at once, 1–64
+    unsigned int seeds = 1;         ///< `Seeds`: replicates per point, seeds Random seed, +1, …
+    std::filesystem::path scene;    ///< `Scene`: the material scene, from the config's folder
+  };
+
+  /// "Section/Entry" of the head's entries and of `own`: the known entries of a PrmConfig.
+  std::set<std::string> experiment_entries(const std::string &section,
+                                           std::initializer_list<const char *> own);
+
+  /// Reads and checks the head of `section` (InputError naming file, line, entry and range: an
+  /// empty `Output directory`, `Jobs` or `Seeds` out of range, no `Scene`).
+  ExperimentHead read_experiment_head(const PrmConfig &config, const std::string &section,
+                                      const std::string &default_output);
 } // namespace app::runs
