@@ -334,7 +334,8 @@ namespace app
                                               p.half_extent_v);
               }
             set_common(w, p.common, sec, scene, blame);
-            if (p.servo.mass > 0) // dem::PlaneServo; the scene file checked the entries
+            // dem::PlaneServo, or a wall held until its release; the scene file checked them
+            if (p.servo.mass > 0 || p.servo.release_time > 0)
               {
                 w.servo.pressure = p.servo.pressure;
                 w.servo.mass = p.servo.mass;

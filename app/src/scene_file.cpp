@@ -626,7 +626,9 @@ namespace app
           "Servo", "Release time", [](P & p) -> auto & { return p.servo.release_time; },
           non_negative, "s",
           "From this simulated time on the servo lets go and the wall moves at Release velocity "
-          "(a biaxial test's top wall: consolidated, then strain-controlled); 0: never"));
+          "(a biaxial test's top wall: consolidated, then strain-controlled); 0: never. With "
+          "Mass = 0 the wall is held still until then, without pressure control (a shear box's "
+          "moving half)"));
       f.push_back(vector<P>(
           "Servo", "Release velocity", [](P & p) -> auto & { return p.servo.release_velocity; },
           "m/s", "Prescribed wall velocity after the Release time"));
@@ -1888,12 +1890,24 @@ namespace app
                        "a direction not parallel to Normal");
               }
             const ServoSpec &v = p.servo;
-            const bool servo_set = v.pressure != 0 || v.damping != 0 || v.area != 0 ||
-                                   !v.area_walls.empty() || v.release_time != 0 ||
-                                   !(v.release_velocity == Vector3{}) || v.release_ramp != 0;
-            if (servo_set && !(v.mass > 0))
+            const bool control_set = v.pressure != 0 || v.damping != 0 || v.area != 0 ||
+                                     !v.area_walls.empty();
+            const bool release_set = v.release_time != 0 ||
+                                     !(v.release_velocity == Vector3{}) || v.release_ramp != 0;
+            if (control_set && !(v.mass > 0))
               fail(sec + "/Servo/Mass", format(v.mass), "a servo entry is set but no servo mass",
-                   "Mass > 0 [kg] (or no Servo entries)");
+                   "Mass > 0 [kg] (or only the Release entries: a wall held until its release)");
+            if (release_set && !(v.mass > 0)) // held still until the release (dem::PlaneServo)
+              {
+                if (!(v.release_time > 0))
+                  fail(sec + "/Servo/Release time", format(v.release_time),
+                       "a wall held until its release needs the release time",
+                       "Release time > 0 [s] (with Mass = 0: held still until then)");
+                if (!(p.common.velocity == Vector3{}) || !(p.common.angular_velocity == Vector3{}))
+                  fail(sec + "/Velocity", format(p.common.velocity),
+                       "a wall held until its release rests until then",
+                       "0, 0, 0 and no Angular velocity (its motion is Servo/Release velocity)");
+              }
             if (v.mass > 0)
               {
                 if (v.area_walls.empty() && !(v.area > 0))

@@ -171,7 +171,7 @@ namespace dem
           add(key + "Bounded", label + "Bounded", w.bounded ? "true" : "false");
           add(key + "Half extents", label + "Half extents",
               exact(w.half_extent[0]) + ", " + exact(w.half_extent[1]));
-          if (w.servo.active()) // only then: the fingerprints of other scenes stay as they were
+          if (w.servo.scheduled()) // only then: the fingerprints of other scenes stay as they were
             {
               const PlaneServo &sv = w.servo;
               add(key + "Servo/Pressure", label + "Servo/Pressure", exact(sv.pressure));

@@ -104,7 +104,22 @@ namespace dem
         require_in_range("wall '" + name + "': half extent b", half_extent[1], 1e-300, 1e300,
                          "b > 0 [m]");
       }
-    if (servo.mass != 0.0 || servo.pressure != 0.0 || servo.damping != 0.0 || servo.area != 0.0)
+    if (servo.held_until_release() && servo.pressure == 0.0 && servo.damping == 0.0 &&
+        servo.area == 0.0 && !servo.area_from_planes())
+      {
+        const std::string ctx = "wall '" + name + "': held until its release, ";
+        if (!(servo.release_time >= 0.0))
+          throw InvalidParameter(ctx + "release time", servo.release_time, "t >= 0 [s]");
+        require_in_range(ctx + "release ramp", servo.release_ramp, 0.0, 1e300, "ramp >= 0 [s]");
+        if (!servo.release_velocity.allFinite())
+          throw InvalidParameter(ctx + "release velocity", servo.release_velocity.norm(),
+                                 "finite [m/s]");
+        if (!angular_velocity.isZero(0.0) || !velocity.isZero(0.0))
+          throw InvalidParameter(ctx + "with a velocity of its own",
+                                 "a held wall rests until its release (velocity 0)");
+      }
+    else if (servo.mass != 0.0 || servo.pressure != 0.0 || servo.damping != 0.0 ||
+             servo.area != 0.0)
       {
         const std::string ctx = "wall '" + name + "': servo ";
         require_in_range(ctx + "mass", servo.mass, 1e-300, 1e300, "M > 0 [kg] (0: no servo)");

@@ -279,6 +279,48 @@ TEST(ServoWall, ReleaseRampsTheVelocityLinearly)
   EXPECT_NEAR(expected, 240.0 * dt * v, 1e-15);
 }
 
+// A wall held until its release (mass 0, PlaneServo::held_until_release): a rectangle side wall
+// (normal +x) struck by a sphere stays where it is, to the bit, while it carries the impact; from
+// the release at 9.5 Δt it moves along its own plane (y, which a servo wall cannot) with the ramp
+// of the test above: 240 Δt v after 300 steps.
+TEST(ServoWall, HeldWallRestsUntilItsReleaseAndThenMovesInAnyDirection)
+{
+  dem::System s;
+  const unsigned m = s.add_material({"grain", 1e8, 0.3, 2500.0});
+  s.contact.particle = card(-1e5);
+  const double dt = 1e-5, v = 0.2;
+  s.add_particle(dem::Vec3(radius + 1e-6, 0, 0), radius, m, dem::Vec3(-0.5, 0, 0));
+  auto wall = dem::PlaneWall::rectangle(dem::Vec3::Zero(), dem::Vec3::UnitY(), dem::Vec3::UnitZ(),
+                                        0.05, 0.05);
+  wall.name = "lower half";
+  wall.coupling = card(-1e5);
+  wall.servo.release_time = 9.5 * dt;
+  wall.servo.release_ramp = 100 * dt;
+  wall.servo.release_velocity = dem::Vec3(0, v, 0);
+  ASSERT_TRUE(wall.servo.held_until_release());
+  s.walls.planes.push_back(wall);
+  dem::StepperOptions o;
+  o.time_step = dt;
+  auto stepper = dem::make_stepper(s, o);
+  double load = 0.0;
+  for (int i = 0; i < 10; ++i)
+    {
+      stepper->step(1);
+      load = std::max(load, std::abs(s.walls.planes[0].force.x()));
+      EXPECT_EQ(s.walls.planes[0].origin, dem::Vec3::Zero());
+      EXPECT_EQ(s.walls.planes[0].velocity, dem::Vec3::Zero());
+    }
+  EXPECT_GT(load, 0.0); // the sphere pushed it
+  stepper->step(290);
+  double expected = 0.0;
+  for (int k = 10; k < 300; ++k)
+    expected += dt * v * std::min(1.0, (k - 9.5) / 100.0);
+  EXPECT_NEAR(s.walls.planes[0].origin.y(), expected, 1e-15);
+  EXPECT_EQ(s.walls.planes[0].origin.x(), 0.0);
+  EXPECT_EQ(s.walls.planes[0].velocity, dem::Vec3(0, v, 0));
+  EXPECT_NEAR(expected, 240.0 * dt * v, 1e-15);
+}
+
 // (c) 27 spheres in a box of planes, the top a servo wall at 300 Pa pressing them down, released
 // after 4000 steps to move at 1 cm/s (exactly that speed afterwards): a run of N steps equals k
 // steps, a checkpoint before the release, a fresh scene restored, and N − k steps, to the last
@@ -401,4 +443,14 @@ TEST(ServoWall, BadParametersAreRefused)
   refused([](dem::PlaneWall &w) { w.velocity = dem::Vec3(1, 0, 0); }, "servo velocity");
   refused([](dem::PlaneWall &w) { w.servo.release_time = -1.0; }, "servo release time");
   refused([](dem::PlaneWall &w) { w.servo.release_ramp = -1.0; }, "servo release ramp");
+  // held until its release (mass 0): no velocity of its own, a sound ramp
+  auto held = [](dem::PlaneWall &w) {
+    w.servo = dem::PlaneServo{};
+    w.servo.release_time = 1.0;
+  };
+  refused([&](dem::PlaneWall &w) { held(w); w.velocity = dem::Vec3(0, 0, -1); },
+          "held until its release, with a velocity of its own");
+  refused([&](dem::PlaneWall &w) { held(w); w.servo.release_ramp = -1.0; },
+          "held until its release, release ramp");
+  refused([&](dem::PlaneWall &w) { held(w); w.servo.pressure = 5.0; }, "servo mass");
 }

@@ -67,7 +67,7 @@ namespace dem
       mesh_history_normal_force_.assign(n_mesh_slots, 0.0);
       mesh_history_count_.assign(std::size_t(p_.n_particles()) * system.walls.meshes.size(), 0);
       for (unsigned int k = 0; k < system.walls.planes.size(); ++k)
-        if (system.walls.planes[k].servo.active())
+        if (system.walls.planes[k].servo.scheduled())
           servo_planes_.push_back(k);
       servo_half_.assign(servo_planes_.size(), 0.0);
       servo_accel_.assign(servo_planes_.size(), 0.0);
@@ -613,7 +613,8 @@ namespace dem
      * velocity is the predictor v^{n+½} + (Δt/2M)(…)^n, as the particles' dashpots use
      * (v_pred_). The step's state lives in the wall (origin, velocity, force), which the
      * checkpoint stores; servo_half_ and servo_accel_ hold values within one step only. A step
-     * that starts at t ≥ release_time moves the wall at its release velocity (servo_on_ false).
+     * that starts at t ≥ release_time moves the wall at its release velocity (servo_on_ false);
+     * a wall held until its release (PlaneServo::held_until_release) rests before it.
      */
     void servo_kick_drift()
     {
@@ -622,7 +623,12 @@ namespace dem
         {
           const unsigned int pl = servo_planes_[k];
           PlaneWall &w = system_.walls.planes[pl];
-          servo_on_[k] = system_.time < w.servo.release_time;
+          servo_on_[k] = w.servo.active() && system_.time < w.servo.release_time;
+          if (!servo_on_[k] && system_.time < w.servo.release_time) // held still
+            {
+              w.velocity.setZero();
+              continue;
+            }
           if (!servo_on_[k])
             {
               const double ramp = w.servo.release_ramp;

@@ -65,6 +65,11 @@ namespace dem
    * time at the start of the step.
    * The stepper integrates (S1) with the particles' velocity Verlet (Stepper); the wall's state
    * is its origin, WallCommon::velocity (= v n) and WallCommon::force, all in the checkpoint.
+   *
+   * With mass = 0 and a finite `release_time` (pressure, damping and area 0) there is no pressure
+   * control: the wall is held at rest until the release and then moves at `release_velocity`,
+   * in any direction, after the same ramp (a direct shear box's lower half, which starts to move
+   * once the specimen is consolidated).
    */
   struct PlaneServo
   {
@@ -81,6 +86,14 @@ namespace dem
     double release_ramp = 0.0;
     /// True when the wall is pressure-controlled.
     bool active() const { return mass > 0.0; }
+    /// True when the wall is held still until release_time and then moves at release_velocity,
+    /// without pressure control (mass 0, a finite release time).
+    bool held_until_release() const
+    {
+      return !active() && release_time < std::numeric_limits<double>::infinity();
+    }
+    /// True when the stepper schedules the wall's motion: pressure control or a held release.
+    bool scheduled() const { return active() || held_until_release(); }
     /// True when the area is the current cross-section of the four area_planes.
     bool area_from_planes() const { return area_planes[0] >= 0; }
   };
