@@ -34,4 +34,10 @@ if(DEMFEM_BUILD_TESTS)
            COMMAND demfem biaxial ${PROJECT_SOURCE_DIR}/examples/22_biaxial/biaxial_smoke.prm
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(example_22_biaxial_smoke PROPERTIES TIMEOUT 60 LABELS example)
+  # the direct shear test on 300 spheres at two normal stresses (a few seconds; the default is
+  # shear.prm)
+  add_test(NAME example_23_shear_box_smoke
+           COMMAND demfem shear ${PROJECT_SOURCE_DIR}/examples/23_shear_box/shear_smoke.prm
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(example_23_shear_box_smoke PROPERTIES TIMEOUT 60 LABELS example)
 endif()

@@ -1,13 +1,14 @@
 # demfem::calibration — the parameter identification of the reference paper: response surfaces
 # over two contact parameters, their iso-lines, the intersection of two experiments and the valley
 # of equally good pairs, and the measurement routines of the virtual experiments (drum, pile,
-# hopper, biaxial test). Depends on demfem::dem (its vector types and errors) and Eigen only; fitting and
+# hopper, biaxial test, direct shear). Depends on demfem::dem (its vector types and errors) and Eigen only; fitting and
 # plotting stay out of dem/.
 add_library(demfem_calibration
   src/response_surface.cpp
   src/identification.cpp
   src/measurements.cpp
   src/biaxial.cpp
+  src/shear.cpp
 )
 add_library(demfem::calibration ALIAS demfem_calibration)
 set_target_properties(demfem_calibration PROPERTIES EXPORT_NAME calibration

@@ -89,14 +89,6 @@ namespace app
       return cfg;
     }
 
-    double specimen_density(const Scene &material)
-    {
-      for (const MaterialSpec &m : material.materials)
-        if (!material.insertions.empty() && m.name == material.insertions.front().material)
-          return m.density;
-      return 0.0;
-    }
-
     /// σ1/σ3 and ε_v against ε_a for every seed, by gnuplot; a warning when it fails.
     void write_plot(const fs::path &dir, const std::vector<BiaxialRun> &runs,
                     const std::vector<std::uint64_t> &seeds, std::ostream &log)
@@ -166,7 +158,7 @@ namespace app
       if (!(size > 8.0 * r_max))
         throw InputError(src, 0, entry, format(size), "less than four particle diameters",
                          "> 8 r_max = " + format(8.0 * r_max) + " m");
-    const double rho = specimen_density(material);
+    const double rho = runs::insertion_density(material);
     if (!(rho > 0.0))
       throw InputError(src, 0, "Biaxial/Scene: Insertion 1/Material",
                        material.insertions.front().material, "not a material of the scene",
@@ -260,10 +252,7 @@ namespace app
     if (scene.planes.size() != 6 || scene.insertions.empty())
       throw std::runtime_error("measure_biaxial_run: not a scene of biaxial_scene()");
     const double D = scene.planes[3].origin.y - scene.planes[2].origin.y;
-    double rho = 0.0;
-    for (const MaterialSpec &m : scene.materials)
-      if (m.name == scene.insertions.front().material)
-        rho = m.density;
+    const double rho = runs::insertion_density(scene);
     const fs::path tf = directory / "top.csv", lf = directory / "left.csv",
                    rf = directory / "right.csv", sf = directory / "specimen.csv";
     const auto top = runs::read_columns(tf), left = runs::read_columns(lf),

@@ -9,6 +9,7 @@
 #include <app/output.h>
 #include <app/run.h>
 #include <app/scene_file.h>
+#include <app/shear.h>
 #include <app/sweep.h>
 #include <fem_plugin/explicit_solid.h>
 #include <fem_plugin/mpi_world.h>
@@ -40,6 +41,8 @@ namespace
       "       demfem hopper <config.prm>      (hopper discharge against orifice size, Beverloo fit)\n"
       "       demfem biaxial <config.prm>     (biaxial test: stress-strain, yield, peak and "
       "residual friction angle)\n"
+      "       demfem shear <config.prm>       (direct shear box: peak and residual friction "
+      "angle, Mohr-Coulomb line)\n"
       "       demfem --print-parameters\n"
       "       demfem --help\n"
       "exit status: 0 success, 1 bad input or failed output, 2 bad command line, 3 blow-up,\n"
@@ -291,7 +294,7 @@ int dispatch(int argc, char **argv)
       if (command == "import")
         return import(rest);
       if (command == "calibrate" || command == "sweep" || command == "hopper" ||
-          command == "biaxial")
+          command == "biaxial" || command == "shear")
         {
           if (rest.size() != 1)
             throw UsageError(command + " needs exactly one configuration file");
@@ -303,6 +306,8 @@ int dispatch(int argc, char **argv)
             return app::hopper(rest[0], exe, std::cerr);
           if (command == "biaxial")
             return app::biaxial(rest[0], exe, std::cerr);
+          if (command == "shear")
+            return app::shear(rest[0], exe, std::cerr);
           return command == "calibrate" ? app::calibrate(rest[0], exe, std::cerr)
                                         : app::sweep(rest[0], exe, std::cerr);
         }

@@ -273,6 +273,14 @@ namespace app::runs
     return common;
   }
 
+  double insertion_density(const Scene &material)
+  {
+    for (const MaterialSpec &m : material.materials)
+      if (!material.insertions.empty() && m.name == material.insertions.front().material)
+        return m.density;
+    return 0.0;
+  }
+
   std::set<std::string> experiment_entries(const std::string &section,
                                            std::initializer_list<const char *> own)
   {

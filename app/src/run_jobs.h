@@ -78,6 +78,10 @@ namespace app::runs
   /// InputError when it has no insertion.
   Scene read_material_scene(const std::filesystem::path &file);
 
+  /// The density of the material of the material scene's first insertion [kg/m³]; 0 when it
+  /// names no material of the scene (or there is no insertion).
+  double insertion_density(const Scene &material);
+
   /// The walls' card of a virtual experiment's template: that of the material scene's first
   /// wall (plane, cylinder or mesh), else its particle card; with no motion of its own.
   WallCommonSpec template_wall_card(const Scene &material);

@@ -2,6 +2,8 @@
 
 #include <dem/core/error.h>
 
+#include "line_fit.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,25 +13,7 @@ namespace calibration
 {
   namespace
   {
-    /// Least-squares line y = a + b x over [first, last): {a, b}.
-    std::pair<double, double> fit_line(std::span<const double> x, std::span<const double> y)
-    {
-      const double n = double(x.size());
-      double mx = 0, my = 0;
-      for (std::size_t i = 0; i < x.size(); ++i)
-        {
-          mx += x[i] / n;
-          my += y[i] / n;
-        }
-      double sxx = 0, sxy = 0;
-      for (std::size_t i = 0; i < x.size(); ++i)
-        {
-          sxx += (x[i] - mx) * (x[i] - mx);
-          sxy += (x[i] - mx) * (y[i] - my);
-        }
-      const double b = sxx > 0 ? sxy / sxx : 0.0;
-      return {my - b * mx, b};
-    }
+    using detail::fit_line;
 
     double degrees(const double rad)
     {
@@ -145,15 +129,9 @@ namespace calibration
           ratio.push_back(s.sigma1 / s.sigma3);
           ev.push_back(s.volumetric_strain);
         }
-    double mean = 0.0;
-    for (const double r : ratio)
-      mean += r / double(ratio.size());
-    double ss = 0.0;
-    for (const double r : ratio)
-      ss += (r - mean) * (r - mean);
+    const auto [mean, deviation] = detail::mean_and_deviation(ratio);
     m.residual_stress_ratio = mean;
-    m.residual_stress_ratio_error =
-        ratio.size() > 1 ? std::sqrt(ss / double(ratio.size() - 1)) : 0.0;
+    m.residual_stress_ratio_error = deviation;
     m.residual_friction_angle = friction_angle(mean);
     if (xr.size() >= 2)
       {

@@ -1,0 +1,42 @@
+#pragma once
+/// @file
+/// Least-squares helpers the measurement routines share (internal to calibration/).
+
+#include <cmath>
+#include <span>
+#include <utility>
+
+namespace calibration::detail
+{
+  /// Least-squares line y = a + b x: {a, b} (b = 0 when all x are equal).
+  inline std::pair<double, double> fit_line(std::span<const double> x, std::span<const double> y)
+  {
+    const double n = double(x.size());
+    double mx = 0, my = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      {
+        mx += x[i] / n;
+        my += y[i] / n;
+      }
+    double sxx = 0, sxy = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      {
+        sxx += (x[i] - mx) * (x[i] - mx);
+        sxy += (x[i] - mx) * (y[i] - my);
+      }
+    const double b = sxx > 0 ? sxy / sxx : 0.0;
+    return {my - b * mx, b};
+  }
+
+  /// Mean and sample standard deviation (0 for fewer than two values).
+  inline std::pair<double, double> mean_and_deviation(std::span<const double> v)
+  {
+    double mean = 0.0;
+    for (const double x : v)
+      mean += x / double(v.size());
+    double ss = 0.0;
+    for (const double x : v)
+      ss += (x - mean) * (x - mean);
+    return {mean, v.size() > 1 ? std::sqrt(ss / double(v.size() - 1)) : 0.0};
+  }
+} // namespace calibration::detail

@@ -1,0 +1,337 @@
+// The direct shear test (`demfem shear`) and the wall held until its release it rests on:
+// - a held wall in the scene language: its bad entries are refused naming the entry;
+// - the shear template reads back equal once written, and builds what it states: the lower half
+//   held until the consolidation time and then moving along +x at the shear speed, the upper half
+//   fixed, the plate a servo wall at σ_n on L D, no gravity;
+// - `demfem shear` on a tiny specimen, twice: with the material's friction (FRIC 0.4, FRICR 0.02)
+//   and frictionless (FRIC = FRICR = 0). Closed checks: the lower half has moved the shear
+//   displacement when the run ends (the held-then-ramped motion, to one step); the plate holds σ_n
+//   (mean within 3 %); the two halves' shear loads balance (quasi-static: the mean difference over
+//   the second half of the test under 5 % of τ); no sphere leaves the box; and friction between
+//   the spheres raises the residual τ/σ by more than 0.1 above the frictionless one (whose
+//   resistance is the spheres' interlocking alone, > 0);
+// - bad configurations are refused with the file, line, entry and valid range, exit status 1.
+#include "common/read_csv.h"
+#include "common/run_demfem.h"
+#include "common/unique_dir.h"
+
+#include <app/input_error.h>
+#include <app/scene_builder.h>
+#include <app/scene_file.h>
+#include <app/shear.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+  std::string material_scene(const double fric, const double fricr)
+  {
+    std::ostringstream s;
+    s << R"(set Title = shear test material
+set Random seed = 4
+subsection Time
+  set Critical fraction = 0.4
+end
+subsection Contact
+  set NDAMP  = 0.7
+  set TDAMP  = 0.3
+  set FRIC   = )"
+      << fric << "\n  set FRICR  = " << fricr << R"(
+  set NORMK  = 0.01
+end
+subsection Material 1
+  set Name          = glass
+  set Young modulus = 2e8
+  set Density       = 2500
+end
+subsection Plane wall 1
+  subsection Coupling
+    set NDAMP = 0.7
+    set TDAMP = 0.3
+    set FRIC  = 0
+    set FRICR = 0
+  end
+end
+subsection Insertion 1
+  set Kind     = fill_box
+  set Material = glass
+  set Box min  = 0, 0, 0
+  set Box max  = 0.02, 0.02, 0.02
+  set Count    = 10
+  subsection Size distribution
+    set Kind   = fixed
+    set Radius = 0.002
+  end
+end
+)";
+    return s.str();
+  }
+
+  const char *tiny_config = R"(subsection Shear
+  set Output directory   = out
+  set Scene              = material.prm
+  set Normal stresses    = 1000, 2000
+  set Length             = 0.03
+  set Depth              = 0.03
+  set Shear plane        = 0.009
+  set Fill height        = 0.04
+  set Particles          = 250
+  set Consolidation time = 0.15
+  set Shear speed        = 0.005
+  set Shear displacement = 0.003
+  set Ramp time          = 0.01
+  set Probe interval     = 25
+  set Smoothing          = 3
+end
+)";
+
+  /// `demfem <args>` run in `dir` (the configuration's output directory is relative to it);
+  /// returns the exit status, its standard error in `err`.
+  int demfem_in(const fs::path &dir, const std::string &args, std::string &err)
+  {
+    const int status =
+        std::system(("cd '" + dir.string() + "' && '" + demfem_test::demfem_executable().string() +
+                     "' " + args + " 2> err.txt")
+                        .c_str());
+    err = demfem_test::slurp(dir / "err.txt");
+    return demfem_test::exit_status(status);
+  }
+} // namespace
+
+// Each bad entry of a wall held until its release is refused with the entry and the valid range.
+TEST(HeldWallScene, BadEntriesAreRefused)
+{
+  const std::string base = "subsection Material 1\n  set Name = rock\nend\n"
+                           "subsection Insertion 1\n  set Kind = list\n  set Material = rock\n"
+                           "  set Particles = 0 0 0.02 0.01\nend\n";
+  auto wall = [](const std::string &servo, const std::string &extra = "") {
+    return "subsection Plane wall 1\n  set Name = lower\n" + extra + "  subsection Servo\n" +
+           servo + "  end\nend\n";
+  };
+  struct Case
+  {
+    const char *name;
+    std::string scene;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {"a release velocity without a release time",
+       base + wall("    set Release velocity = 0.01, 0, 0\n"),
+       {"Plane wall 1/Servo/Release time = 0: a wall held until its release needs the release time",
+        "valid: Release time > 0 [s]"}},
+      {"a held wall with a velocity of its own",
+       base + wall("    set Release time = 0.1\n", "  set Velocity = 0, 0, 1\n"),
+       {"Plane wall 1/Velocity", "a wall held until its release rests until then"}},
+      {"a pressure without a mass",
+       base + wall("    set Release time = 0.1\n    set Pressure = 100\n"),
+       {"Plane wall 1/Servo/Mass = 0: a servo entry is set but no servo mass"}},
+  };
+  const demfem_test::UniqueDir dir;
+  for (const Case &c : cases)
+    {
+      const auto file = dir / "scene.prm";
+      std::ofstream(file) << c.scene;
+      try
+        {
+          app::SourceMap source;
+          const app::Scene s = app::read_scene_file(file, &source);
+          app::build_scene(s, file, &source);
+          ADD_FAILURE() << "accepted: " << c.name;
+        }
+      catch (const app::InputError &e)
+        {
+          for (const std::string &piece : c.expected)
+            EXPECT_NE(std::string(e.what()).find(piece), std::string::npos)
+                << "case '" << c.name << "'\n  message: " << e.what() << "\n  expected: " << piece;
+          EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+        }
+    }
+}
+
+// The template, written and read back, is the same scene and builds the walls it states.
+TEST(Shear, TemplateReadsBackAndBuildsItsHalvesAndPlate)
+{
+  const demfem_test::UniqueDir dir;
+  std::ofstream(dir / "material.prm") << material_scene(0.4, 0.02);
+  const app::Scene material = app::read_scene_file(dir / "material.prm");
+  app::ShearSpec spec;
+  spec.length = 0.03;
+  spec.depth = 0.03;
+  spec.shear_plane = 0.009;
+  spec.fill_height = 0.04;
+  spec.particles = 250;
+  spec.consolidation_time = 0.15;
+  spec.shear_speed = 0.005;
+  spec.shear_displacement = 0.003;
+  const app::Scene s = app::shear_scene(material, spec, 1500.0);
+  std::ostringstream text;
+  app::write_scene_file(s, text);
+  const app::Scene back = app::read_scene_text(text.str(), (dir / "shear.prm").string());
+  EXPECT_EQ(app::compare(s, back), "");
+  const app::BuiltScene built = app::build_scene(back, dir / "shear.prm");
+  const auto &planes = built.system.walls.planes;
+  ASSERT_EQ(planes.size(), 12u);
+  EXPECT_EQ(built.system.particles.n_particles(), 250u);
+  for (int w = 0; w < 6; ++w) // the lower half: held, then moving along +x
+    {
+      EXPECT_TRUE(planes[w].servo.held_until_release()) << planes[w].name;
+      EXPECT_EQ(planes[w].servo.release_time, 0.15);
+      EXPECT_EQ(planes[w].servo.release_velocity, dem::Vec3(0.005, 0, 0));
+      EXPECT_EQ(planes[w].bounded, w > 0) << planes[w].name;
+    }
+  for (int w = 6; w < 11; ++w) // the upper half: fixed rectangles
+    {
+      EXPECT_FALSE(planes[w].servo.scheduled()) << planes[w].name;
+      EXPECT_TRUE(planes[w].bounded);
+      EXPECT_EQ(planes[w].velocity, dem::Vec3::Zero());
+    }
+  EXPECT_TRUE(planes[11].servo.active());
+  EXPECT_EQ(planes[11].servo.pressure, 1500.0);
+  EXPECT_NEAR(planes[11].servo.area, 0.03 * 0.03, 1e-18);
+  EXPECT_EQ(planes[11].normal, dem::Vec3(0, 0, -1));
+  EXPECT_EQ(built.system.gravity.norm(), 0.0);
+  // the lower flange closes the gap the lower half leaves behind (x < 0 at the shear plane),
+  // the upper flange the one it opens ahead (x > L)
+  EXPECT_NEAR(planes[5].origin.x() + planes[5].half_extent[0], 0.0, 1e-15);
+  EXPECT_NEAR(planes[10].origin.x() - planes[10].half_extent[0], 0.03, 1e-15);
+  EXPECT_GE(2 * planes[5].half_extent[0], spec.shear_displacement);
+}
+
+// `demfem shear` on 250 spheres, with and without friction (see the file comment).
+TEST(Shear, CommandOnATinySpecimenHoldsSigmaBalancesTheHalvesAndFeelsFriction)
+{
+  double residual[2] = {0.0, 0.0};
+  int k = 0;
+  for (const double fric : {0.4, 0.0})
+    {
+      const demfem_test::UniqueDir dir;
+      std::ofstream(dir / "material.prm") << material_scene(fric, fric > 0 ? 0.02 : 0.0);
+      std::ofstream(dir / "shear.prm") << tiny_config;
+      std::string err;
+      const int status = demfem_in(dir.path(), "shear shear.prm", err);
+      ASSERT_EQ(status, 0) << err;
+      std::printf("FRIC = %g:\n%s", fric, err.c_str());
+      EXPECT_TRUE(fs::exists(dir / "out" / "report.md"));
+      EXPECT_TRUE(fs::exists(dir / "out" / "shear.gp"));
+      const auto c = demfem_test::read_csv(dir / "out" / "shear.csv");
+      const auto &sigma_target = c.at("normal_stress_Pa"), &x = c.at("displacement_m"),
+                 &tau = c.at("shear_stress_Pa"), &tau_lower = c.at("lower_shear_stress_Pa"),
+                 &sigma = c.at("measured_normal_stress_Pa");
+      ASSERT_GT(x.size(), 40u);
+      for (const double p : {1000.0, 2000.0})
+        {
+          double sum_sigma = 0, sum_ratio = 0, sum_tau = 0, sum_diff = 0, x_end = 0;
+          std::size_t n = 0, n_res = 0;
+          for (std::size_t i = 0; i < x.size(); ++i)
+            if (sigma_target[i] == p)
+              {
+                sum_sigma += sigma[i];
+                ++n;
+                x_end = x[i];
+                if (x[i] >= 0.0015) // the second half of the test
+                  {
+                    sum_ratio += tau[i] / sigma[i];
+                    sum_tau += tau[i];
+                    sum_diff += tau[i] - tau_lower[i];
+                    ++n_res;
+                  }
+              }
+          ASSERT_GT(n_res, 10u);
+          std::printf("  sigma_n %g: mean sigma %.1f Pa, end displacement %.6g m, mean tau/sigma "
+                      "%.3f, halves differ by %.2f %%\n",
+                      p, sum_sigma / n, x_end, sum_ratio / n_res, 100 * sum_diff / sum_tau);
+          EXPECT_NEAR(sum_sigma / double(n), p, 0.03 * p);
+          EXPECT_NEAR(x_end, 0.003, 2e-5); // one probe interval of 25 steps at 5 mm/s
+          EXPECT_LT(std::abs(sum_diff / sum_tau), 0.05);
+          residual[k] += 0.5 * sum_ratio / double(n_res);
+        }
+      // no sphere left the box: the specimen's count stays 250 in every run
+      for (const auto &run : fs::directory_iterator(dir / "out" / "runs"))
+        {
+          const auto specimen = demfem_test::read_csv(run.path() / "specimen.csv");
+          EXPECT_EQ(specimen.at("n_particles").back(), 250.0);
+        }
+      const std::string report = demfem_test::slurp(dir / "out" / "report.md");
+      EXPECT_NE(report.find("Mohr-Coulomb"), std::string::npos);
+      ++k;
+    }
+  std::printf("residual tau/sigma: frictional %.3f, frictionless %.3f\n", residual[0], residual[1]);
+  EXPECT_GT(residual[1], 0.0);
+  EXPECT_GT(residual[0], residual[1] + 0.1);
+}
+
+// A bad configuration is refused before any run: the file, line, entry and valid range, exit 1.
+TEST(Shear, BadConfigurationsAreRefused)
+{
+  struct Case
+  {
+    const char *name;
+    std::string from, to;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {"one normal stress",
+       "set Normal stresses    = 1000, 2000",
+       "set Normal stresses    = 1000",
+       {"Shear/Normal stresses", "a friction angle needs two"}},
+      {"a normal stress twice",
+       "set Normal stresses    = 1000, 2000",
+       "set Normal stresses    = 1000, 1000",
+       {"Shear/Normal stresses = 1000: given twice"}},
+      {"a negative normal stress",
+       "set Normal stresses    = 1000, 2000",
+       "set Normal stresses    = 1000, -5",
+       {"Shear/Normal stresses = -5", "0 < normal stress"}},
+      {"a displacement beyond a quarter of the box",
+       "set Shear displacement = 0.003",
+       "set Shear displacement = 0.01",
+       {"Shear/Shear displacement = 0.01: more than a quarter of the Length", "<= Length / 4"}},
+      {"the shear plane above the fill",
+       "set Shear plane        = 0.009",
+       "set Shear plane        = 0.05",
+       {"Shear/Shear plane = 0.05: not below the Fill height"}},
+      {"the shear plane too low for the spheres",
+       "set Shear plane        = 0.009",
+       "set Shear plane        = 0.005",
+       {"Shear/Shear plane = 0.005", "less than two particle diameters"}},
+      {"an even smoothing",
+       "set Smoothing          = 3",
+       "set Smoothing          = 4",
+       {"Shear/Smoothing = 4: even"}},
+      {"an unknown entry",
+       "set Smoothing          = 3",
+       "set Smoothng           = 3",
+       {"Smoothng"}},
+      {"no scene", "set Scene              = material.prm", "", {"Shear/Scene", "not set"}},
+  };
+  const demfem_test::UniqueDir dir;
+  std::ofstream(dir / "material.prm") << material_scene(0.4, 0.02);
+  for (const Case &c : cases)
+    {
+      std::string text = tiny_config;
+      const auto at = text.find(c.from);
+      ASSERT_NE(at, std::string::npos) << c.name;
+      text.replace(at, c.from.size(), c.to);
+      const fs::path file = dir / "bad.prm";
+      std::ofstream(file) << text;
+      std::string err;
+      const int status = demfem_in(dir.path(), "shear '" + file.string() + "'", err);
+      EXPECT_EQ(status, 1) << c.name << ": " << err;
+      EXPECT_NE(err.find(file.string()), std::string::npos) << c.name << ": " << err;
+      for (const std::string &piece : c.expected)
+        EXPECT_NE(err.find(piece), std::string::npos)
+            << "case '" << c.name << "'\n  message: " << err << "\n  expected: " << piece;
+      EXPECT_FALSE(fs::exists(dir / "out" / "runs")) << c.name << ": a run was started";
+    }
+}
