@@ -36,6 +36,8 @@ endif()
 add_subdirectory(dem)
 add_subdirectory(coupling)
 add_subdirectory(calibration)
+# issue 16: the DEM decomposed over MPI ranks (Zoltan RCB, migration, ghosts); no deal.II.
+add_subdirectory(parallel)
 
 # deal.II is for fem_plugin/ and app/ only (arrows: app -> fem_plugin -> coupling -> dem).
 include(cmake/demfem_dealii.cmake)

@@ -23,5 +23,6 @@ demfem_add_tests(calibration demfem::calibration)
 add_subdirectory(fem_plugin)
 demfem_add_tests(app demfem::app)
 add_subdirectory(app_coupled)
+add_subdirectory(parallel)
 
 add_subdirectory(install)

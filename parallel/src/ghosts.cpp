@@ -1,0 +1,122 @@
+#include <parallel/ghosts.h>
+
+#include "exchange.h"
+
+#include <dem/core/error.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace parallel
+{
+  void GhostLayer::build(const dem::ParticleStore &owned, const RcbDecomposition &decomposition,
+                         const double h)
+  {
+    if (!(h >= 0.0) || !std::isfinite(h))
+      throw dem::InvalidParameter("ghost cut-off h", h, "0 <= h < infinity [m]");
+    comm_ = decomposition.communicator();
+    size_ = decomposition.size();
+    h_ = h;
+    const int me = decomposition.rank();
+
+    // destinations of each owned particle: the ranks whose box it reaches, d(x, box) ≤ r + h
+    std::vector<std::vector<dem::Index>> slots(size_);
+    for (dem::Index i = 0; i < owned.n_particles(); ++i)
+      for (const int q : decomposition.ranks_near(owned.position[i], owned.radius[i] + h))
+        if (q != me)
+          slots[q].push_back(i);
+
+    send_slot_.clear();
+    send_id_.clear();
+    send_begin_.assign(size_ + 1, 0);
+    std::vector<std::vector<std::byte>> send(size_);
+    for (int q = 0; q < size_; ++q)
+      {
+        send_begin_[q] = send_slot_.size();
+        send[q].reserve(slots[q].size() * particle_record_bytes);
+        for (const dem::Index i : slots[q])
+          {
+            pack_particle(owned, i, send[q]);
+            send_slot_.push_back(i);
+            send_id_.push_back(owned.id[i]);
+          }
+      }
+    send_begin_[size_] = send_slot_.size();
+
+    const internal::Received received = internal::exchange(comm_, send);
+
+    dem::ParticleStore arrived;
+    std::vector<int> source;
+    for (int q = 0; q < size_; ++q)
+      {
+        const std::size_t n = static_cast<std::size_t>(received.counts[q]) / particle_record_bytes;
+        for (std::size_t k = 0; k < n; ++k)
+          {
+            unpack_particle(received.bytes.data() + received.displacements[q] +
+                              k * particle_record_bytes,
+                            arrived);
+            source.push_back(q);
+          }
+      }
+    // ascending id; ids are unique over the ranks, so the order does not depend on the senders
+    std::vector<dem::Index> order(arrived.n_particles());
+    std::iota(order.begin(), order.end(), dem::Index{0});
+    std::sort(order.begin(), order.end(), [&](const dem::Index a, const dem::Index b) {
+      return arrived.id[a] < arrived.id[b];
+    });
+    arrived.permute(order);
+    received_to_ghost_.assign(order.size(), 0);
+    owner_.resize(order.size());
+    for (std::size_t g = 0; g < order.size(); ++g)
+      {
+        received_to_ghost_[order[g]] = static_cast<dem::Index>(g);
+        owner_[g] = source[order[g]];
+      }
+    ghosts_ = std::move(arrived);
+  }
+
+  void GhostLayer::update(const dem::ParticleStore &owned)
+  {
+    if (comm_ == MPI_COMM_NULL)
+      throw std::logic_error("parallel::GhostLayer::update before build()");
+    std::string error;
+    for (std::size_t k = 0; k < send_slot_.size() && error.empty(); ++k)
+      if (send_slot_[k] >= owned.n_particles() || owned.id[send_slot_[k]] != send_id_[k])
+        error = "parallel::GhostLayer::update: the owned particles changed slots since build() "
+                "(particle id " +
+                std::to_string(send_id_[k]) +
+                "); rebuild the ghost layer after a migration or re-sort";
+    internal::throw_on_any_rank<std::logic_error>(comm_, error);
+    std::vector<std::vector<std::byte>> send(size_);
+    for (int q = 0; q < size_; ++q)
+      {
+        send[q].resize((send_begin_[q + 1] - send_begin_[q]) * ghost_update_bytes);
+        std::byte *at = send[q].data();
+        for (std::size_t k = send_begin_[q]; k < send_begin_[q + 1]; ++k)
+          {
+            const dem::Index i = send_slot_[k];
+            for (const dem::Vec3 *v :
+                 {&owned.position[i], &owned.velocity[i], &owned.angular_velocity[i]})
+              {
+                std::memcpy(at, v->data(), sizeof(dem::Vec3));
+                at += sizeof(dem::Vec3);
+              }
+          }
+      }
+    const internal::Received received = internal::exchange(comm_, send);
+    if (received.bytes.size() != received_to_ghost_.size() * ghost_update_bytes)
+      throw std::logic_error("parallel::GhostLayer::update: received " +
+                             std::to_string(received.bytes.size()) + " bytes for " +
+                             std::to_string(received_to_ghost_.size()) + " ghosts");
+    const std::byte *at = received.bytes.data();
+    for (const dem::Index g : received_to_ghost_)
+      for (dem::Vec3 *v : {&ghosts_.position[g], &ghosts_.velocity[g], &ghosts_.angular_velocity[g]})
+        {
+          std::memcpy(v->data(), at, sizeof(dem::Vec3));
+          at += sizeof(dem::Vec3);
+        }
+  }
+} // namespace parallel
