@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include <cstdio>
+#include <vector>
 
 namespace
 {
@@ -41,8 +42,15 @@ int main(int argc, char **argv)
     }
   const int failed = RUN_ALL_TESTS();
   // every rank's verdict: a failure on any rank fails the run on every rank
-  int any = 0;
+  int any = 0, size = 1;
   MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  std::vector<int> verdicts(size);
+  MPI_Gather(&failed, 1, MPI_INT, verdicts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (rank == 0 && any != 0)
+    for (int q = 0; q < size; ++q)
+      if (verdicts[q] != 0)
+        std::fprintf(stderr, "FAILED on rank %d of %d (its failures are printed above)\n", q, size);
   MPI_Finalize();
   return any;
 }
