@@ -18,9 +18,8 @@ namespace parallel
   namespace
   {
     /// GIDs of Zoltan hold a 64-bit stable id in as many ZOLTAN_ID_TYPE entries as it takes.
-    constexpr int gid_entries =
-      static_cast<int>((sizeof(dem::ParticleId) + sizeof(ZOLTAN_ID_TYPE) - 1) /
-                       sizeof(ZOLTAN_ID_TYPE));
+    constexpr int gid_entries = static_cast<int>(
+        (sizeof(dem::ParticleId) + sizeof(ZOLTAN_ID_TYPE) - 1) / sizeof(ZOLTAN_ID_TYPE));
 
     /// What the query functions read: this rank's particles for one compute().
     struct Input
@@ -147,14 +146,13 @@ namespace parallel
   {
     if (ids.size() != positions.size())
       throw dem::InvalidParameter("RcbDecomposition::compute: ids",
-                                  "one id per position is needed (" +
-                                    std::to_string(ids.size()) + " ids, " +
-                                    std::to_string(positions.size()) + " positions)");
+                                  "one id per position is needed (" + std::to_string(ids.size()) +
+                                      " ids, " + std::to_string(positions.size()) + " positions)");
     if (!weights.empty() && weights.size() != positions.size())
       throw dem::InvalidParameter("RcbDecomposition::compute: weights",
                                   "none or one per position (" + std::to_string(weights.size()) +
-                                    " weights, " + std::to_string(positions.size()) +
-                                    " positions)");
+                                      " weights, " + std::to_string(positions.size()) +
+                                      " positions)");
     // checked on every rank before any collective call: a rank that throws alone would leave
     // the others waiting in Zoltan
     std::string error;
@@ -162,12 +160,12 @@ namespace parallel
       if (!(weights[i] > 0.0) || !(weights[i] <= FLT_MAX))
         error = dem::InvalidParameter("weight of particle " + std::to_string(ids[i]), weights[i],
                                       "0 < weight <= 3.4e38 (Zoltan's float)")
-                  .what();
+                    .what();
     for (std::size_t i = 0; i < positions.size() && error.empty(); ++i)
       if (!positions[i].allFinite())
         error = dem::InvalidParameter("position of particle " + std::to_string(ids[i]),
                                       "must be finite to be assigned to a rank")
-                  .what();
+                    .what();
     // every rank must agree on whether weights are used (OBJ_WEIGHT_DIM is a global parameter)
     int local[2] = {error.empty() ? 0 : 1, weights.empty() ? 0 : 1};
     int global[2] = {0, 0};
@@ -199,8 +197,7 @@ namespace parallel
     int *export_procs = nullptr, *export_parts = nullptr;
     const int ierr = Zoltan_LB_Partition(zz_, &changes, &n_gid, &n_lid, &n_import, &import_gids,
                                          &import_lids, &import_procs, &import_parts, &n_export,
-                                         &export_gids, &export_lids, &export_procs,
-                                         &export_parts);
+                                         &export_gids, &export_lids, &export_procs, &export_parts);
     Zoltan_LB_Free_Part(&import_gids, &import_lids, &import_procs, &import_parts);
     Zoltan_LB_Free_Part(&export_gids, &export_lids, &export_procs, &export_parts);
     // the query functions point at `in`, which dies here
@@ -265,7 +262,7 @@ namespace parallel
     const dem::Vec3 reach = dem::Vec3::Constant(h);
     std::vector<int> near;
     for (const int p : box_assign(x - reach, x + reach))
-      if (squared_distance(x, boxes_[p]) <= h * h)
+      if (within_reach(x, 0.0, boxes_[p], h)) // d(x, box) ≤ h
         near.push_back(p);
     return near;
   }

@@ -17,8 +17,7 @@ namespace parallel::internal
    * Collective: throws `E(message)` on every rank when any rank has a non-empty `error`, so that
    * no rank is left waiting in a collective call that a failing rank skipped.
    */
-  template <class E>
-  void throw_on_any_rank(MPI_Comm comm, const std::string &error)
+  template <class E> void throw_on_any_rank(MPI_Comm comm, const std::string &error)
   {
     int local = error.empty() ? 0 : 1, any = 0;
     MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, comm);

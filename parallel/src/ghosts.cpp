@@ -23,6 +23,7 @@ namespace parallel
     const int me = decomposition.rank();
 
     // destinations of each owned particle: the ranks whose box it reaches, d(x, box) ≤ r + h
+    // (parallel::within_reach with the reach 0 + (r + h), the same bits as r + h)
     std::vector<std::vector<dem::Index>> slots(size_);
     for (dem::Index i = 0; i < owned.n_particles(); ++i)
       for (const int q : decomposition.ranks_near(owned.position[i], owned.radius[i] + h))
@@ -56,7 +57,7 @@ namespace parallel
         for (std::size_t k = 0; k < n; ++k)
           {
             unpack_particle(received.bytes.data() + received.displacements[q] +
-                              k * particle_record_bytes,
+                                k * particle_record_bytes,
                             arrived);
             source.push_back(q);
           }
@@ -113,7 +114,8 @@ namespace parallel
                              std::to_string(received_to_ghost_.size()) + " ghosts");
     const std::byte *at = received.bytes.data();
     for (const dem::Index g : received_to_ghost_)
-      for (dem::Vec3 *v : {&ghosts_.position[g], &ghosts_.velocity[g], &ghosts_.angular_velocity[g]})
+      for (dem::Vec3 *v :
+           {&ghosts_.position[g], &ghosts_.velocity[g], &ghosts_.angular_velocity[g]})
         {
           std::memcpy(v->data(), at, sizeof(dem::Vec3));
           at += sizeof(dem::Vec3);

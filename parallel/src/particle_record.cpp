@@ -6,15 +6,14 @@ namespace parallel
   // and stops the build here: add it to pack_particle(), unpack_particle() and
   // particle_record_bytes (and to the README's table) before changing this check.
   static_assert(sizeof(dem::ParticleStore) ==
-                  11 * sizeof(std::vector<double>) + sizeof(dem::ParticleId),
+                    11 * sizeof(std::vector<double>) + sizeof(dem::ParticleId),
                 "dem::ParticleStore has changed: update parallel's particle record");
   static_assert(sizeof(dem::Vec3) == 3 * sizeof(double), "Vec3 must be 3 packed doubles");
   static_assert(particle_record_bytes == 164);
 
   namespace
   {
-    template <class T>
-    void put(std::byte *&at, const T &v)
+    template <class T> void put(std::byte *&at, const T &v)
     {
       std::memcpy(at, &v, sizeof(T));
       at += sizeof(T);
@@ -26,8 +25,7 @@ namespace parallel
       at += sizeof(dem::Vec3);
     }
 
-    template <class T>
-    T take(const std::byte *&at)
+    template <class T> T take(const std::byte *&at)
     {
       T v;
       if constexpr (std::is_same_v<T, dem::Vec3>)

@@ -37,15 +37,15 @@ namespace parallel
                                        const int n_components)
     {
       internal::throw_on_any_rank<std::invalid_argument>(
-        comm, n_values == ids.size() ? std::string()
-                                     : "parallel::sum_by_id: " + std::to_string(ids.size()) +
-                                         " ids for " + std::to_string(n_values) + " values");
+          comm, n_values == ids.size() ? std::string()
+                                       : "parallel::sum_by_id: " + std::to_string(ids.size()) +
+                                             " ids for " + std::to_string(n_values) + " values");
       int rank = 0, size = 1;
       MPI_Comm_rank(comm, &rank);
       MPI_Comm_size(comm, &size);
       const int n = static_cast<int>(ids.size());
       std::vector<int> counts(size), displacements(size), value_counts(size),
-        value_displacements(size);
+          value_displacements(size);
       MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
       std::size_t total = 0;
       if (rank == 0)
@@ -58,8 +58,8 @@ namespace parallel
           }
       std::vector<dem::ParticleId> all_ids(total);
       std::vector<double> all_values(total * n_components);
-      MPI_Gatherv(ids.data(), n, MPI_UINT64_T, all_ids.data(), counts.data(),
-                  displacements.data(), MPI_UINT64_T, 0, comm);
+      MPI_Gatherv(ids.data(), n, MPI_UINT64_T, all_ids.data(), counts.data(), displacements.data(),
+                  MPI_UINT64_T, 0, comm);
       MPI_Gatherv(values, n * n_components, MPI_DOUBLE, all_values.data(), value_counts.data(),
                   value_displacements.data(), MPI_DOUBLE, 0, comm);
       // result, then a flag: 1 when an id occurred twice
@@ -68,8 +68,9 @@ namespace parallel
         {
           std::vector<std::size_t> order(total);
           std::iota(order.begin(), order.end(), std::size_t{0});
-          std::sort(order.begin(), order.end(),
-                    [&](const std::size_t a, const std::size_t b) { return all_ids[a] < all_ids[b]; });
+          std::sort(order.begin(), order.end(), [&](const std::size_t a, const std::size_t b) {
+            return all_ids[a] < all_ids[b];
+          });
           for (std::size_t k = 0; k < total; ++k)
             {
               if (k > 0 && all_ids[order[k]] == all_ids[order[k - 1]])
@@ -96,8 +97,8 @@ namespace parallel
                       const std::vector<dem::Vec3> &values)
   {
     static_assert(sizeof(dem::Vec3) == 3 * sizeof(double));
-    const std::vector<double> s =
-      sum_components(comm, ids, values.empty() ? nullptr : values.front().data(), values.size(), 3);
+    const std::vector<double> s = sum_components(
+        comm, ids, values.empty() ? nullptr : values.front().data(), values.size(), 3);
     return dem::Vec3(s[0], s[1], s[2]);
   }
 } // namespace parallel

@@ -34,7 +34,10 @@ namespace parallel_test
   }
 
   /// Uniform in [0, 1) from the raw 64 bits (std::uniform_real_distribution is not portable).
-  inline double uniform(std::mt19937_64 &g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+  inline double uniform(std::mt19937_64 &g)
+  {
+    return static_cast<double>(g() >> 11) * 0x1.0p-53;
+  }
 
   /// A vector with components uniform in [a, b).
   inline dem::Vec3 uniform_vec(std::mt19937_64 &g, const double a, const double b)
@@ -61,9 +64,9 @@ namespace parallel_test
       {
         const dem::Vec3 x(extent[0] * uniform(g), extent[1] * uniform(g), extent[2] * uniform(g));
         const double r = 0.004 + 0.006 * uniform(g);
-        const dem::Index i = p.add(x, r, static_cast<unsigned int>(k % 3), m,
-                                   dem::MassConvention::density, uniform_vec(g, -1.0, 1.0),
-                                   uniform_vec(g, -10.0, 10.0));
+        const dem::Index i =
+            p.add(x, r, static_cast<unsigned int>(k % 3), m, dem::MassConvention::density,
+                  uniform_vec(g, -1.0, 1.0), uniform_vec(g, -10.0, 10.0));
         p.force[i] = uniform_vec(g, -5.0, 5.0);
         p.torque[i] = uniform_vec(g, -0.1, 0.1);
         if (k % 17 == 0)
@@ -73,7 +76,8 @@ namespace parallel_test
   }
 
   /// This rank's share of `all` for a start that ignores space: particle k on rank k mod size.
-  inline dem::ParticleStore round_robin(const dem::ParticleStore &all, MPI_Comm comm = MPI_COMM_WORLD)
+  inline dem::ParticleStore round_robin(const dem::ParticleStore &all,
+                                        MPI_Comm comm = MPI_COMM_WORLD)
   {
     std::vector<dem::Index> keep;
     for (dem::Index i = 0; i < all.n_particles(); ++i)

@@ -252,7 +252,7 @@ TEST(Decomposition, RebalancingASkewedBedBringsTheImbalanceBelowTheThreshold)
   parallel::migrate(mine, d, fields);
   const double threshold = 1.15;
   const parallel::RebalanceResult r =
-    parallel::rebalance_if_needed(mine, work, threshold, d, fields);
+      parallel::rebalance_if_needed(mine, work, threshold, d, fields);
   const double after = parallel::imbalance(MPI_COMM_WORLD, work);
   // the work travelled with its particle
   int mismatched = 0;
@@ -272,7 +272,7 @@ TEST(Decomposition, RebalancingASkewedBedBringsTheImbalanceBelowTheThreshold)
   EXPECT_LT(after, r.imbalance_before);
   // below the threshold: nothing moves
   const parallel::RebalanceResult again =
-    parallel::rebalance_if_needed(mine, work, threshold, d, fields);
+      parallel::rebalance_if_needed(mine, work, threshold, d, fields);
   EXPECT_FALSE(again.rebalanced);
   EXPECT_EQ(again.imbalance_before, after);
   if (rank() == 0)

@@ -139,8 +139,7 @@ namespace
   /// Checks after a migration: every particle once, on the owner of its position, with the
   /// record it had before; ids ascending on every rank; the partner lists match their ids.
   void expect_migrated(const dem::ParticleStore &mine, const parallel::RcbDecomposition &d,
-                       const std::map<dem::ParticleId, Gathered> &before,
-                       const PartnerLists &lists)
+                       const std::map<dem::ParticleId, Gathered> &before, const PartnerLists &lists)
   {
     int twins = 0;
     const auto after = gather(mine, twins);

@@ -21,7 +21,7 @@ namespace parallel
    * 120 + 32 + 4 + 8 = 164 bytes, copied bit for bit.
    */
   inline constexpr std::size_t particle_record_bytes =
-    5 * sizeof(dem::Vec3) + 4 * sizeof(double) + sizeof(unsigned int) + sizeof(dem::ParticleId);
+      5 * sizeof(dem::Vec3) + 4 * sizeof(double) + sizeof(unsigned int) + sizeof(dem::ParticleId);
 
   /// Bytes of a ghost's forward update: position, velocity and angular velocity (9 doubles).
   inline constexpr std::size_t ghost_update_bytes = 3 * sizeof(dem::Vec3);
@@ -57,8 +57,7 @@ namespace parallel
   };
 
   /// A MigratedField over a std::vector<T> of trivially copyable T, one entry per slot.
-  template <class T>
-  class VectorField : public MigratedField
+  template <class T> class VectorField : public MigratedField
   {
     static_assert(std::is_trivially_copyable_v<T>, "VectorField copies T as bytes");
 
