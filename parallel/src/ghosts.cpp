@@ -12,6 +12,31 @@
 
 namespace parallel
 {
+  namespace
+  {
+    /**
+     * Whether x lies in the closed box b farther than `reach` from each of its bounded faces,
+     * fl((x − face)²) > fl(reach²). Then no other rank's box is within reach: the boxes of a
+     * bisection do not overlap, so another box lies beyond a face of b along some axis k, its
+     * e_k ≥ the distance to that face (rounding is monotone), and d² ≥ fl(e_k²) > fl(reach²):
+     * the rule rejects it too. Such particles skip the Zoltan query.
+     */
+    bool deep_inside(const dem::Vec3 &x, const double reach, const Box &b)
+    {
+      if (!b.contains_closed(x))
+        return false;
+      const double reach2 = reach * reach;
+      for (int k = 0; k < 3; ++k)
+        {
+          const double below = x[k] - b.lo[k], above = b.hi[k] - x[k];
+          if ((std::isfinite(b.lo[k]) && !(below * below > reach2)) ||
+              (std::isfinite(b.hi[k]) && !(above * above > reach2)))
+            return false;
+        }
+      return true;
+    }
+  } // namespace
+
   void GhostLayer::build(const dem::ParticleStore &owned, const RcbDecomposition &decomposition,
                          const double h)
   {
@@ -25,10 +50,16 @@ namespace parallel
     // destinations of each owned particle: the ranks whose box it reaches, d(x, box) ≤ r + h
     // (parallel::within_reach with the reach 0 + (r + h), the same bits as r + h)
     std::vector<std::vector<dem::Index>> slots(size_);
+    const Box &own = decomposition.box(me);
     for (dem::Index i = 0; i < owned.n_particles(); ++i)
-      for (const int q : decomposition.ranks_near(owned.position[i], owned.radius[i] + h))
-        if (q != me)
-          slots[q].push_back(i);
+      {
+        const dem::Vec3 &x = owned.position[i];
+        if (deep_inside(x, owned.radius[i] + h, own))
+          continue;
+        for (const int q : decomposition.ranks_near(x, owned.radius[i] + h))
+          if (q != me)
+            slots[q].push_back(i);
+      }
 
     send_slot_.clear();
     send_id_.clear();

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 using namespace parallel_test;
 using dem::Vec3;
@@ -297,4 +298,64 @@ TEST(Migration, RefusesDuplicateIdsAndBadWeights)
       EXPECT_NE(std::string(e.what()).find("held twice"), std::string::npos) << e.what();
     }
   EXPECT_GE(sum_over_ranks(threw), 1);
+}
+
+TEST(Migration, EveryParticleStartingOnRankZeroSpreadsToTheSameCuts)
+{
+  // an insertion on one rank: rank 0 holds everything, the others nothing
+  const std::size_t n = 1500;
+  const dem::ParticleStore all = global_particles(n, 24);
+  dem::ParticleStore mine = all;
+  if (rank() != 0)
+    mine.select({});
+  PartnerLists lists;
+  for (const dem::ParticleId id : mine.id)
+    lists.lists.push_back(PartnerLists::expected(id));
+  parallel::FieldRegistry fields;
+  fields.add(lists);
+  parallel::RcbDecomposition d(MPI_COMM_WORLD), spread(MPI_COMM_WORLD);
+  d.compute(mine.position, mine.id);
+  const dem::ParticleStore round = round_robin(all);
+  spread.compute(round.position, round.id);
+  // unit weights: the cuts do not depend on which rank held which particle
+  int differ = 0;
+  for (int p = 0; p < size(); ++p)
+    for (int k = 0; k < 3; ++k)
+      differ += bits(d.box(p).lo[k]) != bits(spread.box(p).lo[k]) ||
+                bits(d.box(p).hi[k]) != bits(spread.box(p).hi[k]);
+  EXPECT_EQ(differ, 0);
+  int twins = 0;
+  const auto before = gather(mine, twins);
+  const parallel::MigrationCounts c = parallel::migrate(mine, d, fields);
+  expect_migrated(mine, d, before, lists);
+  EXPECT_EQ(parallel::global_count(MPI_COMM_WORLD, c.received),
+            n - parallel::global_count(MPI_COMM_WORLD, rank() == 0 ? mine.n_particles() : 0));
+  if (size() > 1)
+    {
+      EXPECT_GT(mine.n_particles(), 0u) << "every rank gets a share";
+    }
+}
+
+TEST(Migration, AFlatLayerIsCutInItsPlane)
+{
+  // a monolayer (all centres at z = 0.5): RCB cuts x and y only, z stays unbounded
+  dem::ParticleStore mine = round_robin(global_particles(1200, 25));
+  for (Vec3 &x : mine.position)
+    x[2] = 0.5;
+  PartnerLists lists;
+  for (const dem::ParticleId id : mine.id)
+    lists.lists.push_back(PartnerLists::expected(id));
+  parallel::FieldRegistry fields;
+  fields.add(lists);
+  parallel::RcbDecomposition d(MPI_COMM_WORLD);
+  d.compute(mine.position, mine.id);
+  for (int p = 0; p < size(); ++p)
+    {
+      EXPECT_EQ(d.box(p).lo[2], -std::numeric_limits<double>::infinity());
+      EXPECT_EQ(d.box(p).hi[2], std::numeric_limits<double>::infinity());
+    }
+  int twins = 0;
+  const auto before = gather(mine, twins);
+  parallel::migrate(mine, d, fields);
+  expect_migrated(mine, d, before, lists);
 }
