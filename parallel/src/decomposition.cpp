@@ -115,8 +115,8 @@ namespace parallel
     zz_ = Zoltan_Create(comm_);
     if (zz_ == nullptr)
       throw std::runtime_error("parallel::RcbDecomposition: Zoltan_Create failed");
+    set(zz_, "DEBUG_LEVEL", "0"); // first: at level 1 setting LB_METHOD prints a line
     set(zz_, "LB_METHOD", "RCB");
-    set(zz_, "DEBUG_LEVEL", "0");
     set(zz_, "NUM_GID_ENTRIES", std::to_string(gid_entries));
     set(zz_, "NUM_LID_ENTRIES", "1");
     set(zz_, "RETURN_LISTS", "NONE"); // migration follows owner(), not Zoltan's lists
@@ -136,7 +136,11 @@ namespace parallel
 
   RcbDecomposition::~RcbDecomposition()
   {
-    if (zz_ != nullptr)
+    // Zoltan_Destroy frees an MPI communicator, which aborts after MPI_Finalize: an object that
+    // outlives MPI leaks its Zoltan structure instead
+    int finalised = 0;
+    MPI_Finalized(&finalised);
+    if (zz_ != nullptr && !finalised)
       Zoltan_Destroy(&zz_);
   }
 

@@ -49,6 +49,8 @@ namespace parallel
   public:
     /// Creates the Zoltan structure on `comm` (MPI must be initialised). No cuts yet.
     explicit RcbDecomposition(MPI_Comm comm, const RcbOptions &options = {});
+    /// Frees the Zoltan structure; destroy it before MPI_Finalize (afterwards it is leaked, as
+    /// Zoltan would free a communicator).
     ~RcbDecomposition();
     RcbDecomposition(const RcbDecomposition &) = delete;
     RcbDecomposition &operator=(const RcbDecomposition &) = delete;
