@@ -70,6 +70,18 @@ TEST(Decomposition, SameParticlesGiveTheSameCuts)
   EXPECT_EQ(root, first);
 
   // the same particles held by other ranks (after migration): unit weights, the same cuts
+  // with weights too, on repeated calls
+  std::vector<double> w;
+  for (const Vec3 &x : mine.position)
+    w.push_back(1.0 + 3.0 * x[0] * x[0]);
+  b.compute(mine.position, mine.id, w);
+  const auto weighted = box_bits(b);
+  EXPECT_EQ(size() == 1, weighted == first) << "weights must move the cuts on several ranks";
+  a.compute(mine.position, mine.id, w);
+  EXPECT_EQ(box_bits(a), weighted);
+  b.compute(mine.position, mine.id, w);
+  EXPECT_EQ(box_bits(b), weighted);
+
   parallel::migrate(mine, a);
   parallel::RcbDecomposition c(MPI_COMM_WORLD);
   c.compute(mine.position, mine.id);

@@ -277,6 +277,12 @@ TEST(Migration, RefusesDuplicateIdsAndBadWeights)
   // one rank's bad weight stops every rank (no rank left waiting inside Zoltan)
   EXPECT_THROW(d.compute(mine.position, mine.id, weights), dem::InvalidParameter);
   EXPECT_THROW(parallel::rebalance_if_needed(mine, weights, 0.5, d), dem::InvalidParameter);
+  // weights from some ranks only: refused on every rank (Zoltan needs them from all)
+  if (size() > 1)
+    {
+      std::vector<double> some(rank() == 0 ? mine.n_particles() : 0, 1.0);
+      EXPECT_THROW(d.compute(mine.position, mine.id, some), dem::InvalidParameter);
+    }
 
   // a particle held twice (the same stable id in two slots) is refused where the copies meet
   d.compute(mine.position, mine.id);

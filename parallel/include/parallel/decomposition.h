@@ -84,8 +84,9 @@ namespace parallel
      */
     std::vector<int> ranks_near(const dem::Vec3 &x, const double h) const;
 
-    /// Ranks, ascending, whose box lies within `h` ≥ 0 of the closed box `b`: their boxes
-    /// intersect b grown by h along each axis (the exact rule for box-to-box distance per axis).
+    /// Ranks, ascending, whose closed box intersects the closed box `b` grown by `h` ≥ 0 along
+    /// each axis (Zoltan_LB_Box_Assign): every box within a Euclidean distance h of b, and also
+    /// those only diagonally within h√3 at a corner (a superset, for choosing neighbour ranks).
     std::vector<int> ranks_near(const Box &b, const double h) const;
 
     /// Rank of this process in the communicator.
