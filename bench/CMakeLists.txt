@@ -31,3 +31,9 @@ target_compile_options(time_step_map PRIVATE $<$<CONFIG:Release>:-O3>)
 add_executable(mesh_contact mesh_contact.cpp)
 target_link_libraries(mesh_contact PRIVATE demfem::dem benchmark::benchmark demfem_warnings)
 target_compile_options(mesh_contact PRIVATE $<$<CONFIG:Release>:-O3>)
+
+# The distributed DEM's bookkeeping without stepping (parallel/, issue 16): RCB, migration, ghost
+# build and update; run it under mpirun (see the file's head).
+add_executable(parallel_exchange parallel_exchange.cpp)
+target_link_libraries(parallel_exchange PRIVATE demfem::parallel demfem_warnings)
+target_compile_options(parallel_exchange PRIVATE $<$<CONFIG:Release>:-O3>)
