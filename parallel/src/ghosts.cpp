@@ -42,6 +42,8 @@ namespace parallel
   {
     if (!(h >= 0.0) || !std::isfinite(h))
       throw dem::InvalidParameter("ghost cut-off h", h, "0 <= h < infinity [m]");
+    if (!decomposition.computed())
+      throw std::logic_error("parallel::GhostLayer::build: the decomposition has no cuts yet");
     comm_ = decomposition.communicator();
     size_ = decomposition.size();
     h_ = h;

@@ -85,3 +85,13 @@ TEST(Reductions, CountsAndSumsInAFixedOrder)
     }
   EXPECT_THROW(parallel::sum_by_id(MPI_COMM_WORLD, ids, values), std::invalid_argument);
 }
+
+TEST(Reductions, ImbalanceIsTheMaximumOverTheMeanWork)
+{
+  // rank 0 has work 4 (two particles of 2), every other rank 1: max/mean = 4P/(P + 3)
+  const int P = size();
+  const std::vector<double> w = rank() == 0 ? std::vector<double>{2.0, 2.0} : std::vector{1.0};
+  EXPECT_DOUBLE_EQ(parallel::imbalance(MPI_COMM_WORLD, w), 4.0 * P / (P + 3.0));
+  // nobody has work: balanced by definition
+  EXPECT_EQ(parallel::imbalance(MPI_COMM_WORLD, {}), 1.0);
+}
