@@ -326,6 +326,11 @@ namespace app
       {
         dt_ = built_.options.time_step;
         built_.options.energy = dem::EnergyTracking::on;
+        // every rank steps the whole DEM (issue 16 is to decompose it): an automatic thread count
+        // takes one thread per rank on several ranks, as the structure's kernel does, where each
+        // would otherwise start a team of all the cores (2 ranks x 2 threads on 2 cores)
+        if (built_.options.n_threads == 0 && fem_plugin::world::size() > 1)
+          built_.options.n_threads = 1;
         for (std::size_t k = 0; k < structures_.size(); ++k)
           if (structures_[k].spec->model == StructureSpec::Model::deformable)
             deformable_.push_back(k);
