@@ -164,23 +164,15 @@ namespace app
                        material.insertions.front().material, "not a material of the scene",
                        "the name of one of its materials");
 
-    Scene s;
-    s.title = "biaxial test at p = " + format(spec.pressure) + " Pa (" + material.title + ")";
-    s.materials = material.materials;
-    s.contact = material.contact;
+    Scene s = runs::experiment_scene(
+      material, "biaxial test at p = " + format(spec.pressure) + " Pa (" + material.title + ")",
+      "specimen width", spec.width);
     s.gravity = {0, 0, 0}; // an element test: ρ g H would be of the order of p
-    s.time = material.time;
     const double h_c = expected_consolidated_height(material, spec);
     const double v_top = spec.strain_rate * h_c;
     // the top moves axial_strain H_c: at full speed after the ramp, half of it during the ramp
     s.time.end_time =
         spec.consolidation_time + 0.5 * spec.ramp_time + spec.axial_strain / spec.strain_rate;
-    if (s.time.n_threads == 0)
-      s.time.n_threads = 1; // seeds run as processes of their own
-    s.seed = material.seed;
-    s.coarse_graining = material.coarse_graining;
-    s.coarse_graining.length_name = "specimen width";
-    s.coarse_graining.length = spec.width;
     s.output.vtu_interval = spec.vtu_interval;
 
     WallCommonSpec common = runs::template_wall_card(material);
@@ -216,33 +208,10 @@ namespace app
     servo(s.planes[4], D * H, {3, 4, 1, 2});
     servo(s.planes[5], D * H, {3, 4, 1, 2});
 
-    InsertionSpec fill;
-    fill.name = "specimen";
-    fill.kind = InsertionSpec::Kind::fill_box;
-    fill.material = material.insertions.front().material;
-    fill.size = material.insertions.front().size;
-    fill.box_min = {0, 0, 0};
-    fill.box_max = {W, D, H};
-    fill.target = InsertionSpec::Target::count;
-    fill.count = spec.particles;
-    s.insertions.push_back(fill);
-
-    for (const char *name : {"top", "left", "right"})
-      {
-        ProbeSpec q;
-        q.name = name;
-        q.kind = ProbeSpec::Kind::wall;
-        q.wall = name;
-        q.every_n_steps = spec.probe_interval;
-        s.probes.push_back(q);
-      }
-    ProbeSpec all;
-    all.name = "specimen";
-    all.kind = ProbeSpec::Kind::region;
-    all.point = {-W, -D, -H};
-    all.end_point = {2 * W, 2 * D, 2 * H};
-    all.every_n_steps = spec.probe_interval;
-    s.probes.push_back(all);
+    s.insertions.push_back(runs::specimen_fill(material, {0, 0, 0}, {W, D, H}, spec.particles));
+    static constexpr const char *probed[] = {"top", "left", "right"};
+    runs::add_specimen_probes(s, probed, {-W, -D, -H}, {2 * W, 2 * D, 2 * H},
+                              spec.probe_interval);
     return s;
   }
 

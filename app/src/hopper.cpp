@@ -215,27 +215,17 @@ namespace app
       throw InputError(src, 0, "Hopper/Fill height", format(spec.fill_height),
                        "lower than two particle diameters", "> 4 r_max = " + format(4.0 * r_max) + " m");
 
-    Scene s;
-    s.title = "hopper discharge, orifice D = " + format(orifice_diameter) + " m (" +
-              material.title + ")";
-    s.materials = material.materials;
-    s.contact = material.contact;
-    s.gravity = material.gravity;
-    s.time = material.time;
-    s.time.end_time = spec.end_time;
     // the orifices run as processes of their own, several at once: one thread each unless the
-    // material scene asks for more (automatic threads oversubscribe a shared machine, and the
-    // results do not depend on the count)
-    if (s.time.n_threads == 0)
-      s.time.n_threads = 1;
+    // material scene asks for more (runs::experiment_scene)
+    Scene s = runs::experiment_scene(material,
+                                     "hopper discharge, orifice D = " + format(orifice_diameter) +
+                                       " m (" + material.title + ")",
+                                     "orifice diameter", orifice_diameter);
+    s.time.end_time = spec.end_time;
     // the fill falls onto the floor at up to √(2 g H): a skin of 0.1 d (the default) rebuilds the
     // neighbour list every few steps; 0.6 r_max rebuilds it a third as often
     if (!(s.time.skin > 0.0))
       s.time.skin = 0.6 * r_max;
-    s.seed = material.seed;
-    s.coarse_graining = material.coarse_graining;
-    s.coarse_graining.length_name = "orifice diameter";
-    s.coarse_graining.length = orifice_diameter;
     s.output.vtu_interval = spec.vtu_interval;
 
     // the walls' card: the material scene's first wall's, else its particle card

@@ -281,6 +281,60 @@ namespace app::runs
     return 0.0;
   }
 
+  Scene experiment_scene(const Scene &material, const std::string &title,
+                         const std::string &length_name, const double length)
+  {
+    Scene s;
+    s.title = title;
+    s.materials = material.materials;
+    s.contact = material.contact;
+    s.gravity = material.gravity;
+    s.time = material.time;
+    if (s.time.n_threads == 0)
+      s.time.n_threads = 1;
+    s.seed = material.seed;
+    s.coarse_graining = material.coarse_graining;
+    s.coarse_graining.length_name = length_name;
+    s.coarse_graining.length = length;
+    return s;
+  }
+
+  InsertionSpec specimen_fill(const Scene &material, const Vector3 &lo, const Vector3 &hi,
+                              const unsigned long count)
+  {
+    InsertionSpec fill;
+    fill.name = "specimen";
+    fill.kind = InsertionSpec::Kind::fill_box;
+    fill.material = material.insertions.front().material;
+    fill.size = material.insertions.front().size;
+    fill.box_min = lo;
+    fill.box_max = hi;
+    fill.target = InsertionSpec::Target::count;
+    fill.count = count;
+    return fill;
+  }
+
+  void add_specimen_probes(Scene &scene, std::span<const char *const> walls,
+                           const Vector3 &lo, const Vector3 &hi, const unsigned long interval)
+  {
+    for (const char *name : walls)
+      {
+        ProbeSpec q;
+        q.name = name;
+        q.kind = ProbeSpec::Kind::wall;
+        q.wall = name;
+        q.every_n_steps = interval;
+        scene.probes.push_back(q);
+      }
+    ProbeSpec all;
+    all.name = "specimen";
+    all.kind = ProbeSpec::Kind::region;
+    all.point = lo;
+    all.end_point = hi;
+    all.every_n_steps = interval;
+    scene.probes.push_back(all);
+  }
+
   std::set<std::string> experiment_entries(const std::string &section,
                                            std::initializer_list<const char *> own)
   {

@@ -12,6 +12,7 @@
 #include <initializer_list>
 #include <map>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,24 @@ namespace app::runs
   /// The walls' card of a virtual experiment's template: that of the material scene's first
   /// wall (plane, cylinder or mesh), else its particle card; with no motion of its own.
   WallCommonSpec template_wall_card(const Scene &material);
+
+  /// The head of a virtual experiment's scene made from its material scene: the title, the
+  /// material scene's materials, contact card, gravity, time-step settings (one thread unless
+  /// it sets a count: the runs go side by side as processes of their own, and the results do not
+  /// depend on it), seed and coarse graining, whose reference length is the experiment's
+  /// `length`, named `length_name`.
+  Scene experiment_scene(const Scene &material, const std::string &title,
+                         const std::string &length_name, double length);
+
+  /// `count` spheres of the material scene's first insertion (its material and size
+  /// distribution) filled at random into the box [lo, hi]: the insertion "specimen".
+  InsertionSpec specimen_fill(const Scene &material, const Vector3 &lo, const Vector3 &hi,
+                              unsigned long count);
+
+  /// Adds the probes every `interval` steps: one of Kind = wall per name of `walls`, then
+  /// "specimen", a region probe of the particles in [lo, hi] (count and mass).
+  void add_specimen_probes(Scene &scene, std::span<const char *const> walls,
+                           const Vector3 &lo, const Vector3 &hi, unsigned long interval);
 
   /// The entries a virtual experiment's configuration section opens with (`demfem hopper`,
   /// `biaxial`, `shear`): where its reports go, how many runs at once, replicates, and the

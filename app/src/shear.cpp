@@ -188,20 +188,13 @@ namespace app
                        material.insertions.front().material, "not a material of the scene",
                        "the name of one of its materials");
 
-    Scene s;
-    s.title = "direct shear at sigma_n = " + format(normal_stress) + " Pa (" + material.title + ")";
-    s.materials = material.materials;
-    s.contact = material.contact;
+    Scene s = runs::experiment_scene(material,
+                                     "direct shear at sigma_n = " + format(normal_stress) +
+                                       " Pa (" + material.title + ")",
+                                     "shear box length", spec.length);
     s.gravity = {0, 0, 0}; // an element test: the stress is σ_n throughout
-    s.time = material.time;
-    s.time.end_time =
-        spec.consolidation_time + 0.5 * spec.ramp_time + spec.shear_displacement / spec.shear_speed;
-    if (s.time.n_threads == 0)
-      s.time.n_threads = 1; // runs go as processes of their own
-    s.seed = material.seed;
-    s.coarse_graining = material.coarse_graining;
-    s.coarse_graining.length_name = "shear box length";
-    s.coarse_graining.length = spec.length;
+    s.time.end_time = spec.consolidation_time + 0.5 * spec.ramp_time +
+                      spec.shear_displacement / spec.shear_speed;
     s.output.vtu_interval = spec.vtu_interval;
 
     const WallCommonSpec common = runs::template_wall_card(material);
@@ -262,33 +255,10 @@ namespace app
     plate.servo.damping = normal_stress * L * D / speed; // (S1): v = σ A / c at full imbalance
     s.planes.push_back(plate);
 
-    InsertionSpec fill;
-    fill.name = "specimen";
-    fill.kind = InsertionSpec::Kind::fill_box;
-    fill.material = material.insertions.front().material;
-    fill.size = material.insertions.front().size;
-    fill.box_min = {0, 0, 0};
-    fill.box_max = {L, D, spec.fill_height};
-    fill.target = InsertionSpec::Target::count;
-    fill.count = spec.particles;
-    s.insertions.push_back(fill);
-
-    for (const char *name : wall_names)
-      {
-        ProbeSpec q;
-        q.name = name;
-        q.kind = ProbeSpec::Kind::wall;
-        q.wall = name;
-        q.every_n_steps = spec.probe_interval;
-        s.probes.push_back(q);
-      }
-    ProbeSpec all;
-    all.name = "specimen";
-    all.kind = ProbeSpec::Kind::region;
-    all.point = {-L, -D, -top};
-    all.end_point = {2 * L, 2 * D, 2 * top};
-    all.every_n_steps = spec.probe_interval;
-    s.probes.push_back(all);
+    s.insertions.push_back(
+      runs::specimen_fill(material, {0, 0, 0}, {L, D, spec.fill_height}, spec.particles));
+    runs::add_specimen_probes(s, wall_names, {-L, -D, -top}, {2 * L, 2 * D, 2 * top},
+                              spec.probe_interval);
     return s;
   }
 
