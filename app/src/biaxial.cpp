@@ -80,12 +80,7 @@ namespace app
           t.number(h + "Yield fraction", 0.9, 1e-6, 1.0 - 1e-9, "0 < Yield fraction < 1");
       s.measure.residual_share =
           t.number(h + "Residual share", 0.2, 1e-6, 1.0, "0 < Residual share <= 1");
-      const double smoothing =
-          t.integer(h + "Smoothing", 5, 1, 1001, "1 <= Smoothing <= 1001, odd");
-      if (int(smoothing) % 2 == 0)
-        throw InputError(name, t.line(h + "Smoothing"), h + "Smoothing", format(smoothing),
-                         "even: the running mean needs a centre row", "an odd number of rows");
-      s.measure.smoothing = unsigned(smoothing);
+      s.measure.smoothing = runs::read_smoothing(t, "Biaxial", 5);
       return cfg;
     }
 

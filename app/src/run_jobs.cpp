@@ -335,6 +335,17 @@ namespace app::runs
     scene.probes.push_back(all);
   }
 
+  unsigned int read_smoothing(const PrmConfig &t, const std::string &section,
+                              const unsigned int fallback)
+  {
+    const std::string entry = section + "/Smoothing";
+    const double smoothing = t.integer(entry, fallback, 1, 1001, "1 <= Smoothing <= 1001, odd");
+    if (int(smoothing) % 2 == 0)
+      throw InputError(t.file(), t.line(entry), entry, format(smoothing),
+                       "even: the running mean needs a centre row", "an odd number of rows");
+    return unsigned(smoothing);
+  }
+
   std::set<std::string> experiment_entries(const std::string &section,
                                            std::initializer_list<const char *> own)
   {

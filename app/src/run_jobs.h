@@ -116,6 +116,11 @@ namespace app::runs
     std::filesystem::path scene;    ///< `Scene`: the material scene, from the config's folder
   };
 
+  /// `Section/Smoothing`, the rows of a record's running mean: odd, 1–1001 (InputError naming
+  /// the file, line and entry otherwise); `fallback` when not set.
+  unsigned int read_smoothing(const PrmConfig &config, const std::string &section,
+                              unsigned int fallback);
+
   /// "Section/Entry" of the head's entries and of `own`: the known entries of a PrmConfig.
   std::set<std::string> experiment_entries(const std::string &section,
                                            std::initializer_list<const char *> own);

@@ -103,12 +103,7 @@ namespace app
       s.vtu_interval = t.number(h + "VTU interval", 0.0, 0.0, 1e4, "0 <= VTU interval [s]");
       s.measure.residual_share =
           t.number(h + "Residual share", 0.2, 1e-6, 1.0, "0 < Residual share <= 1");
-      const double smoothing =
-          t.integer(h + "Smoothing", 5, 1, 1001, "1 <= Smoothing <= 1001, odd");
-      if (int(smoothing) % 2 == 0)
-        throw InputError(name, t.line(h + "Smoothing"), h + "Smoothing", format(smoothing),
-                         "even: the running mean needs a centre row", "an odd number of rows");
-      s.measure.smoothing = unsigned(smoothing);
+      s.measure.smoothing = runs::read_smoothing(t, "Shear", 5);
       return cfg;
     }
 

@@ -99,19 +99,11 @@ namespace calibration
 
     // 3. the peak of the smoothed stress ratio
     const std::size_t h = settings.smoothing / 2;
-    std::size_t i_peak = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      {
-        const std::size_t lo = i >= h ? i - h : 0, hi = std::min(n, i + h + 1);
-        double r = 0.0;
-        for (std::size_t k = lo; k < hi; ++k)
-          r += record[k].sigma1 / record[k].sigma3 / double(hi - lo);
-        if (i == 0 || r > m.peak_stress_ratio)
-          {
-            m.peak_stress_ratio = r;
-            i_peak = i;
-          }
-      }
+    const auto [peak, i_peak] =
+      detail::smoothed_peak(n, settings.smoothing, [&](const std::size_t k) {
+        return record[k].sigma1 / record[k].sigma3;
+      });
+    m.peak_stress_ratio = peak;
     m.peak_strain = record[i_peak].axial_strain;
     m.peak_friction_angle = friction_angle(m.peak_stress_ratio);
     if (i_peak + 1 + h >= n)

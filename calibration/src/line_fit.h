@@ -2,7 +2,9 @@
 /// @file
 /// Least-squares helpers the measurement routines share (internal to calibration/).
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <span>
 #include <utility>
 
@@ -38,5 +40,29 @@ namespace calibration::detail
     for (const double x : v)
       ss += (x - mean) * (x - mean);
     return {mean, v.size() > 1 ? std::sqrt(ss / double(v.size() - 1)) : 0.0};
+  }
+
+  /// The largest running mean of value(k) over the rows k of a window of `window` rows (odd)
+  /// centred on each row i < n, the windows truncated at the ends: {that mean, its row i}.
+  template <class Value>
+  std::pair<double, std::size_t> smoothed_peak(const std::size_t n, const unsigned int window,
+                                               Value value)
+  {
+    const std::size_t h = window / 2;
+    double peak = 0.0;
+    std::size_t i_peak = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        const std::size_t lo = i >= h ? i - h : 0, hi = std::min(n, i + h + 1);
+        double r = 0.0;
+        for (std::size_t k = lo; k < hi; ++k)
+          r += value(k) / double(hi - lo);
+        if (i == 0 || r > peak)
+          {
+            peak = r;
+            i_peak = i;
+          }
+      }
+    return {peak, i_peak};
   }
 } // namespace calibration::detail

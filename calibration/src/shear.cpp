@@ -46,19 +46,11 @@ namespace calibration
 
     // 1. the peak of the smoothed stress ratio τ/σ
     const std::size_t h = settings.smoothing / 2;
-    std::size_t i_peak = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      {
-        const std::size_t lo = i >= h ? i - h : 0, hi = std::min(n, i + h + 1);
-        double r = 0.0;
-        for (std::size_t k = lo; k < hi; ++k)
-          r += record[k].shear_stress / record[k].normal_stress / double(hi - lo);
-        if (i == 0 || r > m.peak_stress_ratio)
-          {
-            m.peak_stress_ratio = r;
-            i_peak = i;
-          }
-      }
+    const auto [peak, i_peak] =
+      detail::smoothed_peak(n, settings.smoothing, [&](const std::size_t k) {
+        return record[k].shear_stress / record[k].normal_stress;
+      });
+    m.peak_stress_ratio = peak;
     m.peak_displacement = record[i_peak].displacement;
     m.peak_shear_stress = m.peak_stress_ratio * record[i_peak].normal_stress;
     m.peak_friction_angle = degrees(std::atan(m.peak_stress_ratio));
