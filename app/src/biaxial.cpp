@@ -453,18 +453,14 @@ namespace app
          << format(peak.second, "%.3f") << " (phi " << format(phi.first, "%.2f") << " +- "
          << format(phi.second, "%.2f") << " deg), residual " << format(residual.first, "%.3f")
          << " +- " << format(residual.second, "%.3f") << ".\n";
-    bool any_warning = !failures.empty();
-    for (const BiaxialRun &r : measured)
-      any_warning = any_warning || !r.measurement.warnings.empty();
-    if (any_warning)
+    std::vector<std::string> labels;
+    std::vector<std::vector<std::string>> warnings;
+    for (std::size_t k = 0; k < measured.size(); ++k)
       {
-        md << "\n## Failures and warnings\n\n";
-        for (const std::string &f : failures)
-          md << "- failed: " << f << "\n";
-        for (std::size_t k = 0; k < measured.size(); ++k)
-          for (const std::string &w : measured[k].measurement.warnings)
-            md << "- seed " << measured_seeds[k] << ": " << w << "\n";
+        labels.push_back("seed " + std::to_string(measured_seeds[k]));
+        warnings.push_back(measured[k].measurement.warnings);
       }
+    runs::write_failures_and_warnings(md, failures, labels, warnings);
     write_file_atomically(cfg.output / "report.md", md.str());
     write_plot(fs::absolute(cfg.output), measured, measured_seeds, log);
     log << "demfem biaxial: report: " << (cfg.output / "report.md").string() << "\n";

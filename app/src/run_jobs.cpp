@@ -249,6 +249,23 @@ namespace app::runs
     return b;
   }
 
+  void write_failures_and_warnings(std::ostream &md, const std::vector<std::string> &failures,
+                                   const std::vector<std::string> &labels,
+                                   const std::vector<std::vector<std::string>> &warnings)
+  {
+    bool any_warning = !failures.empty();
+    for (const std::vector<std::string> &w : warnings)
+      any_warning = any_warning || !w.empty();
+    if (!any_warning)
+      return;
+    md << "\n## Failures and warnings\n\n";
+    for (const std::string &f : failures)
+      md << "- failed: " << f << "\n";
+    for (std::size_t k = 0; k < warnings.size(); ++k)
+      for (const std::string &w : warnings[k])
+        md << "- " << labels.at(k) << ": " << w << "\n";
+  }
+
   Scene read_material_scene(const std::filesystem::path &file)
   {
     Scene material = read_scene_file(file);

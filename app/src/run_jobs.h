@@ -74,6 +74,17 @@ namespace app::runs
   /// `x` printed with the printf format `f` (the reports' numbers).
   std::string format(double x, const char *f = "%.6g");
 
+  /**
+   * The "## Failures and warnings" section of a virtual experiment's report (`demfem biaxial`,
+   * `shear`): a line "- failed: <failure>" per entry of `failures` (the runs that failed or
+   * could not be measured), then "- <labels[k]>: <warning>" per entry of `warnings[k]`, the
+   * warnings of measured run k (`labels` and `warnings` have one entry per measured run, e.g.
+   * "seed 5"). Writes nothing when there are neither failures nor warnings.
+   */
+  void write_failures_and_warnings(std::ostream &md, const std::vector<std::string> &failures,
+                                   const std::vector<std::string> &labels,
+                                   const std::vector<std::vector<std::string>> &warnings);
+
   /// The material scene of a virtual experiment's template (its cards, and the material and
   /// size distribution of its first insertion), its file names made absolute; throws
   /// InputError when it has no insertion.

@@ -523,19 +523,15 @@ namespace app
        << " Pa" << two_points
        << ". A dry, cohesionless material should give c near 0: a c far from it within its "
           "error says the line is not straight over these stresses.\n";
-    bool any_warning = !failures.empty();
-    for (const ShearRun &r : measured)
-      any_warning = any_warning || !r.measurement.warnings.empty();
-    if (any_warning)
+    std::vector<std::string> labels;
+    std::vector<std::vector<std::string>> warnings;
+    for (std::size_t k = 0; k < measured.size(); ++k)
       {
-        md << "\n## Failures and warnings\n\n";
-        for (const std::string &f : failures)
-          md << "- failed: " << f << "\n";
-        for (std::size_t k = 0; k < measured.size(); ++k)
-          for (const std::string &w : measured[k].measurement.warnings)
-            md << "- sigma_n " << format(measured[k].normal_stress) << " Pa, seed "
-               << measured_seeds[k] << ": " << w << "\n";
+        labels.push_back("sigma_n " + format(measured[k].normal_stress) + " Pa, seed " +
+                         std::to_string(measured_seeds[k]));
+        warnings.push_back(measured[k].measurement.warnings);
       }
+    runs::write_failures_and_warnings(md, failures, labels, warnings);
     write_file_atomically(cfg.output / "report.md", md.str());
     write_plot(fs::absolute(cfg.output), measured, peak, residual, log);
     log << "demfem shear: report: " << (cfg.output / "report.md").string() << "\n";
