@@ -2,7 +2,12 @@
 #include <app/input_error.h>
 #include <app/output.h>
 #include <app/prm_text.h>
+#include <app/scene_builder.h>
 #include <app/shear.h>
+
+#include <dem/contact/interaction_coefficients.h>
+#include <dem/contact/normal/linear_lsdyna.h>
+#include <dem/materials/material.h>
 
 #include "run_jobs.h"
 
@@ -257,6 +262,28 @@ namespace app
     return s;
   }
 
+  double contact_stiffness_number(const Scene &scene, const double diameter,
+                                  const double normal_stress)
+  {
+    if (scene.insertions.empty())
+      throw std::runtime_error("contact_stiffness_number: the scene has no insertion");
+    const std::string &name = scene.insertions.front().material;
+    const auto m = std::find_if(scene.materials.begin(), scene.materials.end(),
+                                [&](const MaterialSpec &x) { return x.name == name; });
+    if (m == scene.materials.end())
+      throw std::runtime_error("contact_stiffness_number: the insertion's material '" + name +
+                               "' is not a material of the scene");
+    const dem::Material material{m->name, m->young_modulus, m->poisson_ratio, m->density};
+    const dem::ContactModel model = contact_model(scene);
+    const dem::InteractionCoefficients c =
+        dem::make_coefficients(model, model.particle, material, &material);
+    if (model.normal == dem::NormalModel::hertz)
+      return std::pow(c.e_star / normal_stress, 2.0 / 3.0); // κ = (E*/σ_n)^(2/3)
+    // κ = K_n / (σ_n d), K_n of eq. (5) for two spheres of radius d/2
+    const double r = 0.5 * diameter;
+    return dem::contact::normal::LinearLsDyna::pair_parameter(c, r, r) / (normal_stress * diameter);
+  }
+
   ShearRun measure_shear_run(const fs::path &directory, const Scene &scene, const ShearSpec &spec,
                              const double normal_stress)
   {
@@ -347,6 +374,15 @@ namespace app
           "the consolidated specimen (" + format(r.height_at_release) +
           " m) puts the shear plane far from its middle: " + format(h_lower) + " m below, " +
           format(h_upper) + " m above (a Shear plane near half the consolidated height)");
+    if (r.particle_diameter > 0.0)
+      {
+        r.stiffness_number = contact_stiffness_number(scene, r.particle_diameter, normal_stress);
+        if (r.stiffness_number < 1e3)
+          r.measurement.warnings.push_back(
+              "soft contacts: the stiffness number kappa = " + format(r.stiffness_number, "%.3g") +
+              " is below 1e3 (overlaps of the order of d/kappa): the measured strength depends on "
+              "the contact stiffness (a stiffer contact: NORMK or the Young modulus)");
+      }
     return r;
   }
 
@@ -401,6 +437,7 @@ namespace app
             log << "  " << label << ": consolidated to H = " << format(r.height_at_release)
                 << " m, solid fraction " << format(r.solid_fraction, "%.3f")
                 << ", I = " << format(r.inertial_number, "%.2g")
+                << ", kappa = " << format(r.stiffness_number, "%.3g")
                 << "\n    peak tau/sigma = " << format(m.peak_stress_ratio, "%.3f") << " at "
                 << format(1e3 * m.peak_displacement, "%.2f")
                 << " mm (phi = " << format(m.peak_friction_angle, "%.2f") << " deg); residual "
@@ -493,18 +530,28 @@ namespace app
        << sp.measure.smoothing << " rows); residual: the mean over the last "
        << format(100 * sp.measure.residual_share)
        << " % of the displacement; phi = atan(tau/sigma); Mohr-Coulomb: the least-squares line "
-          "tau = c + sigma tan(phi) through the runs' (sigma, tau) with standard errors.\n\n"
+          "tau = c + sigma tan(phi) through the runs' (sigma, tau) with standard errors. I: the "
+          "inertial number over a shear band of 10 d (d: the spheres' mean diameter); kappa: the "
+          "contacts' stiffness number, "
+       << (material.contact.normal == NormalLaw::hertz
+               ? "(E*/sigma_n)^(2/3) with the spheres' effective modulus E* (Hertz)"
+               : "K_n/(sigma_n d) with K_n of the linear law (eq. 5) between two spheres of "
+                 "diameter d")
+       << ": the contacts overlap by about d/kappa, and below 1e3 the strength depends on their "
+          "stiffness.\n\n"
        << "![stress ratio, dilation and Mohr-Coulomb lines](shear.png)\n\n"
-       << "| sigma_n [Pa] | seed | solid fraction | I | peak tau/sigma | at [mm] | phi peak [deg] "
-          "| residual tau/sigma | phi res. [deg] | dilation [mm] | psi [deg] | sigma held [%] "
-          "| halves' balance [%] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << "| sigma_n [Pa] | seed | solid fraction | I | kappa | peak tau/sigma | at [mm] "
+          "| phi peak [deg] | residual tau/sigma | phi res. [deg] | dilation [mm] | psi [deg] "
+          "| sigma held [%] | halves' balance [%] "
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < measured.size(); ++k)
       {
         const ShearRun &r = measured[k];
         const calibration::ShearMeasurement &m = r.measurement;
         md << "| " << format(r.normal_stress) << " | " << measured_seeds[k] << " | "
            << format(r.solid_fraction, "%.3f") << " | " << format(r.inertial_number, "%.2g")
-           << " | " << format(m.peak_stress_ratio, "%.3f") << " | "
+           << " | " << format(r.stiffness_number, "%.3g") << " | "
+           << format(m.peak_stress_ratio, "%.3f") << " | "
            << format(1e3 * m.peak_displacement, "%.2f") << " | "
            << format(m.peak_friction_angle, "%.2f") << " | "
            << format(m.residual_stress_ratio, "%.3f") << " +- "

@@ -9,7 +9,11 @@
 //   (mean within 3 %); the two halves' shear loads balance (quasi-static: the mean difference over
 //   the second half of the test under 5 % of τ); no sphere leaves the box; and friction between
 //   the spheres raises the residual τ/σ by more than 0.1 above the frictionless one (whose
-//   resistance is the spheres' interlocking alone, > 0);
+//   resistance is the spheres' interlocking alone, > 0); the report's stiffness number κ is the
+//   card's closed form NORMK κ_b/(4 σ_n), below 1e3 and warned about;
+// - the stiffness number κ of the template's card against its closed forms (1e-12 relative): the
+//   linear law's K_n/(σ_n d) with K_n of eq. (5), NORMK κ_b d/4 or |NORMK|, and Hertz's
+//   (E*/σ_n)^(2/3);
 // - bad configurations are refused with the file, line, entry and valid range, exit status 1.
 #include "common/read_csv.h"
 #include "common/run_demfem.h"
@@ -95,6 +99,37 @@ end
   set Smoothing          = 3
 end
 )";
+
+  /// The cells of the report's table (its lines starting with "| " and a letter or digit),
+  /// trimmed; the header first.
+  std::vector<std::vector<std::string>> report_table(const std::string &report)
+  {
+    std::vector<std::vector<std::string>> rows;
+    std::istringstream in(report);
+    for (std::string line; std::getline(in, line);)
+      {
+        if (line.rfind("| ", 0) != 0 || line.rfind("|---", 0) == 0)
+          continue;
+        std::vector<std::string> cells;
+        std::istringstream cs(line.substr(1));
+        for (std::string c; std::getline(cs, c, '|');)
+          {
+            const auto a = c.find_first_not_of(' '), b = c.find_last_not_of(' ');
+            cells.push_back(a == std::string::npos ? "" : c.substr(a, b - a + 1));
+          }
+        rows.push_back(cells);
+      }
+    return rows;
+  }
+
+  /// The index of the column `name` of the table's header (its size when there is none).
+  std::size_t column_of(const std::vector<std::string> &header, const std::string &name)
+  {
+    std::size_t k = 0;
+    while (k < header.size() && header[k] != name)
+      ++k;
+    return k;
+  }
 
   /// `demfem <args>` run in `dir` (the configuration's output directory is relative to it);
   /// returns the exit status, its standard error in `err`.
@@ -208,6 +243,51 @@ TEST(Shear, TemplateReadsBackAndBuildsItsHalvesAndPlate)
   EXPECT_GE(2 * planes[5].half_extent[0], spec.shear_displacement);
 }
 
+// The contacts' stiffness number of the template's card (E = 2e8 Pa, ν = 0.25, NORMK = 0.01)
+// against its closed forms, 1e-12 relative: the linear law's κ = K_n/(σ_n d) with K_n of eq. (5)
+// for two spheres of radius d/2, NORMK κ_b d/4 (κ_b = E/(3(1 − 2ν))), independent of d; with
+// NORMK < 0, K_n = |NORMK|; for Hertz κ = (E*/σ_n)^(2/3) with E* = E/(2(1 − ν²)).
+TEST(Shear, StiffnessNumberIsTheCardsClosedForm)
+{
+  const demfem_test::UniqueDir dir;
+  std::ofstream(dir / "material.prm") << material_scene(0.4, 0.02);
+  const app::Scene material = app::read_scene_file(dir / "material.prm");
+  app::ShearSpec spec;
+  spec.length = spec.depth = 0.03;
+  spec.shear_plane = 0.009;
+  spec.fill_height = 0.04;
+  app::Scene s = app::shear_scene(material, spec, 1000.0);
+  ASSERT_EQ(s.materials.size(), 1u);
+  ASSERT_EQ(s.materials[0].young_modulus, 2e8);
+  ASSERT_EQ(s.materials[0].poisson_ratio, 0.25);
+  ASSERT_EQ(s.contact.control.particle.normk, 0.01);
+  const double E = 2e8, nu = 0.25, bulk = E / (3.0 * (1.0 - 2.0 * nu));
+  auto relative = [](const double a, const double b) { return std::abs(a / b - 1.0); };
+  for (const double sigma : {1000.0, 2000.0, 4000.0})
+    for (const double d : {0.004, 0.0037})
+      {
+        const double linear = 0.01 * bulk * d / 4.0 / (sigma * d);
+        EXPECT_LT(relative(app::contact_stiffness_number(s, d, sigma), linear), 1e-12)
+            << sigma << " Pa, d = " << d << ": " << app::contact_stiffness_number(s, d, sigma)
+            << " against " << linear;
+        app::Scene fixed = s;
+        fixed.contact.control.particle.normk = -500.0; // K_n = 500 N/m
+        EXPECT_LT(relative(app::contact_stiffness_number(fixed, d, sigma), 500.0 / (sigma * d)),
+                  1e-12);
+        app::Scene hertz = s;
+        hertz.contact.normal = app::NormalLaw::hertz;
+        const double e_star = E / (2.0 * (1.0 - nu * nu));
+        EXPECT_LT(relative(app::contact_stiffness_number(hertz, d, sigma),
+                           std::pow(e_star / sigma, 2.0 / 3.0)),
+                  1e-12);
+      }
+  // the template's card at 1 kPa: 333, soft
+  EXPECT_NEAR(app::contact_stiffness_number(s, 0.004, 1000.0), 1e3 / 3.0, 1e-9);
+  app::Scene unnamed = s;
+  unnamed.insertions.front().material = "sand";
+  EXPECT_THROW(app::contact_stiffness_number(unnamed, 0.004, 1000.0), std::runtime_error);
+}
+
 // `demfem shear` on 250 spheres, with and without friction (see the file comment).
 TEST(Shear, CommandOnATinySpecimenHoldsSigmaBalancesTheHalvesAndFeelsFriction)
 {
@@ -264,6 +344,22 @@ TEST(Shear, CommandOnATinySpecimenHoldsSigmaBalancesTheHalvesAndFeelsFriction)
         }
       const std::string report = demfem_test::slurp(dir / "out" / "report.md");
       EXPECT_NE(report.find("Mohr-Coulomb"), std::string::npos);
+      // the report's κ per normal stress: NORMK κ_b/(4 σ_n) (κ_b = 2e8/1.5 Pa) to its 3 digits,
+      // below 1e3 and so warned about
+      const std::vector<std::vector<std::string>> table = report_table(report);
+      ASSERT_EQ(table.size(), 3u) << report; // the header and two normal stresses
+      const std::size_t kappa = column_of(table.front(), "kappa");
+      ASSERT_LT(kappa, table.front().size()) << report;
+      for (std::size_t row = 1; row < table.size(); ++row)
+        {
+          const double p = std::stod(table[row].at(0));
+          EXPECT_NEAR(std::stod(table[row].at(kappa)), 0.01 * 2e8 / 1.5 / (4.0 * p), 0.5) << report;
+          EXPECT_NE(report.find("sigma_n " + table[row].at(0) +
+                                " Pa, seed 4: soft contacts: the stiffness number kappa = " +
+                                table[row].at(kappa) + " is below 1e3"),
+                    std::string::npos)
+              << report;
+        }
       ++k;
     }
   std::printf("residual tau/sigma: frictional %.3f, frictionless %.3f\n", residual[0], residual[1]);

@@ -113,11 +113,30 @@ namespace app
     double particle_diameter = 0.0; ///< mass-equivalent mean diameter [m]
     double inertial_number = 0.0;   ///< I = (v / 10 d) d sqrt(ρ/σ_n), a shear band of 10 d
     double balance = 0.0; ///< |mean of (τ_upper − τ_lower)/τ| over the residual window
+    double stiffness_number = 0.0; ///< κ of contact_stiffness_number() at σ_n and d
   };
 
   /**
+   * The stiffness number κ of the contacts between two spheres of diameter `diameter` of the
+   * material of `scene`'s first insertion under the normal stress `normal_stress` [Pa]: how soft
+   * the contacts are relative to the load, the mean overlap being of the order of d/κ (Agnolin &
+   * Roux 2007). For the linear LS-DYNA law κ = K_n / (σ_n d), K_n of eq. (5) for the pair
+   * (dem::contact::normal::LinearLsDyna::pair_parameter() with r₁ = r₂ = d/2: NORMK κ_b d/4 with
+   * the bulk modulus κ_b = E/(3(1−2ν)) for NORMK > 0, |NORMK| for NORMK < 0); for Hertz
+   * κ = (E* / σ_n)^(2/3) with the pair's effective modulus E* = E/(2(1−ν²)) of
+   * dem::make_coefficients() (Agnolin & Roux write Ẽ = E/(1−ν²) = 2E*: their κ is 2^(2/3) times
+   * this one). Throws std::runtime_error for a scene without an insertion or whose insertion's
+   * material is not one of its materials.
+   */
+  double contact_stiffness_number(const Scene &scene, double diameter, double normal_stress);
+
+  /**
    * Reads a finished run of `scene` (made by shear_scene()) from its probe CSVs in `directory`
-   * and measures it, from the last row before the release on. Throws std::runtime_error naming
+   * and measures it, from the last row before the release on, with its contacts' stiffness
+   * number (contact_stiffness_number() at σ_n and the mean diameter). Warns
+   * (ShearMeasurement::warnings) when κ < 1e3 (soft contacts: the strength depends on the
+   * stiffness), the halves' loads do not balance, σ is not held, the inertial number is above
+   * 1e-3 or the shear plane is far from the specimen's middle. Throws std::runtime_error naming
    * the file for a missing or malformed CSV or a run that ended before the release,
    * dem::InvalidParameter from measure_shear().
    */
