@@ -284,6 +284,22 @@ namespace app
     return dem::contact::normal::LinearLsDyna::pair_parameter(c, r, r) / (normal_stress * diameter);
   }
 
+  std::size_t spheres_outside_box(const ParticleSnapshot &snapshot, const ShearSpec &spec,
+                                  const double displacement, const double plate_height)
+  {
+    const double L = spec.length, D = spec.depth, h = spec.shear_plane;
+    std::size_t outside = 0;
+    for (const dem::Vec3 &x : snapshot.position)
+      {
+        const bool in_depth = x.y() >= 0.0 && x.y() <= D;
+        const bool lower =
+            x.z() >= 0.0 && x.z() <= h && x.x() >= displacement && x.x() <= L + displacement;
+        const bool upper = x.z() >= h && x.z() <= plate_height && x.x() >= 0.0 && x.x() <= L;
+        outside += !(in_depth && (lower || upper));
+      }
+    return outside;
+  }
+
   ShearRun measure_shear_run(const fs::path &directory, const Scene &scene, const ShearSpec &spec,
                              const double normal_stress)
   {
@@ -374,6 +390,20 @@ namespace app
           "the consolidated specimen (" + format(r.height_at_release) +
           " m) puts the shear plane far from its middle: " + format(h_lower) + " m below, " +
           format(h_upper) + " m above (a Shear plane near half the consolidated height)");
+    // the box at the last snapshot: the lower half moved by its left wall's travel, the plate
+    // where the record's row at the snapshot's time (the last one at or before it) has it
+    const auto snapshots = read_pvd(directory / "particles.pvd");
+    const ParticleSnapshot last = read_particles_vtu(snapshots.back().second);
+    std::size_t i_end = n - 1;
+    while (i_end > 0 && t[i_end] > snapshots.back().first * (1.0 + 1e-12))
+      --i_end;
+    r.outside_box =
+        spheres_outside_box(last, spec, x_lower[i_end] - scene.planes[1].origin.x, z[i_end]);
+    if (r.outside_box > 0)
+      r.measurement.warnings.push_back(
+          std::to_string(r.outside_box) + " of " + std::to_string(last.position.size()) +
+          " spheres have left the box by t = " + format(snapshots.back().first) +
+          " s (their centre outside the walls): the box leaks, tau and sigma miss them");
     if (r.particle_diameter > 0.0)
       {
         r.stiffness_number = contact_stiffness_number(scene, r.particle_diameter, normal_stress);
@@ -448,7 +478,8 @@ namespace app
                 << format(m.dilatancy_angle, "%.1f") << " deg; sigma "
                 << format(m.mean_normal_stress) << " Pa within "
                 << format(100 * m.normal_stress_spread, "%.1f") << " %; halves balance to "
-                << format(100 * r.balance, "%.1f") << " %\n";
+                << format(100 * r.balance, "%.1f") << " %; " << r.outside_box
+                << " sphere(s) left the box\n";
             for (const std::string &w : m.warnings)
               log << "    warning: " << w << "\n";
             measured.push_back(std::move(r));
@@ -538,12 +569,13 @@ namespace app
                : "K_n/(sigma_n d) with K_n of the linear law (eq. 5) between two spheres of "
                  "diameter d")
        << ": the contacts overlap by about d/kappa, and below 1e3 the strength depends on their "
-          "stiffness.\n\n"
+          "stiffness. Left the box: the spheres whose centre lies outside the walls (the lower "
+          "half where it has moved to) in the run's last snapshot, 0 in a box that holds.\n\n"
        << "![stress ratio, dilation and Mohr-Coulomb lines](shear.png)\n\n"
        << "| sigma_n [Pa] | seed | solid fraction | I | kappa | peak tau/sigma | at [mm] "
           "| phi peak [deg] | residual tau/sigma | phi res. [deg] | dilation [mm] | psi [deg] "
-          "| sigma held [%] | halves' balance [%] "
-          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "| sigma held [%] | halves' balance [%] | left the box "
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < measured.size(); ++k)
       {
         const ShearRun &r = measured[k];
@@ -559,7 +591,7 @@ namespace app
            << format(m.residual_friction_angle, "%.2f") << " | "
            << format(1e3 * m.final_dilation, "%.3f") << " | " << format(m.dilatancy_angle, "%.1f")
            << " | " << format(100 * m.normal_stress_spread, "%.1f") << " | "
-           << format(100 * r.balance, "%.1f") << " |\n";
+           << format(100 * r.balance, "%.1f") << " | " << r.outside_box << " |\n";
       }
     md << "\n**Mohr-Coulomb** (mean +- standard error): peak phi = "
        << format(peak.friction_angle, "%.2f") << pm(peak.friction_angle_error, "%.2f")

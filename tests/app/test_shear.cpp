@@ -7,10 +7,13 @@
 //   and frictionless (FRIC = FRICR = 0). Closed checks: the lower half has moved the shear
 //   displacement when the run ends (the held-then-ramped motion, to one step); the plate holds σ_n
 //   (mean within 3 %); the two halves' shear loads balance (quasi-static: the mean difference over
-//   the second half of the test under 5 % of τ); no sphere leaves the box; and friction between
+//   the second half of the test under 5 % of τ); no sphere leaves the box (the command's count of
+//   the spheres outside the walls at the end is 0 in every run); and friction between
 //   the spheres raises the residual τ/σ by more than 0.1 above the frictionless one (whose
 //   resistance is the spheres' interlocking alone, > 0); the report's stiffness number κ is the
 //   card's closed form NORMK κ_b/(4 σ_n), below 1e3 and warned about;
+// - the count of spheres outside the box against hand-placed centres, inside and out of each
+//   half, over each flange and past each wall;
 // - the stiffness number κ of the template's card against its closed forms (1e-12 relative): the
 //   linear law's K_n/(σ_n d) with K_n of eq. (5), NORMK κ_b d/4 or |NORMK|, and Hertz's
 //   (E*/σ_n)^(2/3);
@@ -20,6 +23,7 @@
 #include "common/unique_dir.h"
 
 #include <app/input_error.h>
+#include <app/output.h>
 #include <app/scene_builder.h>
 #include <app/scene_file.h>
 #include <app/shear.h>
@@ -243,6 +247,56 @@ TEST(Shear, TemplateReadsBackAndBuildsItsHalvesAndPlate)
   EXPECT_GE(2 * planes[5].half_extent[0], spec.shear_displacement);
 }
 
+// The spheres outside the box at a displacement d = 3 mm of the lower half and the plate at
+// 20 mm: hand-placed centres in a 30 x 30 mm box split at h = 9 mm, the box's faces included.
+TEST(Shear, SpheresOutsideTheBoxAreCounted)
+{
+  app::ShearSpec spec;
+  spec.length = spec.depth = 0.03;
+  spec.shear_plane = 0.009;
+  const double d = 0.003, plate = 0.02;
+  struct Centre
+  {
+    const char *where;
+    dem::Vec3 x;
+    bool inside;
+  };
+  const std::vector<Centre> centres = {
+      {"in the upper half", {0.015, 0.015, 0.015}, true},
+      {"in the lower half", {0.015, 0.015, 0.004}, true},
+      {"on the lower half's moved left wall", {d, 0.015, 0.004}, true},
+      {"on the shear plane", {0.015, 0.015, 0.009}, true},
+      {"over the lower flange (in the upper half)", {0.001, 0.015, 0.012}, true},
+      {"under the upper flange (in the lower half)", {0.032, 0.015, 0.004}, true},
+      {"under the lower flange, behind the lower half", {0.001, 0.015, 0.004}, false},
+      {"past the upper right wall, over the upper flange", {0.032, 0.015, 0.012}, false},
+      {"past the lower half's moved right wall", {0.034, 0.015, 0.004}, false},
+      {"above the plate", {0.015, 0.015, 0.021}, false},
+      {"in front of the front walls", {0.015, -0.001, 0.004}, false},
+      {"behind the back walls", {0.015, 0.031, 0.015}, false},
+      {"below the bottom", {0.015, 0.015, -0.0005}, false},
+  };
+  std::size_t expected = 0;
+  for (const Centre &c : centres)
+    {
+      app::ParticleSnapshot one;
+      one.position = {c.x};
+      one.radius = {0.001};
+      EXPECT_EQ(app::spheres_outside_box(one, spec, d, plate), c.inside ? 0u : 1u) << c.where;
+      expected += !c.inside;
+    }
+  app::ParticleSnapshot all;
+  for (const Centre &c : centres)
+    {
+      all.position.push_back(c.x);
+      all.radius.push_back(0.001);
+    }
+  EXPECT_EQ(app::spheres_outside_box(all, spec, d, plate), expected);
+  // before the lower half moves, the sphere under the upper flange is outside, the one under
+  // the lower flange (x > 0) inside
+  EXPECT_EQ(app::spheres_outside_box(all, spec, 0.0, plate), expected);
+}
+
 // The contacts' stiffness number of the template's card (E = 2e8 Pa, ν = 0.25, NORMK = 0.01)
 // against its closed forms, 1e-12 relative: the linear law's κ = K_n/(σ_n d) with K_n of eq. (5)
 // for two spheres of radius d/2, NORMK κ_b d/4 (κ_b = E/(3(1 − 2ν))), independent of d; with
@@ -336,12 +390,6 @@ TEST(Shear, CommandOnATinySpecimenHoldsSigmaBalancesTheHalvesAndFeelsFriction)
           EXPECT_LT(std::abs(sum_diff / sum_tau), 0.05);
           residual[k] += 0.5 * sum_ratio / double(n_res);
         }
-      // no sphere left the box: the specimen's count stays 250 in every run
-      for (const auto &run : fs::directory_iterator(dir / "out" / "runs"))
-        {
-          const auto specimen = demfem_test::read_csv(run.path() / "specimen.csv");
-          EXPECT_EQ(specimen.at("n_particles").back(), 250.0);
-        }
       const std::string report = demfem_test::slurp(dir / "out" / "report.md");
       EXPECT_NE(report.find("Mohr-Coulomb"), std::string::npos);
       // the report's κ per normal stress: NORMK κ_b/(4 σ_n) (κ_b = 2e8/1.5 Pa) to its 3 digits,
@@ -349,10 +397,13 @@ TEST(Shear, CommandOnATinySpecimenHoldsSigmaBalancesTheHalvesAndFeelsFriction)
       const std::vector<std::vector<std::string>> table = report_table(report);
       ASSERT_EQ(table.size(), 3u) << report; // the header and two normal stresses
       const std::size_t kappa = column_of(table.front(), "kappa");
+      const std::size_t left = column_of(table.front(), "left the box");
       ASSERT_LT(kappa, table.front().size()) << report;
+      ASSERT_LT(left, table.front().size()) << report;
       for (std::size_t row = 1; row < table.size(); ++row)
         {
           const double p = std::stod(table[row].at(0));
+          EXPECT_EQ(table[row].at(left), "0") << "spheres left the box:\n" << report;
           EXPECT_NEAR(std::stod(table[row].at(kappa)), 0.01 * 2e8 / 1.5 / (4.0 * p), 0.5) << report;
           EXPECT_NE(report.find("sigma_n " + table[row].at(0) +
                                 " Pa, seed 4: soft contacts: the stiffness number kappa = " +

@@ -62,6 +62,7 @@
 
 #include <calibration/shear.h>
 
+#include <cstddef>
 #include <filesystem>
 #include <iosfwd>
 #include <string>
@@ -69,6 +70,8 @@
 
 namespace app
 {
+  struct ParticleSnapshot;
+
   /// The shear template's settings.
   struct ShearSpec
   {
@@ -114,6 +117,7 @@ namespace app
     double inertial_number = 0.0;   ///< I = (v / 10 d) d sqrt(ρ/σ_n), a shear band of 10 d
     double balance = 0.0; ///< |mean of (τ_upper − τ_lower)/τ| over the residual window
     double stiffness_number = 0.0; ///< κ of contact_stiffness_number() at σ_n and d
+    std::size_t outside_box = 0;   ///< spheres outside the box at the end (spheres_outside_box())
   };
 
   /**
@@ -131,14 +135,27 @@ namespace app
   double contact_stiffness_number(const Scene &scene, double diameter, double normal_stress);
 
   /**
+   * The spheres of `snapshot` whose centre lies outside the shear box of `spec` (see the file
+   * comment): neither in the lower half [d, L + d] × [0, D] × [0, h], moved by the lower half's
+   * displacement `displacement` = d, nor in the upper half [0, L] × [0, D] × [h, plate_height]
+   * under the plate at `plate_height` (the faces included). No sphere leaves a box that holds:
+   * the gap the displacement opens behind the lower half is closed by its flange (x < d at z = h),
+   * the one ahead by the upper flange (x > L at z = h).
+   */
+  std::size_t spheres_outside_box(const ParticleSnapshot &snapshot, const ShearSpec &spec,
+                                  double displacement, double plate_height);
+
+  /**
    * Reads a finished run of `scene` (made by shear_scene()) from its probe CSVs in `directory`
    * and measures it, from the last row before the release on, with its contacts' stiffness
-   * number (contact_stiffness_number() at σ_n and the mean diameter). Warns
-   * (ShearMeasurement::warnings) when κ < 1e3 (soft contacts: the strength depends on the
-   * stiffness), the halves' loads do not balance, σ is not held, the inertial number is above
-   * 1e-3 or the shear plane is far from the specimen's middle. Throws std::runtime_error naming
-   * the file for a missing or malformed CSV or a run that ended before the release,
-   * dem::InvalidParameter from measure_shear().
+   * number (contact_stiffness_number() at σ_n and the mean diameter) and the spheres of its last
+   * particle snapshot that left the box (spheres_outside_box() with the lower half's
+   * displacement and the plate's height of the record's row at the snapshot's time). Warns
+   * (ShearMeasurement::warnings) when a sphere left the box, κ < 1e3 (soft contacts: the strength
+   * depends on the stiffness), the halves' loads do not balance, σ is not held, the inertial
+   * number is above 1e-3 or the shear plane is far from the specimen's middle. Throws
+   * std::runtime_error naming the file for a missing or malformed CSV or snapshot or a run that
+   * ended before the release, dem::InvalidParameter from measure_shear().
    */
   ShearRun measure_shear_run(const std::filesystem::path &directory, const Scene &scene,
                              const ShearSpec &spec, double normal_stress);
