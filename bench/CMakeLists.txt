@@ -32,6 +32,13 @@ add_executable(mesh_contact mesh_contact.cpp)
 target_link_libraries(mesh_contact PRIVATE demfem::dem benchmark::benchmark demfem_warnings)
 target_compile_options(mesh_contact PRIVATE $<$<CONFIG:Release>:-O3>)
 
+# settled_bed with the stepper decomposed over MPI ranks (parallel::RcbDomain, issue 16):
+# mpirun -np P build/bench/settled_bed_mpi (see settled_bed.cpp's head).
+add_executable(settled_bed_mpi settled_bed.cpp)
+target_compile_definitions(settled_bed_mpi PRIVATE DEMFEM_BENCH_MPI)
+target_link_libraries(settled_bed_mpi PRIVATE demfem::parallel demfem_warnings)
+target_compile_options(settled_bed_mpi PRIVATE $<$<CONFIG:Release>:-O3>)
+
 # The distributed DEM's bookkeeping without stepping (parallel/, issue 16): RCB, migration, ghost
 # build and update; run it under mpirun (see the file's head).
 add_executable(parallel_exchange parallel_exchange.cpp)

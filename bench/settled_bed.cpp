@@ -6,6 +6,12 @@
 //
 // Usage: settled_bed [--law hertz|linear] [--settle N] [--dense N] [--threads T]
 //                    [--thermo N] [--normk K] [--write-bed FILE] [--read-bed FILE]
+//        mpirun -np P settled_bed_mpi [the same options but --write-bed/--read-bed]
+//
+// settled_bed_mpi is this program built with DEMFEM_BENCH_MPI: the stepper decomposed over the
+// MPI ranks (parallel::RcbDomain), every figure printed by rank 0 for the whole bed ("on P procs"
+// counts the ranks). The bed is bitwise the one-process bed: `zmax ... bits` prints the same
+// 17 digits on any rank count.
 //
 // Linear variant: NORMK < 0 (K_n = |NORMK| N/m, the same for pairs and walls), chosen so that the
 // critical step of the linear law (for the governing particle pair, m* = m/2, with the NDAMP of
@@ -15,6 +21,12 @@
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
 
+#ifdef DEMFEM_BENCH_MPI
+#include <parallel/domain.h>
+
+#include <mpi.h>
+#endif
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,10 +34,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <time.h>
 
@@ -134,30 +148,92 @@ namespace
     return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
   }
 
+  /// The particles this process owns: all of them without MPI; set once the stepper exists.
+  const dem::Stepper *owner = nullptr;
+  dem::Index n_owned(const dem::System &s)
+  {
+    return owner ? owner->n_owned_particles() : s.particles.n_particles();
+  }
+
+  int mpi_rank()
+  {
+#ifdef DEMFEM_BENCH_MPI
+    int r = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+#else
+    return 0;
+#endif
+  }
+
+  int mpi_size()
+  {
+#ifdef DEMFEM_BENCH_MPI
+    int r = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &r);
+    return r;
+#else
+    return 1;
+#endif
+  }
+
+  /// The largest of a value over the ranks (exact), or the value.
+  double global_max(double x)
+  {
+#ifdef DEMFEM_BENCH_MPI
+    MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+#endif
+    return x;
+  }
+
+  /// Σ over the ranks (for printed diagnostics: the last digits depend on the split).
+  double global_sum(double x)
+  {
+#ifdef DEMFEM_BENCH_MPI
+    MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+#endif
+    return x;
+  }
+
   double zmax(const dem::System &s)
   {
     double z = -1e300;
-    for (const dem::Vec3 &x : s.particles.position)
-      z = std::max(z, x.z());
-    return z;
+    for (dem::Index i = 0; i < n_owned(s); ++i)
+      z = std::max(z, s.particles.position[i].z());
+    return global_max(z);
   }
 
-  double rotational_ke(const dem::System &s)
+  /// Translational and rotational kinetic energy of the owned particles, over all ranks.
+  std::pair<double, double> kinetic_energies(const dem::System &s)
   {
     const auto &p = s.particles;
-    double e = 0.0;
-    for (dem::Index i = 0; i < p.n_particles(); ++i)
-      if (p.inverse_inertia[i] != 0.0)
-        e += 0.5 / p.inverse_inertia[i] * p.angular_velocity[i].squaredNorm();
-    return e;
+    double et = 0.0, er = 0.0;
+    for (dem::Index i = 0; i < n_owned(s); ++i)
+      {
+        if (p.inverse_mass[i] != 0.0)
+          et += 0.5 * p.mass[i] * p.velocity[i].squaredNorm();
+        if (p.inverse_inertia[i] != 0.0)
+          er += 0.5 / p.inverse_inertia[i] * p.angular_velocity[i].squaredNorm();
+      }
+    return {global_sum(et), global_sum(er)};
   }
+
+  double global_count(const dem::System &s) { return global_sum(double(n_owned(s))); }
 
   void thermo(const dem::System &s, const unsigned long step)
   {
-    const double ke_total = s.particles.kinetic_energy();
-    const double rke = rotational_ke(s);
-    std::printf("%10lu %8u %14.6e %14.6e %12.6f\n", step, s.particles.n_particles(),
-                ke_total - rke, rke, zmax(s));
+    const auto [ke, rke] = kinetic_energies(s);
+    const double z = zmax(s);
+    const double n = global_count(s);
+    if (mpi_rank() == 0)
+      std::printf("%10lu %8.0f %14.6e %14.6e %12.6f\n", step, n, ke, rke, z);
+  }
+
+  void barrier()
+  {
+#ifdef DEMFEM_BENCH_MPI
+    MPI_Barrier(MPI_COMM_WORLD);
+#endif
   }
 
   void write_bed(const dem::System &s, const std::string &path)
@@ -194,8 +270,10 @@ namespace
   double run_phase(dem::System &s, dem::Stepper &st, const unsigned long n_steps,
                    const unsigned long thermo_every, unsigned long &step, const unsigned threads)
   {
-    std::printf("%10s %8s %14s %14s %12s\n", "Step", "Atoms", "KinEng", "c_rke", "v_zmax");
+    if (mpi_rank() == 0)
+      std::printf("%10s %8s %14s %14s %12s\n", "Step", "Atoms", "KinEng", "c_rke", "v_zmax");
     thermo(s, step);
+    barrier();
     const auto t0 = std::chrono::steady_clock::now();
     unsigned long done = 0;
     while (done < n_steps)
@@ -209,9 +287,12 @@ namespace
         if ((thermo_every > 0 && step % thermo_every == 0) || done == n_steps)
           thermo(s, step);
       }
+    barrier();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("Loop time of %g on %u procs for %lu steps with %u atoms\n\n", sec, threads,
-                n_steps, s.particles.n_particles());
+    const double n = global_count(s);
+    if (mpi_rank() == 0)
+      std::printf("Loop time of %g on %u procs for %lu steps with %.0f atoms\n\n", sec,
+                  threads * unsigned(mpi_size()), n_steps, n);
     std::fflush(stdout);
     return sec;
   }
@@ -219,6 +300,12 @@ namespace
 
 int main(int argc, char **argv)
 {
+#ifdef DEMFEM_BENCH_MPI
+  MPI_Init(&argc, &argv);
+  // stdout of ranks > 0 is dropped: rank 0 prints the whole bed's figures
+  if (mpi_rank() != 0 && !std::freopen("/dev/null", "w", stdout))
+    return 1;
+#endif
   const Options o = parse(argc, argv);
 
   // Hertz–Mindlin parameters, also used to derive the linear stiffness
@@ -271,7 +358,14 @@ int main(int argc, char **argv)
   so.time_step = dt;
   so.skin = skin;
   so.n_threads = o.threads;
+#ifdef DEMFEM_BENCH_MPI
+  if (!o.read_bed.empty() || !o.write_bed.empty())
+    usage(argv[0]); // the bed files hold one process's store
+  auto domain = std::make_unique<parallel::RcbDomain>(MPI_COMM_WORLD);
+  so.decomposition = domain.get();
+#endif
   auto st = dem::make_stepper(scene, so);
+  owner = st.get();
   std::printf("settled_bed: %u spheres, law %s, dt = %g s (%.4f of the critical step %.6g s: %s), "
               "skin %g m, %u thread(s)\n\n",
               scene.particles.n_particles(), st->composition().c_str(), st->time_step(),
@@ -280,19 +374,21 @@ int main(int argc, char **argv)
 
   unsigned long step = 0;
   run_phase(scene, *st, o.settle, o.thermo, step, o.threads);
-  std::printf("zmax after pour: %.6f m (bed height, max particle centre z)\n\n", zmax(scene));
+  const double z_pour = zmax(scene);
+  std::printf("zmax after pour: %.6f m (bed height, max particle centre z); bits %.17g\n\n",
+              z_pour, z_pour);
   if (!o.write_bed.empty())
     write_bed(scene, o.write_bed);
 
   const dem::PhaseTimes before = st->phase_times();
   const double cpu0 = cpu_seconds();
   const double sec = run_phase(scene, *st, o.dense, o.thermo, step, o.threads);
-  const double cpu = cpu_seconds() - cpu0;
+  const double cpu = global_sum(cpu_seconds() - cpu0);
   const dem::PhaseTimes after = st->phase_times();
-  const double n = scene.particles.n_particles();
+  const double n = global_count(scene);
   std::printf("particle-steps/s: %.6g\n", n * double(o.dense) / sec);
   // CPU time of the process: on a loaded machine less noisy than the wall clock (1 thread only)
-  std::printf("dense phase CPU time %.4g s: %.6g particle-steps per CPU second\n", cpu,
+  std::printf("dense phase CPU time %.4g s (all ranks): %.6g particle-steps per CPU second\n", cpu,
               n * double(o.dense) / cpu);
   const double f = after.force - before.force, nb = after.neighbor - before.neighbor,
                in = after.integrate - before.integrate;
@@ -301,7 +397,20 @@ int main(int argc, char **argv)
               "integrate %.4g s (%.1f %%), other %.4g s; %lu rebuilds in %lu steps\n",
               f, 100.0 * f / sec, nb, 100.0 * nb / sec, in, 100.0 * in / sec, sec - tot,
               after.n_rebuilds - before.n_rebuilds, o.dense);
-  std::printf("contacts: %zu pair contacts, %zu neighbour entries; zmax %.6f m\n",
-              st->n_contacts(), st->n_neighbor_entries(), zmax(scene));
+  // contacts and entries of each rank, summed: a pair that straddles two ranks counts twice
+  const double contacts = global_sum(double(st->n_contacts()));
+  const double entries = global_sum(double(st->n_neighbor_entries()));
+  const double z_end = zmax(scene);
+  std::printf("contacts: %.0f pair contacts, %.0f neighbour entries (summed over the ranks); zmax "
+              "%.6f m, bits %.17g\n",
+              contacts, entries, z_end, z_end);
+  if (mpi_size() > 1)
+    std::printf("ghosts on rank 0: %u for %u owned\n", scene.particles.n_particles() - n_owned(scene),
+                n_owned(scene));
+  st.reset();
+#ifdef DEMFEM_BENCH_MPI
+  domain.reset();
+  MPI_Finalize();
+#endif
   return 0;
 }

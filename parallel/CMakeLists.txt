@@ -12,6 +12,7 @@ add_library(demfem_parallel
   src/migration.cpp
   src/ghosts.cpp
   src/reductions.cpp
+  src/domain.cpp
 )
 add_library(demfem::parallel ALIAS demfem_parallel)
 set_target_properties(demfem_parallel PROPERTIES EXPORT_NAME parallel OUTPUT_NAME demfem_parallel)

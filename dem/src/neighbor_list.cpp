@@ -92,9 +92,11 @@ namespace dem
     return order;
   }
 
-  void NeighborList::build(const ParticleStore &p, const double skin, const unsigned int n_threads)
+  void NeighborList::build(const ParticleStore &p, const double skin, const unsigned int n_threads,
+                           const Index n_owned)
   {
     const Index n = p.n_particles();
+    const Index owned_end = std::min(n_owned, n);
     cell_size_ = grid_cell_size(p, skin);
     const Grid g = make_grid(p, cell_size_);
 
@@ -118,12 +120,14 @@ namespace dem
         cell_particles[fill[cell_of[i]]++] = i;
     }
 
-    // Visits every j that i owns within r_i + r_j + skin. The larger sphere owns the pair, so i
-    // only searches a cube of half-width 2 r_i + skin.
+    // Visits every j that i owns within r_i + r_j + skin. The larger sphere owns the pair (equal
+    // radii: the lower stable id), so i only searches a cube of half-width 2 r_i + skin.
     auto visit = [&](const Index i, auto &&emit) {
       const Vec3 xi = p.position[i];
       const double ri = p.radius[i];
+      const ParticleId id_i = p.id[i];
       const bool i_fixed = p.inverse_mass[i] == 0.0;
+      const bool i_ghost = i >= owned_end;
       const int m = static_cast<int>(std::ceil((2.0 * ri + skin) / g.h));
       int lo[3], hi[3];
       for (int d = 0; d < 3; ++d)
@@ -139,9 +143,11 @@ namespace dem
               {
                 const Index j = cell_particles[s];
                 const double rj = p.radius[j];
-                if (!(rj < ri || (rj == ri && j > i)))
+                if (!(rj < ri || (rj == ri && p.id[j] > id_i)))
                   continue;
                 if (i_fixed && p.inverse_mass[j] == 0.0)
+                  continue;
+                if (i_ghost && j >= owned_end) // two ghosts: their owners compute the pair
                   continue;
                 const double cut = ri + rj + skin;
                 if ((p.position[j] - xi).squaredNorm() < cut * cut)
@@ -165,17 +171,32 @@ namespace dem
       {
         std::size_t k = row_start[i];
         visit(i, [&](const Index j) { neighbor[k++] = j; });
+        // partners in ascending stable id: a row's sum then has the same terms in the same order
+        // whatever the slots, the grid and the process that holds the particles
+        std::sort(neighbor.begin() + row_start[i], neighbor.begin() + row_start[i + 1],
+                  [&](const Index a, const Index b) { return p.id[a] < p.id[b]; });
       }
 
-    // transpose, in entry order
+    // transpose: the entries of each column ordered by the stable id of their row's particle
     column_start.assign(std::size_t(n) + 1, 0);
     for (const Index j : neighbor)
       ++column_start[std::size_t(j) + 1];
     std::partial_sum(column_start.begin(), column_start.end(), column_start.begin());
     column_entry.resize(neighbor.size());
     std::vector<std::size_t> fill(column_start.begin(), column_start.end() - 1);
-    for (std::size_t k = 0; k < neighbor.size(); ++k)
-      column_entry[fill[neighbor[k]]++] = k;
+    std::vector<Index> row_of(neighbor.size());
+    for (Index i = 0; i < n; ++i)
+      for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k)
+        {
+          row_of[k] = i;
+          column_entry[fill[neighbor[k]]++] = k;
+        }
+#pragma omp parallel for schedule(dynamic, 256) num_threads(n_threads) if (n_threads > 1)
+    for (Index j = 0; j < n; ++j)
+      std::sort(column_entry.begin() + column_start[j], column_entry.begin() + column_start[j + 1],
+                [&](const std::size_t a, const std::size_t b) {
+                  return p.id[row_of[a]] < p.id[row_of[b]];
+                });
   }
 
   std::vector<std::int64_t> NeighborList::match_entries(const NeighborList &old,

@@ -17,6 +17,7 @@ namespace dem::detail
     unsigned int threads;
     double overlap;
     EnergyTracking energy;
+    DomainDecomposition *decomposition;
   };
 
   template <class Normal, class Damping, class Tangential, class Rolling, class Cohesion>
@@ -24,7 +25,7 @@ namespace dem::detail
   {
     using Law = contact::ContactLaw<Normal, Damping, Tangential, Rolling, Cohesion>;
     return std::make_unique<StepperImpl<Law>>(a.system, a.critical, a.dt, a.skin, a.threads,
-                                              a.overlap, a.energy);
+                                              a.overlap, a.energy, a.decomposition);
   }
 
   /// Which rolling sub-model a scene gets: none (FRICR = 0 everywhere), or its RollingModel.

@@ -69,7 +69,7 @@ namespace dem
                               : Rolling::constant_torque;
     using namespace contact;
     const detail::StepperArguments a{system, critical, dt, skin, threads, o.max_overlap_fraction,
-                                     o.energy};
+                                     o.energy, o.decomposition};
     const bool hertz = system.contact.normal == NormalModel::hertz;
     if (system.contact.capillary.wet)
       return detail::make_wet(hertz, friction, rolling, a);

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -112,7 +114,7 @@ namespace parallel
     ghosts_ = std::move(arrived);
   }
 
-  void GhostLayer::update(const dem::ParticleStore &owned)
+  void GhostLayer::update(const dem::ParticleStore &owned, const bool with_loads)
   {
     if (comm_ == MPI_COMM_NULL)
       throw std::logic_error("parallel::GhostLayer::update before build()");
@@ -124,34 +126,58 @@ namespace parallel
                 std::to_string(send_id_[k]) +
                 "); rebuild the ghost layer after a migration or re-sort";
     internal::throw_on_any_rank<std::logic_error>(comm_, error);
+    const std::size_t n_vectors = with_loads ? 5 : 3;
+    const std::size_t bytes = n_vectors * sizeof(dem::Vec3);
     std::vector<std::vector<std::byte>> send(size_);
     for (int q = 0; q < size_; ++q)
       {
-        send[q].resize((send_begin_[q + 1] - send_begin_[q]) * ghost_update_bytes);
+        send[q].resize((send_begin_[q + 1] - send_begin_[q]) * bytes);
         std::byte *at = send[q].data();
         for (std::size_t k = send_begin_[q]; k < send_begin_[q + 1]; ++k)
           {
             const dem::Index i = send_slot_[k];
-            for (const dem::Vec3 *v :
-                 {&owned.position[i], &owned.velocity[i], &owned.angular_velocity[i]})
+            const dem::Vec3 *from[5] = {&owned.position[i], &owned.velocity[i],
+                                        &owned.angular_velocity[i], &owned.force[i],
+                                        &owned.torque[i]};
+            for (std::size_t v = 0; v < n_vectors; ++v)
               {
-                std::memcpy(at, v->data(), sizeof(dem::Vec3));
+                std::memcpy(at, from[v]->data(), sizeof(dem::Vec3));
                 at += sizeof(dem::Vec3);
               }
           }
       }
     const internal::Received received = internal::exchange(comm_, send);
-    if (received.bytes.size() != received_to_ghost_.size() * ghost_update_bytes)
+    if (received.bytes.size() != received_to_ghost_.size() * bytes)
       throw std::logic_error("parallel::GhostLayer::update: received " +
                              std::to_string(received.bytes.size()) + " bytes for " +
                              std::to_string(received_to_ghost_.size()) + " ghosts");
     const std::byte *at = received.bytes.data();
     for (const dem::Index g : received_to_ghost_)
-      for (dem::Vec3 *v :
-           {&ghosts_.position[g], &ghosts_.velocity[g], &ghosts_.angular_velocity[g]})
-        {
-          std::memcpy(v->data(), at, sizeof(dem::Vec3));
-          at += sizeof(dem::Vec3);
-        }
+      {
+        dem::Vec3 *to[5] = {&ghosts_.position[g], &ghosts_.velocity[g],
+                            &ghosts_.angular_velocity[g], &ghosts_.force[g], &ghosts_.torque[g]};
+        for (std::size_t v = 0; v < n_vectors; ++v)
+          {
+            std::memcpy(to[v]->data(), at, sizeof(dem::Vec3));
+            at += sizeof(dem::Vec3);
+          }
+      }
+  }
+
+  void GhostLayer::renumber(const std::vector<dem::Index> &new_to_old)
+  {
+    dem::Index n_old = 0;
+    for (const dem::Index old : new_to_old)
+      n_old = std::max(n_old, old + 1);
+    std::vector<dem::Index> old_to_new(n_old, std::numeric_limits<dem::Index>::max());
+    for (std::size_t k = 0; k < new_to_old.size(); ++k)
+      old_to_new[new_to_old[k]] = static_cast<dem::Index>(k);
+    for (dem::Index &slot : send_slot_)
+      {
+        if (slot >= n_old || old_to_new[slot] == std::numeric_limits<dem::Index>::max())
+          throw std::logic_error("parallel::GhostLayer::renumber: slot " + std::to_string(slot) +
+                                 " sent at build() has no new place");
+        slot = old_to_new[slot];
+      }
   }
 } // namespace parallel

@@ -79,16 +79,22 @@ namespace
     ASSERT_EQ(list.row_start.size(), std::size_t(n) + 1);
     ASSERT_EQ(list.row_start.back(), list.n_entries());
 
-    // every entry is owned by the larger sphere (equal radii: the lower slot), and each pair of
-    // the brute-force search appears exactly once
+    // every entry is owned by the larger sphere (equal radii: the lower stable id), each pair of
+    // the brute-force search appears exactly once, and a row's partners ascend in stable id
     std::set<Pair> found;
+    std::vector<dem::Index> row_of(list.n_entries());
     for (dem::Index i = 0; i < n; ++i)
       for (std::size_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k)
         {
           const dem::Index j = list.neighbor[k];
+          row_of[k] = i;
           ASSERT_LT(j, n);
-          EXPECT_TRUE(p.radius[j] < p.radius[i] || (p.radius[j] == p.radius[i] && j > i))
+          EXPECT_TRUE(p.radius[j] < p.radius[i] || (p.radius[j] == p.radius[i] && p.id[j] > p.id[i]))
             << "entry (" << i << ", " << j << ") not owned by the larger sphere";
+          if (k > list.row_start[i])
+            {
+              EXPECT_LT(p.id[list.neighbor[k - 1]], p.id[j]) << "row " << i << " not in id order";
+            }
           const bool inserted = found.insert({std::min(i, j), std::max(i, j)}).second;
           EXPECT_TRUE(inserted) << "pair (" << i << ", " << j << ") listed twice";
         }
@@ -99,7 +105,8 @@ namespace
     std::printf("%s, skin %.4g: %zu entries = brute force %zu\n", what, skin, list.n_entries(),
                 expected.size());
 
-    // the transpose: for every p, the entries whose neighbour is p, in entry order, each once
+    // the transpose: for every p, the entries whose neighbour is p, in ascending stable id of
+    // their row's particle, each once
     ASSERT_EQ(list.column_start.size(), std::size_t(n) + 1);
     ASSERT_EQ(list.column_entry.size(), list.n_entries());
     EXPECT_EQ(list.column_start.front(), 0u);
@@ -113,7 +120,7 @@ namespace
           EXPECT_EQ(list.neighbor[k], q);
           if (s > list.column_start[q])
             {
-              EXPECT_LT(list.column_entry[s - 1], k); // entry order
+              EXPECT_LT(p.id[row_of[list.column_entry[s - 1]]], p.id[row_of[k]]); // id order
             }
           ++seen[k];
         }
@@ -137,6 +144,13 @@ TEST(NeighborList, MatchesBruteForceForPolydisperseRandomPackings)
       const dem::ParticleStore bimodal = random_packing(seed, Sizes::bimodal, seed == 3);
       check_list(bimodal, 2e-4, "bimodal 1:20");   // 0.1 × the smallest diameter
       check_list(bimodal, 5e-3, "bimodal 1:20");   // 2.5 × the smallest diameter
+      // slots no longer in id order (equal radii: ownership and order follow the ids)
+      dem::ParticleStore reversed = bimodal;
+      std::vector<dem::Index> order(reversed.n_particles());
+      for (dem::Index k = 0; k < reversed.n_particles(); ++k)
+        order[k] = reversed.n_particles() - 1 - k;
+      reversed.permute(order);
+      check_list(reversed, 2e-4, "bimodal 1:20, slots reversed");
       const dem::ParticleStore spread = random_packing(seed, Sizes::log_uniform, seed == 2);
       check_list(spread, 2e-4, "log-uniform 1:20");
       check_list(spread, 5e-3, "log-uniform 1:20");
@@ -370,38 +384,35 @@ namespace
 } // namespace
 
 // Contact history carried through rebuilds and re-sorting, single-contact spheres: the run with a
-// small skin (thousands of rebuilds, slots reshuffled, the i/j orientation of the pairs flipping and
-// their histories changing sign accordingly) is bitwise identical to the run whose list is built
-// once. A lost, zeroed or unflipped history would differ by up to 2|ξ| (|ξ| ≈ 3e-5 r here; with the
-// sign flip of the carry-over removed, the histories differ by 6e-5 r and the forces by 18 %).
+// small skin (thousands of rebuilds, slots reshuffled) is bitwise identical to the run whose list
+// is built once. A pair keeps its i/j orientation for life whatever the slots (the larger sphere,
+// for equal radii the lower stable id, owns it), so no history changes sign. A lost or zeroed
+// history would differ by up to |ξ| (≈ 3e-5 r here).
 TEST(NeighborList, ContactHistorySurvivesRebuildsBitwise)
 {
   const Comparison c = compare_runs(Support::perches, 20000);
   EXPECT_GT(c.rebuilds_often, 1000u);  // many rebuilds and re-sorts
   EXPECT_EQ(c.rebuilds_never, 1u);     // only the initial build
-  EXPECT_GT(c.orientation_changes, 0); // the sign-flip path of the carry-over is exercised
+  EXPECT_EQ(c.orientation_changes, 0); // the orientation does not depend on the slots
   EXPECT_GT(c.largest_history, 1e-8);  // the springs are loaded
   EXPECT_TRUE(c.bitwise);
   EXPECT_EQ(c.force, 0.0);
   EXPECT_EQ(c.history, 0.0);
 }
 
-// The same with a sphere in three contacts at once. The gathering sums the three contact forces
-// in an order that depends on the slots, so the runs differ by round-off, which the stiff contact
-// amplifies: one ulp of a position (3.5e-18 m at 0.016 m) changes K_n d_int by 3.5e-13 N, 3e-12 of
-// the force. Tolerances: force 1e-9 |F| (measured ~5e-11), history and position 1e-12 r
-// (measured ≲ 3e-15 r), velocity 1e-12 m/s (measured 6e-15). A lost history would differ by
-// |ξ| ≈ 4e-5 r (without the sign flip of the carry-over: 3.5e-5 r, forces by 40 %).
+// The same with a sphere in three contacts at once. The gathering sums a particle's contact forces
+// over its partners in ascending stable id, whatever the slots, so the run with thousands of
+// rebuilds and re-sorts is bitwise the run built once (before the id order, the sum's order
+// followed the slots and the runs differed by round-off, 5e-11 of the force). A lost history
+// would differ by |ξ| ≈ 4e-5 r.
 TEST(NeighborList, ContactHistorySurvivesRebuildsWithSeveralContacts)
 {
   const Comparison c = compare_runs(Support::tripod, 20000);
   EXPECT_GT(c.rebuilds_often, 1000u);
   EXPECT_EQ(c.rebuilds_never, 1u);
-  EXPECT_GT(c.orientation_changes, 0);
+  EXPECT_EQ(c.orientation_changes, 0);
   EXPECT_GT(c.largest_history, 1e-8);
-  EXPECT_LT(c.force, 1e-9);
-  EXPECT_LT(c.history, 1e-12);
-  EXPECT_LT(c.position, 1e-12);
-  EXPECT_LT(c.velocity, 1e-12);
-  EXPECT_LT(c.angular_velocity, 1e-9);
+  EXPECT_TRUE(c.bitwise);
+  EXPECT_EQ(c.force, 0.0);
+  EXPECT_EQ(c.history, 0.0);
 }

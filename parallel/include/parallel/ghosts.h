@@ -37,11 +37,17 @@ namespace parallel
                const double h);
 
     /**
-     * Collective: sends the current position, velocity and angular velocity of the slots sent at
-     * build() and writes them into the ghosts. `owned` must have the slots it had at build()
-     * (no migration, removal or re-sort in between; checked by id, std::logic_error otherwise).
+     * Collective: sends the current position, velocity and angular velocity (with `with_loads`
+     * also force and torque: ghost_update_with_loads_bytes) of the slots sent at build() and
+     * writes them into the ghosts. `owned` must have the slots it had at build(), or those
+     * renumber() was told of (no migration or removal in between; checked by id,
+     * std::logic_error otherwise). Slots of `owned` beyond those sent are not read.
      */
-    void update(const dem::ParticleStore &owned);
+    void update(const dem::ParticleStore &owned, const bool with_loads = false);
+
+    /// The owned store was re-sorted since build() (new slot k ← old slot new_to_old[k]): the
+    /// slots sent are followed to their new places.
+    void renumber(const std::vector<dem::Index> &new_to_old);
 
     /// The ghosts, ascending stable id (force and torque are the owner's at build()).
     const dem::ParticleStore &ghosts() const { return ghosts_; }

@@ -26,6 +26,10 @@ namespace parallel
   /// Bytes of a ghost's forward update: position, velocity and angular velocity (9 doubles).
   inline constexpr std::size_t ghost_update_bytes = 3 * sizeof(dem::Vec3);
 
+  /// Bytes of a ghost's forward update with its loads: position, velocity, angular velocity,
+  /// force and torque (15 doubles), what a stepper needs for the ghost's predicted velocities.
+  inline constexpr std::size_t ghost_update_with_loads_bytes = 5 * sizeof(dem::Vec3);
+
   /// Appends the record of slot `i` of `p` to `out` (particle_record_bytes bytes).
   void pack_particle(const dem::ParticleStore &p, const dem::Index i, std::vector<std::byte> &out);
 

@@ -5,6 +5,7 @@
 #include <dem/core/types.h>
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace dem
@@ -14,13 +15,15 @@ namespace dem
   /**
    * A half neighbour list in compressed-row form: row i holds every j with
    * |x_i − x_j| < r_i + r_j + skin that i "owns", where the larger sphere owns a pair (equal radii:
-   * the lower slot). Owning by size keeps the search near-linear for wide size distributions: a
+   * the lower stable id). Owning by size keeps the search near-linear for wide size distributions: a
    * particle only searches a neighbourhood of 2r_i + skin, so small particles, which are the many,
    * search small neighbourhoods on a grid sized by the smallest particles.
    *
    * Alongside the rows it keeps the transpose (for every particle, the entries where it is j), so
    * that forces can be gathered per particle in a fixed order: the result does not depend on the
-   * number of threads.
+   * number of threads. Rows and columns are ordered by stable id (a row's partners ascending, a
+   * column's entries by their row particle's id), so that a particle's sum over its contacts has
+   * the same terms in the same order for any slot order, and on any process of a decomposed run.
    */
   class NeighborList
   {
@@ -30,8 +33,11 @@ namespace dem
     static std::vector<Index> space_filling_order(const ParticleStore &particles,
                                                   const double cell_size);
 
-    /// Rebuilds the list for the current positions. Pairs of two fixed particles are left out.
-    void build(const ParticleStore &particles, const double skin, const unsigned int n_threads);
+    /// Rebuilds the list for the current positions. Pairs of two fixed particles are left out, and
+    /// so are pairs of two slots ≥ n_owned (ghosts of a decomposed run: other processes own
+    /// both particles).
+    void build(const ParticleStore &particles, const double skin, const unsigned int n_threads,
+               const Index n_owned = std::numeric_limits<Index>::max());
 
     /// For every entry of this list, the entry of `old` describing the same pair of stable
     /// particles (old slots are mapped with `new_to_old`): k ≥ 0 same orientation, −k−1 for the

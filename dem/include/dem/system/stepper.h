@@ -19,6 +19,7 @@
 namespace dem
 {
   struct System;
+  class DomainDecomposition;
 
   /// How a stepper runs.
   struct StepperOptions
@@ -41,6 +42,18 @@ namespace dem
     /// compiled without any energy code; the choice can be changed later with
     /// Stepper::set_energy_tracking().
     EnergyTracking energy = EnergyTracking::off;
+    /**
+     * The particles decomposed over processes (not owned; it must outlive the stepper), or
+     * nullptr for a stepper that holds them all. Every process makes its stepper from the same
+     * whole System; the first step keeps each process's share, and from then on the System's
+     * store holds the owned particles in slots [0, n_owned_particles()) and ghosts after them.
+     * Results are bitwise those of one process, on any number of processes: each pair force is
+     * computed from the same bits whichever process computes it, and each particle's sum runs
+     * over its partners in ascending stable id. Not yet available with a decomposition (refused
+     * by make_stepper, naming the feature): the energy tally, mesh walls, pressure-controlled or
+     * held plane walls, liquid bridges, insert(), remove_if() and checkpoints.
+     */
+    DomainDecomposition *decomposition = nullptr;
   };
 
   /// Wall-clock seconds spent per phase since the stepper was made.
@@ -119,6 +132,10 @@ namespace dem
     virtual std::string composition() const = 0;
     /// True when rotations are integrated (6 DOF).
     virtual bool rotational() const = 0;
+
+    /// Particles this process owns: slots [0, n) of the System's store. Without a
+    /// decomposition, all of them.
+    virtual Index n_owned_particles() const = 0;
 
     /// Number of particle–particle pairs currently overlapping.
     virtual std::size_t n_contacts() const = 0;

@@ -7,6 +7,7 @@
 #include <dem/contact/interaction_coefficients.h>
 #include <dem/core/error.h>
 #include <dem/neighbor/neighbor_list.h>
+#include <dem/system/decomposition.h>
 #include <dem/system/checkpoint.h>
 #include <dem/system/stepper.h>
 #include <dem/system/system.h>
@@ -17,6 +18,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <omp.h>
@@ -31,8 +33,10 @@ namespace dem
   public:
     StepperImpl(System &system, const CriticalTimeStep &critical, const double dt,
                 const double skin, const unsigned int n_threads, const double max_overlap_fraction,
-                const EnergyTracking energy = EnergyTracking::off)
-      : system_(system), p_(system.particles), critical_(critical), dt_(dt), skin_(skin),
+                const EnergyTracking energy = EnergyTracking::off,
+                DomainDecomposition *decomposition = nullptr)
+      : system_(system), p_(system.particles), domain_(decomposition), critical_(critical),
+        dt_(dt), skin_(skin),
         n_threads_(n_threads), max_overlap_fraction_(max_overlap_fraction),
         parallel_(n_threads > 1), energy_(energy),
         lever_overlap_share_(system.contact.lever_arm == LeverArm::contact_point ? 1.0 : 0.0),
@@ -74,6 +78,9 @@ namespace dem
       servo_on_.assign(servo_planes_.size(), 0);
       max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
       min_radius_ = *std::min_element(p_.radius.begin(), p_.radius.end());
+      n_owned_ = p_.n_particles();
+      if (domain_)
+        refuse_on_a_decomposition();
       if constexpr (Law::has_cohesion) // --- liquid bridges (cohesion::Capillary) ---
         {
           if (!system.walls.meshes.empty())
@@ -111,7 +118,10 @@ namespace dem
               m.advance(0.0); // sets the rigid node velocities of a prescribed motion
               m.update_broad_phase(max_radius_);
             }
-          rebuild();
+          if (domain_)
+            rebuild_decomposed(true);
+          else
+            rebuild();
           const auto t1 = clock::now();
           compute_forces_tracked();
           unevaluated_from_ = p_.n_particles();
@@ -119,10 +129,10 @@ namespace dem
           times_.force += seconds(clock::now() - t1);
           initialized_ = true;
         }
-      const Index n = p_.n_particles();
       const double half = 0.5 * dt_;
       for (unsigned long s = 0; s < n_steps; ++s)
         {
+          const Index n = n_owned_; // the particles this stepper integrates (until a rebuild)
           const auto t0 = clock::now();
           double max_disp2 = 0.0;
           double max_step = 0.0; // largest displacement in this step / radius
@@ -136,10 +146,7 @@ namespace dem
               const Vec3 step = dt_ * p_.velocity[i];
               p_.position[i] += step;
               max_step = std::max(max_step, step.norm() / p_.radius[i]);
-              // predicted v^{n+1} for the dashpots: half-step velocity plus the last force
-              v_pred_[i] = p_.velocity[i] + (half * p_.inverse_mass[i]) * p_.force[i];
-              if constexpr (Law::rotational)
-                w_pred_[i] = p_.angular_velocity[i] + (half * p_.inverse_inertia[i]) * p_.torque[i];
+              predict(i); // v^{n+1}, ω^{n+1} for the dashpots
               const double d2 = (p_.position[i] - x_at_build_[i]).squaredNorm();
               max_disp2 = std::max(max_disp2, d2);
               finite = finite && std::isfinite(d2);
@@ -167,14 +174,28 @@ namespace dem
             servo_predict();
           check_displacements(max_step);
           const auto t1 = clock::now();
-          if (4.0 * max_disp2 > skin_ * skin_)
+          if (domain_)
+            {
+              // every process rebuilds at the same steps: the largest displacement of all
+              domain_->max_over_ranks(std::span<double>(&max_disp2, 1));
+              if (4.0 * max_disp2 > skin_ * skin_)
+                rebuild_decomposed(false);
+              else
+                {
+                  domain_->update_ghosts(p_, n_owned_);
+                  for (Index i = n_owned_; i < p_.n_particles(); ++i)
+                    predict(i);
+                }
+            }
+          else if (4.0 * max_disp2 > skin_ * skin_)
             rebuild();
           const auto t2 = clock::now();
           compute_forces_tracked();
-          unevaluated_from_ = n;
+          unevaluated_from_ = p_.n_particles();
           const auto t3 = clock::now();
+          const Index n_kicked = n_owned_; // a rebuild of a decomposition changes the owned set
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_)
-          for (Index i = 0; i < n; ++i)
+          for (Index i = 0; i < n_kicked; ++i)
             {
               p_.velocity[i] += (half * p_.inverse_mass[i]) * p_.force[i];
               if constexpr (Law::rotational)
@@ -194,6 +215,9 @@ namespace dem
 
     std::vector<ParticleId> insert(std::span<const NewParticle> batch) override
     {
+      if (domain_)
+        throw InvalidParameter("insertion on a decomposition", double(batch.size()),
+                               "not available yet: a decomposed run inserts no particles");
       const Index n0 = p_.n_particles();
       std::vector<ParticleId> ids;
       ids.reserve(batch.size());
@@ -232,6 +256,7 @@ namespace dem
           throw;
         }
       const Index n = p_.n_particles();
+      n_owned_ = n; // one process holds every particle
       for (Index i = n0; i < n; ++i)
         {
           max_radius_ = std::max(max_radius_, p_.radius[i]);
@@ -278,6 +303,9 @@ namespace dem
 
     std::size_t remove_if(const std::function<bool(Index)> &remove) override
     {
+      if (domain_)
+        throw InvalidParameter("removal on a decomposition", 0.0,
+                               "not available yet: a decomposed run removes no particles");
       const Index n0 = p_.n_particles();
       std::vector<Index> keep;
       keep.reserve(n0);
@@ -288,6 +316,7 @@ namespace dem
         return 0;
       const auto t0 = std::chrono::steady_clock::now();
       p_.select(keep);
+      n_owned_ = p_.n_particles();
       // slots below unevaluated_from_ that are kept stay below it, in order
       unevaluated_from_ = static_cast<Index>(
         std::lower_bound(keep.begin(), keep.end(), unevaluated_from_) - keep.begin());
@@ -330,6 +359,7 @@ namespace dem
     }
 
     double time_step() const override { return dt_; }
+    Index n_owned_particles() const override { return n_owned_; }
     const CriticalTimeStep &critical_time_step() const override { return critical_; }
     std::string composition() const override { return Law::composition(); }
     bool rotational() const override { return Law::rotational; }
@@ -340,6 +370,9 @@ namespace dem
     EnergyTracking energy_tracking() const override { return energy_; }
     void set_energy_tracking(const EnergyTracking tracking) override
     {
+      if (domain_ && tracking != EnergyTracking::off)
+        throw InvalidParameter("the energy tally on a decomposition over processes", 1.0,
+                               "not available yet: run it on one process");
       if (tracking != energy_)
         power_valid_ = false; // the powers of the last evaluation are unknown or stale
       energy_ = tracking;
@@ -413,6 +446,9 @@ namespace dem
 
     void write_state(std::ostream &out) const override
     {
+      if (domain_)
+        throw InvalidParameter("checkpoint of a decomposed run", 0.0,
+                               "not available yet: checkpoints need one process");
       using namespace checkpoint_io;
       write_string(out, Law::composition());
       write<double>(out, dt_);
@@ -472,6 +508,9 @@ namespace dem
 
     void read_state(std::istream &in) override
     {
+      if (domain_)
+        throw InvalidParameter("restart of a decomposed run", 0.0,
+                               "not available yet: checkpoints need one process");
       using namespace checkpoint_io;
       // everything that must match is checked before anything is changed
       expect_equal(read_string(in, "the law composition"), Law::composition(),
@@ -763,6 +802,274 @@ namespace dem
             }
           ++w;
         }
+    }
+
+    /// The predicted v^{n+1}, ω^{n+1} of slot i for the dashpots: the half-step velocity plus the
+    /// last force. One function for owned particles and ghosts, so that both get the same bits.
+    void predict(const Index i)
+    {
+      const double half = 0.5 * dt_;
+      v_pred_[i] = p_.velocity[i] + (half * p_.inverse_mass[i]) * p_.force[i];
+      if constexpr (Law::rotational)
+        w_pred_[i] = p_.angular_velocity[i] + (half * p_.inverse_inertia[i]) * p_.torque[i];
+    }
+
+    /// Throws InvalidParameter for what a decomposed stepper cannot do yet (StepperOptions::
+    /// decomposition), naming it.
+    void refuse_on_a_decomposition() const
+    {
+      auto refuse = [](const std::string &what, const double value) {
+        throw InvalidParameter(what + " on a decomposition over processes", value,
+                               "not available yet: run it on one process");
+      };
+      if (energy_ != EnergyTracking::off)
+        refuse("the energy tally", 1.0);
+      if (!system_.walls.meshes.empty())
+        refuse("mesh walls", double(system_.walls.meshes.size()));
+      if (!servo_planes_.empty())
+        refuse("pressure-controlled or held plane walls", double(servo_planes_.size()));
+      if constexpr (Law::has_cohesion)
+        refuse("liquid bridges (CAP = 1)", 1.0);
+    }
+
+    /// What travels with an owned particle besides its ParticleStore record: its analytic-wall
+    /// contact state, then its pair contacts (partner id, normal force, ξ, q from its side).
+    struct PairRecord
+    {
+      ParticleId partner;
+      double normal_force;
+      Vec3 xi, roll;
+    };
+
+    std::size_t wall_state_bytes() const
+    {
+      const std::size_t nw = system_.walls.n_walls();
+      return nw * (sizeof(double) + (Law::has_tangential ? sizeof(Vec3) : 0) +
+                   (Law::has_rolling_history ? sizeof(Vec3) : 0));
+    }
+
+    /// Bytes of one pair record in a particle's row.
+    static constexpr std::size_t pair_record_bytes =
+      sizeof(ParticleId) + sizeof(double) + (Law::has_tangential ? sizeof(Vec3) : 0) +
+      (Law::has_rolling_history ? sizeof(Vec3) : 0);
+
+    /// One row per slot [0, n_own): the wall block, the number of pair records (uint32) and the
+    /// records of the pairs with any state, from the particle's side. Written in place: two
+    /// passes over the list (count, then fill), no allocation per particle.
+    ParticleRows export_particle_state(const Index n_own) const
+    {
+      const unsigned int nw = system_.walls.n_walls();
+      auto has_state = [&](const std::size_t k) {
+        bool any = normal_force_.size() > k && normal_force_[k] != 0.0;
+        if constexpr (Law::has_tangential)
+          any = any || !is_zero_bits(history_[k]);
+        if constexpr (Law::has_rolling_history)
+          any = any || !is_zero_bits(roll_[k]);
+        return any;
+      };
+      std::vector<std::uint32_t> count(n_own, 0);
+      for (Index a = 0; a < list_.n_rows(); ++a)
+        for (std::size_t k = list_.row_start[a]; k < list_.row_start[a + 1]; ++k)
+          if (has_state(k))
+            {
+              if (a < n_own)
+                ++count[a];
+              if (const Index b = list_.neighbor[k]; b < n_own)
+                ++count[b];
+            }
+      ParticleRows rows;
+      rows.start.assign(std::size_t(n_own) + 1, 0);
+      const std::size_t head = wall_state_bytes() + sizeof(std::uint32_t);
+      for (Index i = 0; i < n_own; ++i)
+        rows.start[i + 1] = rows.start[i] + head + count[i] * pair_record_bytes;
+      rows.data.resize(rows.start.back());
+      std::vector<std::size_t> cursor(n_own);
+      auto put = [&](std::size_t &at, const void *data, const std::size_t bytes) {
+        std::memcpy(rows.data.data() + at, data, bytes);
+        at += bytes;
+      };
+      for (Index i = 0; i < n_own; ++i)
+        {
+          std::size_t at = rows.start[i];
+          for (unsigned int w = 0; w < nw; ++w)
+            {
+              const std::size_t s = wall_slot(w, i);
+              put(at, &wall_normal_force_[s], sizeof(double));
+              if constexpr (Law::has_tangential)
+                put(at, wall_history_[s].data(), sizeof(Vec3));
+              if constexpr (Law::has_rolling_history)
+                put(at, wall_roll_[s].data(), sizeof(Vec3));
+            }
+          put(at, &count[i], sizeof(std::uint32_t));
+          cursor[i] = at;
+        }
+      auto record = [&](const Index owner, const ParticleId partner, const double f_n,
+                        const Vec3 &xi, const Vec3 &roll) {
+        std::size_t &at = cursor[owner];
+        put(at, &partner, sizeof(partner));
+        put(at, &f_n, sizeof(double));
+        if constexpr (Law::has_tangential)
+          put(at, xi.data(), sizeof(Vec3));
+        if constexpr (Law::has_rolling_history)
+          put(at, roll.data(), sizeof(Vec3));
+      };
+      for (Index a = 0; a < list_.n_rows(); ++a)
+        for (std::size_t k = list_.row_start[a]; k < list_.row_start[a + 1]; ++k)
+          if (has_state(k))
+            {
+              const Index b = list_.neighbor[k];
+              const Vec3 xi = history_entry(k), roll = roll_entry(k);
+              if (a < n_own)
+                record(a, p_.id[b], normal_force_[k], xi, roll);
+              if (b < n_own) // b's side: ξ and q change sign
+                record(b, p_.id[a], normal_force_[k], -xi, -roll);
+            }
+      return rows;
+    }
+
+    /**
+     * The rebuild of a decomposed stepper: the owned particles go, with their contact state, to
+     * the processes that own their positions (DomainDecomposition::redistribute), ghosts come
+     * back, the owned particles are re-sorted along the Z-curve (ghosts after them, in id
+     * order), the list is rebuilt without ghost–ghost pairs, and every entry takes its history
+     * from the records of an owned particle of the pair, keyed by the partner's stable id.
+     * `whole_copy`: the first call, where every process holds the whole System.
+     */
+    void rebuild_decomposed(const bool whole_copy)
+    {
+      const Index n_own = whole_copy ? p_.n_particles() : n_owned_;
+      ParticleRows rows = export_particle_state(n_own);
+      std::vector<double> work(n_own, 1.0); // measured cost: the entries a particle is part of
+      for (Index a = 0; a < list_.n_rows(); ++a)
+        for (std::size_t k = list_.row_start[a]; k < list_.row_start[a + 1]; ++k)
+          {
+            if (a < n_own)
+              work[a] += 1.0;
+            if (const Index b = list_.neighbor[k]; b < n_own)
+              work[b] += 1.0;
+          }
+      if (p_.n_particles() > n_own) // the ghosts are rebuilt
+        {
+          std::vector<Index> keep(n_own);
+          std::iota(keep.begin(), keep.end(), Index(0));
+          p_.select(keep);
+        }
+      n_owned_ = domain_->redistribute(p_, rows, work, max_radius_ + list_skin(), whole_copy);
+      const Index n = p_.n_particles();
+      if (rows.n_rows() != std::size_t(n_owned_) || n_owned_ > n)
+        throw std::logic_error("DomainDecomposition::redistribute: " +
+                               std::to_string(rows.n_rows()) + " state rows for " +
+                               std::to_string(n_owned_) + " owned particles");
+
+      // owned particles along the Z-curve, ghosts after them in their (id) order
+      std::vector<Index> order = NeighborList::space_filling_order(p_, grid_cell_size(p_, skin_));
+      const auto ghosts = std::stable_partition(order.begin(), order.end(),
+                                                [&](const Index k) { return k < n_owned_; });
+      std::sort(ghosts, order.end());
+      domain_->renumber(order);
+      p_.permute(order);
+
+      // the per-particle state: walls from the rows, nothing for ghosts
+      const unsigned int nw = system_.walls.n_walls();
+      wall_normal_force_.assign(std::size_t(n) * nw, 0.0);
+      if constexpr (Law::has_tangential)
+        wall_history_.assign(std::size_t(n) * nw, Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        wall_roll_.assign(std::size_t(n) * nw, Vec3::Zero());
+      std::vector<std::size_t> record_start(std::size_t(n_owned_) + 1, 0);
+      std::vector<PairRecord> records;
+      for (Index k = 0; k < n_owned_; ++k)
+        {
+          const std::span<const std::byte> row = rows.row(order[k]);
+          std::size_t at = 0;
+          auto get = [&](void *data, const std::size_t bytes) {
+            if (at + bytes > row.size())
+              throw std::logic_error("a migrated particle's contact state is truncated");
+            std::memcpy(data, row.data() + at, bytes);
+            at += bytes;
+          };
+          for (unsigned int w = 0; w < nw; ++w)
+            {
+              const std::size_t s = wall_slot(w, k);
+              get(&wall_normal_force_[s], sizeof(double));
+              if constexpr (Law::has_tangential)
+                get(wall_history_[s].data(), sizeof(Vec3));
+              if constexpr (Law::has_rolling_history)
+                get(wall_roll_[s].data(), sizeof(Vec3));
+            }
+          std::uint32_t count = 0;
+          get(&count, sizeof(count));
+          const std::size_t first = records.size();
+          for (std::uint32_t q = 0; q < count; ++q)
+            {
+              PairRecord r{0, 0.0, Vec3::Zero(), Vec3::Zero()};
+              get(&r.partner, sizeof(r.partner));
+              get(&r.normal_force, sizeof(double));
+              if constexpr (Law::has_tangential)
+                get(r.xi.data(), sizeof(Vec3));
+              if constexpr (Law::has_rolling_history)
+                get(r.roll.data(), sizeof(Vec3));
+              records.push_back(r);
+            }
+          std::sort(records.begin() + first, records.end(),
+                    [](const PairRecord &a, const PairRecord &b) { return a.partner < b.partner; });
+          record_start[k + 1] = records.size();
+        }
+      auto find = [&](const Index owner, const ParticleId partner) -> const PairRecord * {
+        const auto begin = records.begin() + record_start[owner];
+        const auto end = records.begin() + record_start[owner + 1];
+        const auto it = std::lower_bound(
+          begin, end, partner, [](const PairRecord &r, const ParticleId id) { return r.partner < id; });
+        return it != end && it->partner == partner ? &*it : nullptr;
+      };
+
+      NeighborList fresh;
+      fresh.build(p_, list_skin(), n_threads_, n_owned_);
+      normal_force_.assign(fresh.n_entries(), 0.0);
+      if constexpr (Law::has_tangential)
+        history_.assign(fresh.n_entries(), Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        roll_.assign(fresh.n_entries(), Vec3::Zero());
+      for (Index a = 0; a < fresh.n_rows(); ++a)
+        for (std::size_t k = fresh.row_start[a]; k < fresh.row_start[a + 1]; ++k)
+          {
+            const Index b = fresh.neighbor[k];
+            // from a's records as they are, or from b's with ξ and q turned to a's side
+            const PairRecord *r = a < n_owned_ ? find(a, p_.id[b]) : find(b, p_.id[a]);
+            if (!r)
+              continue;
+            const double sign = a < n_owned_ ? 1.0 : -1.0;
+            normal_force_[k] = r->normal_force;
+            if constexpr (Law::has_tangential)
+              history_[k] = sign * r->xi;
+            if constexpr (Law::has_rolling_history)
+              roll_[k] = sign * r->roll;
+          }
+      list_ = std::move(fresh);
+      column_pos_.resize(list_.n_entries());
+      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
+        column_pos_[list_.column_entry[s]] = s;
+      pair_force_.resize(list_.n_entries());
+      row_force_.resize(n);
+      if constexpr (Law::rotational)
+        {
+          row_torque_.resize(n);
+          pair_torque_j_.resize(list_.n_entries());
+        }
+      v_pred_.resize(n);
+      w_pred_.resize(n);
+      for (Index i = 0; i < n; ++i)
+        if (whole_copy) // as the first step of one process: the velocities themselves
+          {
+            v_pred_[i] = p_.velocity[i];
+            w_pred_[i] = p_.angular_velocity[i];
+          }
+        else
+          predict(i);
+      x_at_build_ = p_.position;
+      update_plane_reach();
+      update_mesh_reach();
+      ++times_.n_rebuilds;
     }
 
     /**
@@ -1501,9 +1808,11 @@ namespace dem
         }
       }
 
-      // 2. per particle, in a fixed order: gather entries, walls, body force
+      // 2. per particle, in a fixed order: gather entries, walls, body force (owned particles:
+      //    a ghost's force is its owner's business)
       const unsigned int n_walls = system_.walls.n_walls();
-      const std::size_t n_blocks = (std::size_t(n) + block_size - 1) / block_size;
+      const Index n_owned = n_owned_;
+      const std::size_t n_blocks = (std::size_t(n_owned) + block_size - 1) / block_size;
       block_wall_force_.assign(n_blocks * n_walls, Vec3::Zero());
       for (std::size_t w = 0; w < plane_pose_.size(); ++w)
         {
@@ -1522,7 +1831,8 @@ namespace dem
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (parallel_) reduction(max : worst)
       for (std::size_t b = 0; b < n_blocks; ++b)
         {
-          const Index end = static_cast<Index>(std::min<std::size_t>(n, (b + 1) * block_size));
+          const Index end =
+            static_cast<Index>(std::min<std::size_t>(n_owned, (b + 1) * block_size));
           for (Index i = static_cast<Index>(b * block_size); i < end; ++i)
             {
               if constexpr (tally)
@@ -1573,6 +1883,23 @@ namespace dem
               wall.force += block_wall_force_[b * n_walls + w];
               wall.torque += block_wall_torque_[b * n_walls + w];
             }
+        }
+      if (domain_ && n_walls > 0) // each process has the loads of its own particles
+        {
+          std::vector<double> loads(6 * std::size_t(n_walls));
+          for (unsigned int w = 0; w < n_walls; ++w)
+            for (int d = 0; d < 3; ++d)
+              {
+                loads[6 * w + d] = system_.walls.common(w).force[d];
+                loads[6 * w + 3 + d] = system_.walls.common(w).torque[d];
+              }
+          domain_->sum_over_ranks(loads);
+          for (unsigned int w = 0; w < n_walls; ++w)
+            for (int d = 0; d < 3; ++d)
+              {
+                system_.walls.common(w).force[d] = loads[6 * w + d];
+                system_.walls.common(w).torque[d] = loads[6 * w + 3 + d];
+              }
         }
       // nodal loads of mesh walls, N_i·f, in a fixed order (blocks, then contacts)
       //  (only the nodes loaded last time are cleared: a large static wall costs nothing)
@@ -2504,6 +2831,10 @@ namespace dem
 
     System &system_;
     ParticleStore &p_;
+    /// The decomposition over processes, or nullptr (not owned).
+    DomainDecomposition *domain_ = nullptr;
+    /// Slots [0, n_owned_) are this process's particles, the rest ghosts (all without domain_).
+    Index n_owned_ = 0;
     CriticalTimeStep critical_;
     double dt_, skin_;
     unsigned int n_threads_;

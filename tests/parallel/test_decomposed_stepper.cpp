@@ -1,0 +1,226 @@
+// The stepper on a decomposition over MPI ranks (dem::StepperOptions::decomposition with
+// parallel::RcbDomain) gives bitwise the results of one process holding every particle, on 1, 2,
+// 3 and 4 ranks: each pair force is computed from the same bits whichever rank computes it (ghosts
+// carry their owner's position, velocity and loads bit for bit), each particle sums its partners
+// in ascending stable id, and contact histories travel with their particles keyed by the partner's
+// id. A spinning drum with polydisperse spheres of two materials, friction, rolling resistance and
+// walls moves particles (and their contacts) across the cuts; after 3000 steps every particle's
+// position, velocity, angular velocity, force and torque must equal the one-process run's bits.
+#include "particles.h"
+
+#include <parallel/domain.h>
+
+#include <dem/core/error.h>
+#include <dem/system/stepper.h>
+#include <dem/system/system.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+
+namespace
+{
+  enum class Physics
+  {
+    linear_frictionless,    ///< LS-DYNA linear law alone: 3 DOF, no history but the normal force
+    linear_constant_torque, ///< LS-DYNA linear law, Coulomb, constant-torque rolling
+    hertz_epsd              ///< Hertz–Mindlin, Coulomb, EPSD rolling springs (one more history)
+  };
+
+  /// The drum of dem_test_threads, longer, so that the particles fill several sub-domains.
+  void make_drum(dem::System &s, const Physics physics)
+  {
+    const unsigned glass = s.add_material({"glass", 1e7, 0.3, 2500.0});
+    const unsigned steel = s.add_material({"steel", 2e8, 0.28, 7800.0});
+    if (physics == Physics::hertz_epsd)
+      {
+        s.contact.normal = dem::NormalModel::hertz;
+        s.contact.rolling_model = dem::RollingModel::epsd;
+      }
+    else
+      s.contact.particle.normk = 1.0; // K_n from κ and r, eq. (5): differs per pair
+    s.contact.particle.ndamp = 0.3;
+    s.contact.particle.tdamp = 0.2;
+    s.contact.particle.fric = physics == Physics::linear_frictionless ? 0.0 : 0.4;
+    s.contact.particle.fricr = physics == Physics::linear_frictionless ? 0.0 : 0.05;
+    s.gravity = dem::Vec3(0, -40.0, 0); // with the bed thrown down at 1 m/s: packed in fewer steps
+
+    const double R = 0.05, L = 0.06; // drum radius and length (axis along z)
+    dem::CylinderWall drum;
+    drum.name = "drum";
+    drum.axis = dem::Vec3::UnitZ();
+    drum.radius = R;
+    drum.side = dem::CylinderWall::Side::inside;
+    drum.angular_velocity = dem::Vec3(0, 0, 3.0);
+    drum.coupling = s.contact.particle;
+    drum.coupling.fric = physics == Physics::linear_frictionless ? 0.0 : 0.6;
+    s.walls.cylinders.push_back(drum);
+    for (const double z : {0.0, L})
+      {
+        dem::PlaneWall cap =
+          dem::PlaneWall::infinite(dem::Vec3(0, 0, z), dem::Vec3(0, 0, z == 0.0 ? 1.0 : -1.0));
+        cap.name = z == 0.0 ? "front" : "back";
+        cap.coupling = s.contact.particle;
+        s.walls.planes.push_back(cap);
+      }
+    std::mt19937_64 rng(7);
+    auto u = [&](const double a, const double b) { return a + (b - a) * parallel_test::uniform(rng); };
+    const double r0 = 0.0025, h = 2.04 * r0 * 1.2;
+    for (double x = -R + h; x < R - h; x += h)
+      for (double y = -R + h; y < 0.3 * R; y += h)
+        for (double z = 0.6 * h; z < L - 0.5 * h; z += h)
+          {
+            if (std::hypot(x, y) > R - 0.6 * h)
+              continue;
+            const unsigned m = rng() % 3 == 0 ? steel : glass;
+            const dem::Vec3 v(u(-1, 1), u(-1, 1), u(-1, 1));
+            const dem::Index i = s.add_particle(dem::Vec3(x, y, z), u(0.8, 1.2) * r0, m,
+                                                dem::Vec3(0, -1.0, 0) + 0.3 * v);
+            s.particles.angular_velocity[i] = 50.0 * dem::Vec3(u(-1, 1), u(-1, 1), u(-1, 1));
+          }
+  }
+
+  dem::StepperOptions options(dem::DomainDecomposition *domain)
+  {
+    dem::StepperOptions o;
+    o.time_step_fraction = 0.2;
+    o.n_threads = 1;
+    o.decomposition = domain;
+    return o;
+  }
+
+  void expect_same_as_one_process(const Physics physics, const unsigned long n_steps)
+  {
+    const int me = parallel_test::rank(), size = parallel_test::size();
+    dem::System s;
+    make_drum(s, physics);
+    const dem::Index n_total = s.particles.n_particles();
+    parallel::RcbDomain domain(MPI_COMM_WORLD);
+    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+    std::size_t ghosts_seen = 0;
+    for (unsigned long done = 0; done < n_steps; done += n_steps / 10)
+      {
+        stepper->step(n_steps / 10);
+        ghosts_seen += s.particles.n_particles() - stepper->n_owned_particles();
+      }
+    const dem::ParticleStore all =
+      parallel::gather_owned(MPI_COMM_WORLD, s.particles, stepper->n_owned_particles());
+    const std::uint64_t sent = domain.counts().sent;
+    std::uint64_t sent_total = 0, ghosts_total = 0;
+    MPI_Allreduce(&sent, &sent_total, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+    const std::uint64_t g = ghosts_seen;
+    MPI_Allreduce(&g, &ghosts_total, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+    if (size > 1)
+      {
+        EXPECT_GT(sent_total, 20u) << "particles must cross the cuts for the test to test";
+        EXPECT_GT(ghosts_total, 100u) << "pairs must straddle the cuts";
+      }
+    // the wall loads: the sums of each rank's particles in rank order, so equal to round-off
+    const dem::Vec3 drum_force = s.walls.cylinders[0].force;
+    if (me != 0)
+      return;
+
+    dem::System one;
+    make_drum(one, physics);
+    std::unique_ptr<dem::Stepper> reference = dem::make_stepper(one, options(nullptr));
+    reference->step(n_steps);
+    ASSERT_EQ(all.n_particles(), n_total) << "no particle lost or doubled";
+    EXPECT_GT(reference->n_contacts(), std::size_t(n_total) / 2) << "a busy bed";
+    std::printf("%u particles on %d ranks, %lu steps, %lu rebuilds, %lu particles migrated, %lu "
+                "ghosts (sum over 10 samples and the ranks), %zu contacts at t = %.4g s; drum force (%.6g %.6g %.6g) N\n",
+                n_total, size, n_steps, reference->phase_times().n_rebuilds,
+                static_cast<unsigned long>(sent_total), static_cast<unsigned long>(ghosts_total),
+                reference->n_contacts(), one.time,
+                drum_force.x(), drum_force.y(), drum_force.z());
+    int mismatches = 0;
+    const dem::ParticleStore &r = one.particles;
+    for (dem::Index i = 0; i < n_total && mismatches < 10; ++i)
+      {
+        ASSERT_EQ(all.id[i], dem::ParticleId(i));
+        const dem::Index k = r.slot_of(all.id[i]);
+        for (int d = 0; d < 3; ++d)
+          {
+            const bool same = all.position[i][d] == r.position[k][d] &&
+                              all.velocity[i][d] == r.velocity[k][d] &&
+                              all.angular_velocity[i][d] == r.angular_velocity[k][d] &&
+                              all.force[i][d] == r.force[k][d] && all.torque[i][d] == r.torque[k][d];
+            EXPECT_TRUE(same) << "id " << all.id[i] << " component " << d << ": x "
+                              << all.position[i][d] << " vs " << r.position[k][d] << ", v "
+                              << all.velocity[i][d] << " vs " << r.velocity[k][d] << ", w "
+                              << all.angular_velocity[i][d] << " vs " << r.angular_velocity[k][d];
+            mismatches += !same;
+          }
+      }
+    for (int d = 0; d < 3; ++d)
+      EXPECT_NEAR(drum_force[d], one.walls.cylinders[0].force[d],
+                  1e-12 * one.walls.cylinders[0].force.norm())
+        << "the drum's load, summed over the ranks";
+  }
+} // namespace
+
+TEST(DecomposedStepper, FrictionlessLinearLawIsBitwiseTheOneProcessRun)
+{
+  expect_same_as_one_process(Physics::linear_frictionless, 4000);
+}
+
+TEST(DecomposedStepper, LinearLawWithFrictionAndRollingIsBitwiseTheOneProcessRun)
+{
+  expect_same_as_one_process(Physics::linear_constant_torque, 4000);
+}
+
+TEST(DecomposedStepper, HertzMindlinWithEpsdRollingSpringsIsBitwiseTheOneProcessRun)
+{
+  expect_same_as_one_process(Physics::hertz_epsd, 4000);
+}
+
+TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
+{
+  parallel::RcbDomain domain(MPI_COMM_WORLD);
+  {
+    dem::System s;
+    make_drum(s, Physics::linear_constant_torque);
+    dem::StepperOptions o = options(&domain);
+    o.energy = dem::EnergyTracking::on;
+    try
+      {
+        dem::make_stepper(s, o);
+        ADD_FAILURE() << "the energy tally on a decomposition was accepted";
+      }
+    catch (const dem::InvalidParameter &e)
+      {
+        EXPECT_NE(std::string(e.what()).find("energy tally"), std::string::npos) << e.what();
+      }
+  }
+  {
+    dem::System s;
+    make_drum(s, Physics::linear_constant_torque);
+    s.walls.planes[1].servo.mass = 1.0;
+    s.walls.planes[1].servo.pressure = 100.0;
+    s.walls.planes[1].servo.area = 0.01;
+    try
+      {
+        dem::make_stepper(s, options(&domain));
+        ADD_FAILURE() << "a servo wall on a decomposition was accepted";
+      }
+    catch (const dem::InvalidParameter &e)
+      {
+        EXPECT_NE(std::string(e.what()).find("pressure-controlled"), std::string::npos)
+          << e.what();
+      }
+  }
+  {
+    dem::System s;
+    make_drum(s, Physics::linear_constant_torque);
+    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+    stepper->step(1);
+    dem::NewParticle q;
+    q.radius = 0.002;
+    EXPECT_THROW(stepper->insert(std::span<const dem::NewParticle>(&q, 1)), dem::InvalidParameter);
+    EXPECT_THROW(stepper->remove_if([](dem::Index) { return true; }), dem::InvalidParameter);
+    EXPECT_THROW(stepper->set_energy_tracking(dem::EnergyTracking::on), dem::InvalidParameter);
+  }
+}
+
