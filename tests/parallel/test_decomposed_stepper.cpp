@@ -5,7 +5,9 @@
 // in ascending stable id, and contact histories travel with their particles keyed by the partner's
 // id. A spinning drum with polydisperse spheres of two materials, friction, rolling resistance and
 // walls moves particles (and their contacts) across the cuts; after 3000 steps every particle's
-// position, velocity, angular velocity, force and torque must equal the one-process run's bits.
+// position, velocity, angular velocity, force and torque must equal the one-process run's bits,
+// the number of contacts must be the same, and the energy tally, the contacts' elastic energy and
+// the wall loads (sums over the ranks in rank order) must agree to round-off.
 #include "particles.h"
 
 #include <parallel/domain.h>
@@ -16,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -89,6 +92,7 @@ namespace
     o.time_step_fraction = 0.2;
     o.n_threads = 1;
     o.decomposition = domain;
+    o.energy = dem::EnergyTracking::on;
     return o;
   }
 
@@ -118,8 +122,12 @@ namespace
         EXPECT_GT(sent_total, 20u) << "particles must cross the cuts for the test to test";
         EXPECT_GT(ghosts_total, 100u) << "pairs must straddle the cuts";
       }
-    // the wall loads: the sums of each rank's particles in rank order, so equal to round-off
+    // the wall loads, the tally and the elastic energy: sums of each rank's share in rank order,
+    // so equal to round-off; the contact count exactly
     const dem::Vec3 drum_force = s.walls.cylinders[0].force;
+    const dem::EnergyTally tally = stepper->energy_tally();
+    const double elastic = stepper->contact_elastic_energy();
+    const std::size_t contacts = stepper->n_contacts();
     if (me != 0)
       return;
 
@@ -158,6 +166,32 @@ namespace
       EXPECT_NEAR(drum_force[d], one.walls.cylinders[0].force[d],
                   1e-12 * one.walls.cylinders[0].force.norm())
         << "the drum's load, summed over the ranks";
+    EXPECT_EQ(contacts, reference->n_contacts());
+    EXPECT_NEAR(elastic, reference->contact_elastic_energy(),
+                1e-12 * reference->contact_elastic_energy());
+    // 4000 steps of per-step sums that differ in the last bit: 1e-11 of the largest term
+    const dem::EnergyTally &t = reference->energy_tally();
+    const double scale = std::max({t.normal_damping, t.tangential_damping, t.friction,
+                                   t.rolling_friction, std::abs(t.wall_work)});
+    EXPECT_GT(t.normal_damping, 0.0);
+    if (physics != Physics::linear_frictionless)
+      {
+        EXPECT_GT(t.friction, 0.0);
+        EXPECT_GT(t.wall_work, 0.0) << "the spinning drum drags the bed along";
+      }
+    else // normal forces of a cylinder spinning about its own axis do no work
+      {
+        EXPECT_LT(std::abs(t.wall_work), 1e-12 * t.normal_damping);
+      }
+    EXPECT_NEAR(tally.normal_damping, t.normal_damping, 1e-11 * scale);
+    EXPECT_NEAR(tally.tangential_damping, t.tangential_damping, 1e-11 * scale);
+    EXPECT_NEAR(tally.friction, t.friction, 1e-11 * scale);
+    EXPECT_NEAR(tally.rolling_friction, t.rolling_friction, 1e-11 * scale);
+    EXPECT_NEAR(tally.wall_work, t.wall_work, 1e-11 * scale);
+    EXPECT_NEAR(tally.tangential_stiffness_work, t.tangential_stiffness_work, 1e-11 * scale);
+    std::printf("tally: normal damping %.6g J (decomposed %.17g, one process %.17g), friction "
+                "%.6g J, wall work %.6g J\n",
+                t.normal_damping, tally.normal_damping, t.normal_damping, t.friction, t.wall_work);
   }
 } // namespace
 
@@ -179,21 +213,6 @@ TEST(DecomposedStepper, HertzMindlinWithEpsdRollingSpringsIsBitwiseTheOneProcess
 TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
 {
   parallel::RcbDomain domain(MPI_COMM_WORLD);
-  {
-    dem::System s;
-    make_drum(s, Physics::linear_constant_torque);
-    dem::StepperOptions o = options(&domain);
-    o.energy = dem::EnergyTracking::on;
-    try
-      {
-        dem::make_stepper(s, o);
-        ADD_FAILURE() << "the energy tally on a decomposition was accepted";
-      }
-    catch (const dem::InvalidParameter &e)
-      {
-        EXPECT_NE(std::string(e.what()).find("energy tally"), std::string::npos) << e.what();
-      }
-  }
   {
     dem::System s;
     make_drum(s, Physics::linear_constant_torque);
@@ -220,7 +239,6 @@ TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
     q.radius = 0.002;
     EXPECT_THROW(stepper->insert(std::span<const dem::NewParticle>(&q, 1)), dem::InvalidParameter);
     EXPECT_THROW(stepper->remove_if([](dem::Index) { return true; }), dem::InvalidParameter);
-    EXPECT_THROW(stepper->set_energy_tracking(dem::EnergyTracking::on), dem::InvalidParameter);
   }
 }
 

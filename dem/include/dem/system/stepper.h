@@ -49,9 +49,13 @@ namespace dem
      * store holds the owned particles in slots [0, n_owned_particles()) and ghosts after them.
      * Results are bitwise those of one process, on any number of processes: each pair force is
      * computed from the same bits whichever process computes it, and each particle's sum runs
-     * over its partners in ascending stable id. Not yet available with a decomposition (refused
-     * by make_stepper, naming the feature): the energy tally, mesh walls, pressure-controlled or
-     * held plane walls, liquid bridges, insert(), remove_if() and checkpoints.
+     * over its partners in ascending stable id. The energy tally, n_contacts() and
+     * contact_elastic_energy() are then totals over the processes (collective calls; sums in rank
+     * order, so they differ from one process's in the last bits), pair_contacts() this process's
+     * share (the pairs in the rows of its own particles), wall loads totals. Not yet available
+     * with a decomposition (refused by make_stepper, naming the feature): mesh walls,
+     * pressure-controlled or held plane walls, liquid bridges, insert(), remove_if() and
+     * checkpoints.
      */
     DomainDecomposition *decomposition = nullptr;
   };

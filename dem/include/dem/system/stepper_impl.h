@@ -370,9 +370,6 @@ namespace dem
     EnergyTracking energy_tracking() const override { return energy_; }
     void set_energy_tracking(const EnergyTracking tracking) override
     {
-      if (domain_ && tracking != EnergyTracking::off)
-        throw InvalidParameter("the energy tally on a decomposition over processes", 1.0,
-                               "not available yet: run it on one process");
       if (tracking != energy_)
         power_valid_ = false; // the powers of the last evaluation are unknown or stale
       energy_ = tracking;
@@ -382,6 +379,12 @@ namespace dem
     {
       std::size_t count = 0;
       for_each_pair_contact([&](std::size_t, Index, Index, const contact::ContactInput &) { ++count; });
+      if (domain_) // every pair once, over the processes (exact: a count below 2^53)
+        {
+          double total = double(count);
+          domain_->sum_over_ranks(std::span<double>(&total, 1));
+          count = static_cast<std::size_t>(total);
+        }
       return count;
     }
 
@@ -397,7 +400,7 @@ namespace dem
       const unsigned int n_analytic =
         static_cast<unsigned int>(system_.walls.planes.size() + system_.walls.cylinders.size());
       const std::size_t n_meshes = system_.walls.meshes.size();
-      for (Index i = 0; i < p_.n_particles(); ++i)
+      for (Index i = 0; i < n_owned_; ++i)
         for_each_wall(i, [&](const unsigned int w, const WallCommon &, const WallContact &wc,
                              const int weight, const std::size_t q) {
           const auto &c = wall_table_[w * n_mat + p_.material[i]];
@@ -430,6 +433,8 @@ namespace dem
         });
       if constexpr (Law::has_cohesion)
         e += bridge_energy();
+      if (domain_) // each process's pairs and wall contacts, in rank order
+        domain_->sum_over_ranks(std::span<double>(&e, 1));
       return e;
     }
 
@@ -749,12 +754,14 @@ namespace dem
         return Vec3::Zero();
     }
 
-    /// Calls f(k, i, j, geometry-only input) for every overlapping entry (diagnostics, not hot).
+    /// Calls f(k, i, j, geometry-only input) for every overlapping entry of the rows this
+    /// process owns (diagnostics, not hot): on a decomposition each pair is in the row of one
+    /// owned particle of one process, so the processes' calls together visit every pair once.
     template <class F>
     void for_each_pair_contact(F &&f) const
     {
       const std::size_t n_mat = system_.materials.size();
-      for (Index i = 0; i < list_.n_rows(); ++i)
+      for (Index i = 0; i < std::min(list_.n_rows(), n_owned_); ++i)
         for (std::size_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k)
           {
             const Index j = list_.neighbor[k];
@@ -822,8 +829,6 @@ namespace dem
         throw InvalidParameter(what + " on a decomposition over processes", value,
                                "not available yet: run it on one process");
       };
-      if (energy_ != EnergyTracking::off)
-        refuse("the energy tally", 1.0);
       if (!system_.walls.meshes.empty())
         refuse("mesh walls", double(system_.walls.meshes.size()));
       if (!servo_planes_.empty())
@@ -1349,7 +1354,7 @@ namespace dem
     void rebook_dissipation()
     {
       PowerSums c;
-      for (Index i = 0; i < p_.n_particles(); ++i)
+      for (Index i = 0; i < n_owned_; ++i)
         {
           const DissipativeLoads &d = dissipative_[i];
           const Vec3 dv = p_.velocity[i] - v_pred_[i];
@@ -1364,6 +1369,8 @@ namespace dem
               c.rolling -= d.rolling.dot(dw);
             }
         }
+      if (domain_)
+        sum_over_ranks(c);
       if (half_booked_)
         {
           const double h = 0.5 * dt_;
@@ -1376,6 +1383,22 @@ namespace dem
       last_power_.tangential_damping += c.tangential_damping;
       last_power_.sliding += c.sliding;
       last_power_.rolling += c.rolling;
+    }
+
+    /// Each term summed over the processes of the decomposition, in rank order.
+    void sum_over_ranks(PowerSums &p) const
+    {
+      double *terms[] = {&p.normal_damping, &p.tangential_damping, &p.rolling, &p.sliding,
+                         &p.wall, &p.mesh_wall, &p.friction, &p.stiffness, &p.capillary,
+                         &p.rolling_friction};
+      static_assert(sizeof(PowerSums) == sizeof(terms) / sizeof(terms[0]) * sizeof(double),
+                    "a term of PowerSums is missing from its reduction");
+      std::array<double, sizeof(terms) / sizeof(terms[0])> values;
+      for (std::size_t k = 0; k < values.size(); ++k)
+        values[k] = *terms[k];
+      domain_->sum_over_ranks(values);
+      for (std::size_t k = 0; k < values.size(); ++k)
+        *terms[k] = values[k];
     }
 
     /// The force evaluation compiled with or without the energy tally, as set.
@@ -1871,6 +1894,8 @@ namespace dem
           PowerSums total; // blocks in order: the same sum for any number of threads
           for (const PowerSums &p : block_power_)
             total.add(p);
+          if (domain_) // each pair in one owned row of one process: together every pair once
+            sum_over_ranks(total);
           update_tally(total);
         }
       for (unsigned int w = 0; w < n_walls; ++w)
