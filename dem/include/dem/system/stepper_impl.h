@@ -623,16 +623,7 @@ namespace dem
                           "from the one stored (" +
                           std::to_string(rebuilt.n_entries()) + " entries against " +
                           std::to_string(n_entries) + ")");
-      list_ = std::move(rebuilt);
-      column_pos_.resize(list_.n_entries());
-      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
-        column_pos_[list_.column_entry[s]] = s;
-      row_force_.resize(std::size_t(n));
-      if constexpr (Law::rotational)
-        {
-          row_torque_.resize(std::size_t(n));
-          pair_torque_j_.resize(list_.n_entries());
-        }
+      adopt_list(std::move(rebuilt)); // pair_force_ as read (its size is the list's)
       for (MeshWall &m : system_.walls.meshes)
         m.update_broad_phase(max_radius_); // as after the step that was checkpointed
       update_mesh_reach(); // from the restored reference positions; culling changes no contact
@@ -1050,17 +1041,7 @@ namespace dem
             if constexpr (Law::has_rolling_history)
               roll_[k] = sign * r->roll;
           }
-      list_ = std::move(fresh);
-      column_pos_.resize(list_.n_entries());
-      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
-        column_pos_[list_.column_entry[s]] = s;
-      pair_force_.resize(list_.n_entries());
-      row_force_.resize(n);
-      if constexpr (Law::rotational)
-        {
-          row_torque_.resize(n);
-          pair_torque_j_.resize(list_.n_entries());
-        }
+      adopt_list(std::move(fresh));
       v_pred_.resize(n);
       w_pred_.resize(n);
       for (Index i = 0; i < n; ++i)
@@ -1075,6 +1056,26 @@ namespace dem
       update_plane_reach();
       update_mesh_reach();
       ++times_.n_rebuilds;
+    }
+
+    /// Takes a freshly built list (its histories already carried over) and sizes the arrays of
+    /// the pair loop and the gather to it.
+    void adopt_list(NeighborList &&fresh)
+    {
+      list_ = std::move(fresh);
+      // entry k's results are stored at its position in the transpose, column_pos_[k], so that
+      // the gather reads each particle's column contiguously (the pair loop's stores scatter
+      // instead, which costs less than scattered loads)
+      column_pos_.resize(list_.n_entries());
+      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
+        column_pos_[list_.column_entry[s]] = s;
+      pair_force_.resize(list_.n_entries());
+      row_force_.resize(list_.n_rows());
+      if constexpr (Law::rotational)
+        {
+          row_torque_.resize(list_.n_rows());
+          pair_torque_j_.resize(list_.n_entries());
+        }
     }
 
     /**
@@ -1179,27 +1180,14 @@ namespace dem
           if (match[k] >= 0)
             h[k] = a[match[k]];
           else if (match[k] != NeighborList::no_match)
-            h[k] = -a[-match[k] - 1]; // the pair's orientation flipped
+            h[k] = -a[-match[k] - 1]; // the orientation flipped (not with the (radius, id) rule)
         a.swap(h);
       };
       if constexpr (Law::has_tangential)
         carry(history_);
       if constexpr (Law::has_rolling_history)
         carry(roll_);
-      list_ = std::move(fresh);
-      // entry k's results are stored at its position in the transpose, column_pos_[k], so that
-      // the gather reads each particle's column contiguously (the pair loop's stores scatter
-      // instead, which costs less than scattered loads)
-      column_pos_.resize(list_.n_entries());
-      for (std::size_t s = 0; s < list_.column_entry.size(); ++s)
-        column_pos_[list_.column_entry[s]] = s;
-      pair_force_.resize(list_.n_entries());
-      row_force_.resize(n);
-      if constexpr (Law::rotational)
-        {
-          row_torque_.resize(n);
-          pair_torque_j_.resize(list_.n_entries());
-        }
+      adopt_list(std::move(fresh));
       x_at_build_ = p_.position;
       update_plane_reach();
       update_mesh_reach();
