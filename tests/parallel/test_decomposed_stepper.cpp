@@ -86,24 +86,26 @@ namespace
           }
   }
 
-  dem::StepperOptions options(dem::DomainDecomposition *domain)
+  dem::StepperOptions options(dem::DomainDecomposition *domain, const unsigned int threads = 1)
   {
     dem::StepperOptions o;
     o.time_step_fraction = 0.2;
-    o.n_threads = 1;
+    o.n_threads = threads;
     o.decomposition = domain;
     o.energy = dem::EnergyTracking::on;
     return o;
   }
 
-  void expect_same_as_one_process(const Physics physics, const unsigned long n_steps)
+  /// The decomposed run (with `threads` threads per rank) against one process on one thread.
+  void expect_same_as_one_process(const Physics physics, const unsigned long n_steps,
+                                  const unsigned int threads = 1)
   {
     const int me = parallel_test::rank(), size = parallel_test::size();
     dem::System s;
     make_drum(s, physics);
     const dem::Index n_total = s.particles.n_particles();
     parallel::RcbDomain domain(MPI_COMM_WORLD);
-    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain, threads));
     std::size_t ghosts_seen = 0;
     for (unsigned long done = 0; done < n_steps; done += n_steps / 10)
       {
@@ -203,6 +205,16 @@ TEST(DecomposedStepper, FrictionlessLinearLawIsBitwiseTheOneProcessRun)
 TEST(DecomposedStepper, LinearLawWithFrictionAndRollingIsBitwiseTheOneProcessRun)
 {
   expect_same_as_one_process(Physics::linear_constant_torque, 4000);
+}
+
+// Threads inside each rank: on 1 and 2 ranks. More ranks of two threads each oversubscribe this
+// 2-core machine so far (3 ranks: 40–190 s, OpenMP teams and MPI's polling competing for the
+// cores) that the test would be a timing hazard, not a check.
+TEST(DecomposedStepper, TwoThreadsPerRankAreBitwiseTheOneProcessRunOnOneThread)
+{
+  if (parallel_test::size() > 2)
+    GTEST_SKIP() << "two threads per rank are checked on 1 and 2 ranks";
+  expect_same_as_one_process(Physics::linear_constant_torque, 2000, 2);
 }
 
 TEST(DecomposedStepper, HertzMindlinWithEpsdRollingSpringsIsBitwiseTheOneProcessRun)
