@@ -5,7 +5,11 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(parallel_test_main OBJECT mpi_gtest_main.cpp)
 target_link_libraries(parallel_test_main PRIVATE MPI::MPI_CXX GTest::gtest)
 
-set(root_env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+# mpi_yield_when_idle: a rank waiting in a collective yields its core instead of polling; with
+# up to 4 ranks on 2 cores (and other tests beside them) polling ranks starve the ones that have
+# work (the decomposed stepper's 3-rank test: 46 s polling, 14 s yielding, on a loaded machine).
+set(root_env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+    OMPI_MCA_mpi_yield_when_idle=1)
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src IN LISTS sources)
   get_filename_component(name ${src} NAME_WE)
@@ -18,6 +22,6 @@ foreach(src IN LISTS sources)
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --allow-run-as-root
                      --oversubscribe $<TARGET_FILE:${target}>)
     set_tests_properties(${target}_${ranks}_ranks PROPERTIES ENVIRONMENT "${root_env}"
-                         TIMEOUT 120 PROCESSORS 2 LABELS parallel)
+                         TIMEOUT 300 PROCESSORS 2 LABELS parallel)
   endforeach()
 endforeach()
