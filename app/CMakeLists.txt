@@ -8,7 +8,8 @@ add_library(demfem::app ALIAS demfem_app)
 target_include_directories(demfem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # structures (app/src/structure.cpp) are fem_plugin's deal.II solids behind a deal.II-free header
 target_link_libraries(demfem_app PUBLIC demfem::dem demfem::coupling demfem::calibration
-                                 PRIVATE demfem::fem_plugin demfem_dealii demfem_warnings)
+                                 PRIVATE demfem::fem_plugin demfem::parallel demfem_dealii
+                                         demfem_warnings)
 # GCC 12 reports -Wrestrict on std::string concatenation inlined at -O2/-O3 (a false positive,
 # GCC bug 105329); the code it points at is the standard library's own.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -60,15 +60,27 @@ namespace
     return e == ".k" || e == ".key" || e == ".dyn";
   }
 
-  /// MPI, made when a scene has a structure (the deal.II solid needs it) and finalised at the
-  /// end of main(); rigid scenes never start MPI.
+  /// MPI, made when a scene has a structure (the deal.II solid needs it) or when `demfem` was
+  /// started on several ranks (mpirun -np P, P > 1: the DEM is decomposed over them), and
+  /// finalised at the end of main(); a rigid scene on one process never starts MPI.
   std::optional<fem_plugin::MpiSession> mpi_session;
   int *main_argc = nullptr;
   char ***main_argv = nullptr;
 
+  /// The number of ranks the MPI launcher started, from the variables Open MPI, MPICH (PMI) and
+  /// PMIx set; 1 without a launcher.
+  long launched_ranks()
+  {
+    for (const char *name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"})
+      if (const char *value = std::getenv(name))
+        if (const long n = std::strtol(value, nullptr, 10); n > 0)
+          return n;
+    return 1;
+  }
+
   void start_mpi_for(const app::Scene &scene)
   {
-    if (!scene.structures.empty() && !mpi_session)
+    if ((!scene.structures.empty() || launched_ranks() > 1) && !mpi_session)
       mpi_session.emplace(*main_argc, *main_argv);
   }
 
@@ -161,15 +173,19 @@ namespace
                   << e.what() << "\n";
         return 1;
       }
+    // every rank ends a run with the same status at the same step: rank 0 speaks for all
+    const bool speaks = fem_plugin::world::rank() == 0;
     switch (r.status)
       {
       case app::RunResult::Status::finished:
         return 0;
       case app::RunResult::Status::interrupted:
-        std::cerr << "demfem: " << r.message << "\n";
+        if (speaks)
+          std::cerr << "demfem: " << r.message << "\n";
         return 130;
       case app::RunResult::Status::blew_up:
-        std::cerr << "demfem: error: " << r.message << "\n";
+        if (speaks)
+          std::cerr << "demfem: error: " << r.message << "\n";
         return 3;
       }
     return 1;

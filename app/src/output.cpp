@@ -1,10 +1,12 @@
 #include <app/output.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <numbers>
@@ -93,9 +95,10 @@ namespace app
       o << "        </DataArray>\n";
     }
 
-    void vec3_array(std::ostream &o, const char *name, const std::vector<Vec3> &values)
+    void vec3_array(std::ostream &o, const char *name, const std::vector<Vec3> &values,
+                    const std::size_t n = std::size_t(-1))
     {
-      data_array(o, "Float64", name, 3, values.size(),
+      data_array(o, "Float64", name, 3, std::min(n, values.size()),
                  [&](LineWriter &w, const std::size_t i) -> LineWriter & {
                    return w << values[i];
                  });
@@ -166,16 +169,16 @@ namespace app
     });
   }
 
-  void write_particles_vtu(std::ostream &o, const dem::System &system)
+  void write_particles_vtu(std::ostream &o, const dem::System &system, const std::size_t n_particles)
   {
     const dem::ParticleStore &p = system.particles;
-    const std::size_t n = p.n_particles();
+    const std::size_t n = std::min<std::size_t>(n_particles, p.n_particles());
     o << "<?xml version=\"1.0\"?>\n"
          "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
          "  <UnstructuredGrid>\n"
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
       << "      <Points>\n";
-    vec3_array(o, "position", p.position);
+    vec3_array(o, "position", p.position, n);
     o << "      </Points>\n      <Cells>\n";
     // one VTK_VERTEX (type 1) per particle
     using W = LineWriter;
@@ -191,14 +194,36 @@ namespace app
                [&](W &w, const std::size_t i) -> W & { return integer(w, p.id[i]); });
     data_array(o, "Float64", "radius", 1, n,
                [&](W &w, const std::size_t i) -> W & { return w << p.radius[i]; });
-    vec3_array(o, "velocity", p.velocity);
-    vec3_array(o, "angular_velocity", p.angular_velocity);
-    vec3_array(o, "force", p.force);
-    vec3_array(o, "torque", p.torque);
+    vec3_array(o, "velocity", p.velocity, n);
+    vec3_array(o, "angular_velocity", p.angular_velocity, n);
+    vec3_array(o, "force", p.force, n);
+    vec3_array(o, "torque", p.torque, n);
     data_array(o, "Int32", "material", 1, n,
                [&](W &w, const std::size_t i) -> W & { return integer(w, p.material[i]); });
     o << "      </PointData>\n    </Piece>\n  </UnstructuredGrid>\n"
          "</VTKFile>\n";
+  }
+
+  std::string particles_pvtu(const std::vector<std::string> &pieces)
+  {
+    std::ostringstream o;
+    o << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <PUnstructuredGrid GhostLevel=\"0\">\n"
+         "    <PPoints>\n"
+         "      <PDataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\"/>\n"
+         "    </PPoints>\n"
+         "    <PPointData Scalars=\"radius\" Vectors=\"velocity\">\n"
+         "      <PDataArray type=\"Int64\" Name=\"id\"/>\n"
+         "      <PDataArray type=\"Float64\" Name=\"radius\"/>\n";
+    for (const char *v : {"velocity", "angular_velocity", "force", "torque"})
+      o << "      <PDataArray type=\"Float64\" Name=\"" << v << "\" NumberOfComponents=\"3\"/>\n";
+    o << "      <PDataArray type=\"Int32\" Name=\"material\"/>\n"
+         "    </PPointData>\n";
+    for (const std::string &piece : pieces)
+      o << "    <Piece Source=\"" << piece << "\"/>\n";
+    o << "  </PUnstructuredGrid>\n</VTKFile>\n";
+    return o.str();
   }
 
   std::string walls_vtu(const dem::System &system, const Vec3 &lo, const Vec3 &hi)
@@ -350,9 +375,34 @@ namespace app
   ParticleSnapshot read_particles_vtu(const std::filesystem::path &file)
   {
     const std::string xml = read_whole(file);
+    if (xml.find("<PUnstructuredGrid") != std::string::npos)
+      {
+        ParticleSnapshot all;
+        for (std::size_t at = xml.find("<Piece Source=\""); at != std::string::npos;
+             at = xml.find("<Piece Source=\"", at + 1))
+          {
+            const std::size_t b = at + std::strlen("<Piece Source=\"");
+            const std::size_t e = xml.find('"', b);
+            if (e == std::string::npos)
+              throw std::runtime_error(file.string() + ": a Piece without its Source");
+            const std::filesystem::path piece = file.parent_path() / xml.substr(b, e - b);
+            if (piece.extension() == ".pvtu")
+              throw std::runtime_error(file.string() + ": a piece that is itself a .pvtu");
+            ParticleSnapshot one = read_particles_vtu(piece);
+            all.position.insert(all.position.end(), one.position.begin(), one.position.end());
+            all.radius.insert(all.radius.end(), one.radius.begin(), one.radius.end());
+            all.id.insert(all.id.end(), one.id.begin(), one.id.end());
+          }
+        return all;
+      }
     const std::vector<double> x = numbers(data_array(xml, "position", file));
     ParticleSnapshot s;
     s.radius = numbers(data_array(xml, "radius", file));
+    for (const double v : numbers(data_array(xml, "id", file)))
+      s.id.push_back(static_cast<std::uint64_t>(v));
+    if (s.id.size() != s.radius.size())
+      throw std::runtime_error(file.string() + ": " + std::to_string(s.id.size()) + " ids for " +
+                               std::to_string(s.radius.size()) + " radii (a torn or foreign file?)");
     if (x.size() != 3 * s.radius.size())
       throw std::runtime_error(file.string() + ": " + std::to_string(x.size()) +
                                " position coordinates for " + std::to_string(s.radius.size()) +

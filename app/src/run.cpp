@@ -6,6 +6,7 @@
 #include "structure.h"
 
 #include <fem_plugin/mpi_world.h>
+#include <parallel/domain.h>
 
 #include <dem/core/error.h>
 #include <dem/system/checkpoint.h>
@@ -27,6 +28,8 @@
 #include <sstream>
 #include <unordered_map>
 #include <unistd.h>
+
+#include <mpi.h>
 
 namespace app
 {
@@ -252,8 +255,10 @@ namespace app
       double max_overlap_ratio = 0.0;
     };
 
-    /// Wall contact count and the largest overlap / radius over pairs and walls.
-    Loads contact_survey(const dem::System &s, const dem::Stepper *stepper)
+    /// Wall contact count and the largest overlap / radius over pairs and walls: the pairs the
+    /// stepper reports (on a decomposition, this rank's share) and the wall contacts of the
+    /// first `n` particles of the store (this rank's own).
+    Loads contact_survey(const dem::System &s, const dem::Stepper *stepper, const std::size_t n)
     {
       Loads l;
       const dem::ParticleStore &p = s.particles;
@@ -270,7 +275,7 @@ namespace app
         }
       dem::WallContact c;
       std::vector<dem::MeshContact> mesh;
-      for (std::size_t i = 0; i < p.n_particles(); ++i)
+      for (std::size_t i = 0; i < n; ++i)
         {
           const Vec3 &x = p.position[i];
           const double r = p.radius[i];
@@ -334,6 +339,15 @@ namespace app
         for (std::size_t k = 0; k < structures_.size(); ++k)
           if (structures_[k].spec->model == StructureSpec::Model::deformable)
             deformable_.push_back(k);
+        // on several ranks a scene without a deformable structure is decomposed in space; a
+        // coupled scene replicates the DEM on every rank beside its distributed solid
+        if (fem_plugin::world::size() > 1 && deformable_.empty())
+          {
+            refuse_what_is_not_decomposed(scene, scene_file, source);
+            domain_ = std::make_unique<parallel::RcbDomain>(MPI_COMM_WORLD);
+            built_.options.decomposition = domain_.get();
+          }
+        n_total_ = s_.particles.n_particles();
         if (!deformable_.empty())
           {
             // the run's step is the structure step, the smallest the structures ask for (see
@@ -380,8 +394,10 @@ namespace app
           throw std::runtime_error("cannot create the output directory '" + directory_.string() +
                                    "'" + (ec ? ": " + ec.message() : std::string()));
         if (options_.progress != ProgressMode::never)
-          log_ << "demfem: " << s_.particles.n_particles()
-               << " particles, dt = " << short_number(dt_) << " s (critical "
+          log_ << "demfem: " << n_particles_total() << " particles"
+               << (domain_ ? " decomposed over " + std::to_string(domain_->size()) + " ranks"
+                           : std::string())
+               << ", dt = " << short_number(dt_) << " s (critical "
                << short_number(built_.critical.limit) << " s), " << end_step_
                << " steps to t = " << short_number(scene_.time.end_time) << " s; output in "
                << directory_.string() << "\n";
@@ -420,7 +436,7 @@ namespace app
                   target = std::min(target, first_step + options_.interrupt_after_steps);
                 const auto t0 = std::chrono::steady_clock::now();
                 advance_to(target);
-                particle_steps += (target - state_.step) * s_.particles.n_particles();
+                particle_steps += (target - state_.step) * n_particles_total();
                 state_.step = target;
                 if (const std::string drift = watch_energy(); !drift.empty())
                   {
@@ -431,7 +447,7 @@ namespace app
                     result.message = "energy drift: " + drift + "\n" + last_good();
                     result.time = s_.time;
                     result.steps = state_.step;
-                    result.n_particles = s_.particles.n_particles();
+                    result.n_particles = n_particles_total();
                     return result;
                   }
                 const auto now = std::chrono::steady_clock::now();
@@ -453,10 +469,10 @@ namespace app
               log_ << "\n";
             write_csvs();
             result.status = RunResult::Status::blew_up;
-            result.message = std::string("blow-up: ") + e.what() + "\n" + last_good();
+            result.message = std::string("blow-up: ") + blow_up_message(e) + "\n" + last_good();
             result.time = s_.time;
             result.steps = state_.step;
-            result.n_particles = s_.particles.n_particles();
+            result.n_particles = n_particles_total();
             return result;
           }
         if (progress)
@@ -468,7 +484,7 @@ namespace app
         write_csvs();
         result.time = s_.time;
         result.steps = state_.step;
-        result.n_particles = s_.particles.n_particles();
+        result.n_particles = n_particles_total();
         for (std::size_t k = 0; k < built_.pours.size(); ++k)
           {
             const Pour &p = built_.pours[k].pour;
@@ -503,9 +519,108 @@ namespace app
       /// The deformable structures' one scheme; scheme structure j is structures_[deformable_[j]].
       std::unique_ptr<coupling::StaggeredScheme> scheme_;
       std::vector<std::size_t> deformable_;
-      /// Rank 0 writes the files; on several MPI ranks each runs the whole DEM (the same one)
-      /// and its part of the structures, which write their pieces of the VTU themselves.
+      /// Rank 0 writes the files; on several MPI ranks a coupled scene runs the whole DEM (the
+      /// same one) on each and its part of the structures, which write their pieces of the VTU
+      /// themselves; a decomposed one writes a piece of the particle snapshots per rank.
       const bool writes_files_ = fem_plugin::world::rank() == 0;
+      /// The decomposition of a scene without deformable structures on several ranks (null on
+      /// one rank and for coupled scenes); made before the stepper, which it must outlive.
+      std::unique_ptr<parallel::RcbDomain> domain_;
+      dem::Index n_total_ = 0; ///< particles of a decomposed run (it inserts and removes none)
+
+      // ---------------------------------------------------------- the decomposition
+
+      /// What a decomposed run does not do yet, refused before it starts, naming the entry.
+      static void refuse_what_is_not_decomposed(const Scene &scene,
+                                                const std::filesystem::path &file,
+                                                const SourceMap *source)
+      {
+        const std::string ranks = std::to_string(fem_plugin::world::size());
+        auto refuse = [&](const std::string &entry, const std::string &value,
+                          const std::string &what) {
+          throw InputError(file.string(), source ? source->line_of(entry) : 0, entry, value,
+                           what + " is not available yet on a decomposition over " + ranks +
+                               " MPI ranks",
+                           "run this scene on one process (without mpirun), or without it");
+        };
+        for (std::size_t i = 0; i < scene.insertions.size(); ++i)
+          if (scene.insertions[i].kind == InsertionSpec::Kind::pour)
+            refuse("Insertion " + std::to_string(i + 1) + "/Kind", "pour",
+                   "insertion during the run (a pour)");
+        if (!scene.outlets.empty())
+          refuse("Outlet 1/Name", scene.outlets.front().name, "removal at outlets");
+      }
+
+      /// Every particle of the run (all ranks).
+      dem::Index n_particles_total() const
+      {
+        return domain_ ? n_total_ : s_.particles.n_particles();
+      }
+
+      /// The particles this rank accounts for, slots [0, n): its own on a decomposition (before
+      /// the first step every rank holds them all: rank 0 then), all of them otherwise.
+      dem::Index n_mine() const
+      {
+        if (!domain_)
+          return s_.particles.n_particles();
+        if (domain_->counts().redistributions == 0)
+          return domain_->rank() == 0 ? s_.particles.n_particles() : 0;
+        return stepper()->n_owned_particles();
+      }
+
+      /// Each entry summed over the ranks of a decomposition, in rank order (the same bits on
+      /// every rank); nothing on one rank.
+      void sum_over_ranks(std::span<double> values) const
+      {
+        if (domain_)
+          domain_->sum_over_ranks(values);
+      }
+      double max_over_ranks(double value) const
+      {
+        if (domain_)
+          domain_->max_over_ranks(std::span<double>(&value, 1));
+        return value;
+      }
+
+      /// Every rank's `text`, concatenated in rank order on rank 0 (empty elsewhere).
+      std::string gather_text(const std::string &text) const
+      {
+        if (!domain_)
+          return text;
+        const int size = domain_->size(), me = domain_->rank();
+        const int count = static_cast<int>(text.size());
+        std::vector<int> counts(size), offsets(size);
+        MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+        std::string all;
+        if (me == 0)
+          {
+            int total = 0;
+            for (int q = 0; q < size; ++q)
+              {
+                offsets[q] = total;
+                total += counts[q];
+              }
+            all.resize(std::size_t(total));
+          }
+        MPI_Gatherv(text.data(), count, MPI_CHAR, all.data(), counts.data(), offsets.data(),
+                    MPI_CHAR, 0, MPI_COMM_WORLD);
+        return all;
+      }
+
+      /// The message of a blow-up: on a decomposition every rank threw one, and the report with
+      /// the particle is on the rank it names (BlowUpReport::process), which sends it to all.
+      std::string blow_up_message(const dem::BlowUp &e) const
+      {
+        if (!domain_)
+          return e.what();
+        const int root = e.report().process;
+        std::string message = e.report().elsewhere ? std::string() : std::string(e.what());
+        int length = static_cast<int>(message.size());
+        MPI_Bcast(&length, 1, MPI_INT, root, MPI_COMM_WORLD);
+        message.resize(std::size_t(length));
+        MPI_Bcast(message.data(), length, MPI_CHAR, root, MPI_COMM_WORLD);
+        return message + " (found on MPI rank " + std::to_string(root) + ")";
+      }
 
       static std::vector<BuiltStructure> make_structures(const Scene &scene,
                                                          const std::filesystem::path &file,
@@ -622,16 +737,8 @@ namespace app
       {
         if (watch_fired_ || !stepper())
           return {};
-        const dem::ParticleStore &p = s_.particles;
-        double kinetic = 0.0, potential = 0.0;
-        for (std::size_t i = 0; i < p.n_particles(); ++i)
-          {
-            if (p.inverse_mass[i] == 0)
-              continue;
-            kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                       0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i];
-            potential -= p.mass[i] * s_.gravity.dot(p.position[i]);
-          }
+        const auto [kt, kr, pe] = particle_energies();
+        const double kinetic = kt + kr, potential = pe;
         const double elastic = stepper()->contact_elastic_energy();
         const dem::EnergyTally t = tally();
         const double balance = kinetic + potential + elastic + t.dissipated() - t.work() -
@@ -880,24 +987,35 @@ namespace app
       {
         char name[64];
         const std::size_t k = state_.particle_snapshots.size();
-        std::snprintf(name, sizeof name, "particles_%06zu.vtu", k);
-        state_.particle_snapshots.emplace_back(s_.time, name);
-        if (writes_files_)
+        if (domain_)
+          write_particle_pieces(k);
+        else
           {
-            write_file_atomically(directory_ / name,
-                                  [this](std::ostream &out) { write_particles_vtu(out, s_); });
-            write_file_atomically(directory_ / "particles.pvd", pvd(state_.particle_snapshots));
+            std::snprintf(name, sizeof name, "particles_%06zu.vtu", k);
+            state_.particle_snapshots.emplace_back(s_.time, name);
+            if (writes_files_)
+              write_file_atomically(directory_ / name,
+                                    [this](std::ostream &out) { write_particles_vtu(out, s_); });
           }
+        if (writes_files_)
+          write_file_atomically(directory_ / "particles.pvd", pvd(state_.particle_snapshots));
 
+        // the walls are drawn over the particles' bounding box (all ranks')
+        std::array<double, 6> box; // max of x and of −x
+        box.fill(-std::numeric_limits<double>::infinity());
+        for (dem::Index i = 0; i < n_mine(); ++i)
+          for (int d = 0; d < 3; ++d)
+            {
+              box[d] = std::max(box[d], s_.particles.position[i][d]);
+              box[3 + d] = std::max(box[3 + d], -s_.particles.position[i][d]);
+            }
+        if (domain_)
+          domain_->max_over_ranks(box);
         Vec3 lo = Vec3::Constant(-0.5), hi = Vec3::Constant(0.5);
-        if (s_.particles.n_particles() > 0)
+        if (n_particles_total() > 0)
           {
-            lo = hi = s_.particles.position[0];
-            for (const Vec3 &x : s_.particles.position)
-              {
-                lo = lo.cwiseMin(x);
-                hi = hi.cwiseMax(x);
-              }
+            lo = -Vec3(box[3], box[4], box[5]);
+            hi = Vec3(box[0], box[1], box[2]);
             const Vec3 margin = Vec3::Constant(0.25 * (hi - lo).maxCoeff() + 1e-3);
             lo -= margin;
             hi += margin;
@@ -914,13 +1032,44 @@ namespace app
           }
       }
 
+      /// Snapshot k of a decomposed run: each rank writes its own particles as a piece,
+      /// particles_<k>_<rank>.vtu, and rank 0 the .pvtu that collects them, once every piece is
+      /// complete (a rank that failed to write stops every rank: the failure is collective).
+      void write_particle_pieces(const std::size_t k)
+      {
+        char name[64];
+        std::vector<std::string> pieces;
+        for (int r = 0; r < domain_->size(); ++r)
+          {
+            std::snprintf(name, sizeof name, "particles_%06zu_%04d.vtu", k, r);
+            pieces.push_back(name);
+          }
+        std::string failure;
+        try
+          {
+            write_file_atomically(directory_ / pieces[std::size_t(domain_->rank())],
+                                  [this](std::ostream &out) { write_particles_vtu(out, s_, n_mine()); });
+          }
+        catch (const std::runtime_error &e)
+          {
+            failure = e.what();
+          }
+        const std::string failures = gather_text(failure.empty() ? failure : failure + "\n");
+        if (fem_plugin::world::any(!failure.empty()))
+          throw std::runtime_error(writes_files_ ? failures : "a piece of the snapshot failed");
+        std::snprintf(name, sizeof name, "particles_%06zu.pvtu", k);
+        state_.particle_snapshots.emplace_back(s_.time, name);
+        if (writes_files_)
+          write_file_atomically(directory_ / name, particles_pvtu(pieces));
+      }
+
       /// On several MPI ranks every rank runs the same DEM: any difference between them (a
       /// reduction that did not give every rank the same bits) would make them take different
       /// decisions and the run meaningless. Compares a hash of the particles' positions and
       /// velocities with rank 0's and stops the run on a difference.
       void check_ranks_agree() const
       {
-        if (fem_plugin::world::size() == 1)
+        if (fem_plugin::world::size() == 1 || domain_) // decomposed: each rank has its own
           return;
         std::uint64_t h = 1469598103934665603ull; // FNV-1a over the bits
         const dem::ParticleStore &p = s_.particles;
@@ -941,27 +1090,43 @@ namespace app
               "every rank with the same bits; run on one rank and report this");
       }
 
+      /// Translational and rotational kinetic and potential energy of the movable particles
+      /// (summed over the ranks of a decomposition).
+      std::array<double, 3> particle_energies() const
+      {
+        const dem::ParticleStore &p = s_.particles;
+        std::array<double, 3> e = {0.0, 0.0, 0.0};
+        for (dem::Index i = 0; i < n_mine(); ++i)
+          {
+            if (p.inverse_mass[i] == 0)
+              continue;
+            e[0] += 0.5 * p.mass[i] * p.velocity[i].squaredNorm();
+            e[1] += 0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i];
+            e[2] -= p.mass[i] * s_.gravity.dot(p.position[i]);
+          }
+        sum_over_ranks(e);
+        return e;
+      }
+
       void append_diagnostics()
       {
         check_ranks_agree();
         last_diagnostics_step_ = state_.step;
-        const dem::ParticleStore &p = s_.particles;
-        double kt = 0, kr = 0, pe = 0;
-        for (std::size_t i = 0; i < p.n_particles(); ++i)
-          {
-            if (p.inverse_mass[i] == 0)
-              continue;
-            kt += 0.5 * p.mass[i] * p.velocity[i].squaredNorm();
-            kr += 0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i];
-            pe -= p.mass[i] * s_.gravity.dot(p.position[i]);
-          }
+        const auto [kt, kr, pe] = particle_energies();
         const double elastic = stepper() ? stepper()->contact_elastic_energy() : 0.0;
         const dem::EnergyTally t = tally();
-        const Loads l = contact_survey(s_, stepper());
+        Loads l = contact_survey(s_, stepper(), n_mine());
+        if (domain_)
+          {
+            double count = double(l.wall_contacts);
+            sum_over_ranks(std::span<double>(&count, 1));
+            l.wall_contacts = static_cast<std::size_t>(count);
+            l.max_overlap_ratio = max_over_ranks(l.max_overlap_ratio);
+          }
         const double balance = kt + kr + pe + elastic + t.dissipated() - t.work() -
                                state_.inserted_energy + state_.removed_energy;
         std::string row = number(s_.time) + "," + std::to_string(state_.step) + "," +
-                          std::to_string(p.n_particles());
+                          std::to_string(n_particles_total());
         for (const double v :
              {kt, kr, pe, elastic, t.normal_damping, t.tangential_damping, t.friction,
               t.rolling_friction, t.capillary, t.work(), state_.inserted_energy,
@@ -1128,18 +1293,38 @@ namespace app
             return;
           }
         const dem::ParticleStore &p = s_.particles;
-        for (const std::uint64_t id : scene_.probes[k].ids)
-          for (std::size_t i = 0; i < p.n_particles(); ++i)
-            if (p.id[i] == id)
+        const std::vector<std::uint64_t> &ids = scene_.probes[k].ids;
+        // on a decomposition each rank writes the rows of its own particles, tagged with the
+        // id's place in the probe's list, and rank 0 puts them in that order
+        std::string rows;
+        for (std::size_t q = 0; q < ids.size(); ++q)
+          for (dem::Index i = 0; i < n_mine(); ++i)
+            if (p.id[i] == ids[q])
               {
-                std::string row =
-                    number(s_.time) + "," + std::to_string(state_.step) + "," + std::to_string(id);
+                std::string row = (domain_ ? std::to_string(q) + " " : std::string()) +
+                                  number(s_.time) + "," + std::to_string(state_.step) + "," +
+                                  std::to_string(ids[q]);
                 for (const Vec3 *v : {&p.position[i], &p.velocity[i], &p.angular_velocity[i],
                                       &p.force[i], &p.torque[i]})
                   row += "," + number(v->x()) + "," + number(v->y()) + "," + number(v->z());
-                state_.probe_csv[k] += row + "," + number(p.radius[i]) + "\n";
+                rows += row + "," + number(p.radius[i]) + "\n";
                 break;
               }
+        if (!domain_)
+          {
+            state_.probe_csv[k] += rows;
+            return;
+          }
+        std::vector<std::pair<std::size_t, std::string>> tagged;
+        std::istringstream lines(gather_text(rows));
+        for (std::string line; std::getline(lines, line);)
+          {
+            const std::size_t space = line.find(' ');
+            tagged.emplace_back(std::stoul(line.substr(0, space)), line.substr(space + 1));
+          }
+        std::sort(tagged.begin(), tagged.end());
+        for (const auto &[q, row] : tagged)
+          state_.probe_csv[k] += row + "\n";
       }
 
       /// The columns of a probe that is not of particles (see ProbeSpec).
@@ -1177,36 +1362,37 @@ namespace app
                 // (1/h) Σ m v·n over the centres within h/2 of the plane: the mass flux
                 const Vec3 x0(q.point.x, q.point.y, q.point.z);
                 const Vec3 n = Vec3(q.normal.x, q.normal.y, q.normal.z).normalized();
-                double flux = 0.0;
-                std::size_t count = 0;
-                for (dem::Index i = 0; i < p.n_particles(); ++i)
+                std::array<double, 2> flux_count = {0.0, 0.0};
+                for (dem::Index i = 0; i < n_mine(); ++i)
                   if (std::abs((p.position[i] - x0).dot(n)) < 0.5 * q.thickness &&
                       p.inverse_mass[i] != 0)
                     {
-                      flux += p.mass[i] * p.velocity[i].dot(n);
-                      ++count;
+                      flux_count[0] += p.mass[i] * p.velocity[i].dot(n);
+                      flux_count[1] += 1.0;
                     }
-                return "," + number(flux / q.thickness) + "," + std::to_string(count);
+                sum_over_ranks(flux_count);
+                return "," + number(flux_count[0] / q.thickness) + "," +
+                       std::to_string(static_cast<std::size_t>(flux_count[1]));
               }
             case ProbeSpec::Kind::region:
               {
-                double mass = 0.0;
-                Vec3 momentum = Vec3::Zero();
-                std::size_t count = 0;
-                for (dem::Index i = 0; i < p.n_particles(); ++i)
+                std::array<double, 5> sums = {0.0, 0.0, 0.0, 0.0, 0.0}; // n, m, momentum
+                for (dem::Index i = 0; i < n_mine(); ++i)
                   {
                     const Vec3 &x = p.position[i];
                     if (x.x() >= q.point.x && x.x() <= q.end_point.x && x.y() >= q.point.y &&
                         x.y() <= q.end_point.y && x.z() >= q.point.z && x.z() <= q.end_point.z)
                       {
-                        mass += p.mass[i];
-                        momentum += p.mass[i] * p.velocity[i];
-                        ++count;
+                        sums[0] += 1.0;
+                        sums[1] += p.mass[i];
+                        for (int d = 0; d < 3; ++d)
+                          sums[2 + d] += p.mass[i] * p.velocity[i][d];
                       }
                   }
-                return "," + std::to_string(count) + "," + number(mass) + "," +
-                       number(momentum.x()) + "," + number(momentum.y()) + "," +
-                       number(momentum.z());
+                sum_over_ranks(sums);
+                return "," + std::to_string(static_cast<std::size_t>(sums[0])) + "," +
+                       number(sums[1]) + "," + number(sums[2]) + "," + number(sums[3]) + "," +
+                       number(sums[4]);
               }
             case ProbeSpec::Kind::surface:
               {
@@ -1216,13 +1402,12 @@ namespace app
                 while (s_.walls.common(wall).name != q.wall)
                   ++wall;
                 const dem::WallCommon &c = s_.walls.common(wall);
-                double mass = 0.0;
-                std::size_t count = 0;
+                std::array<double, 2> count_mass = {0.0, 0.0};
                 dem::WallContact contact;
                 std::vector<dem::MeshContact> faces;
                 const std::size_t n_planes = s_.walls.planes.size(),
                                   n_cylinders = s_.walls.cylinders.size();
-                for (dem::Index i = 0; i < p.n_particles(); ++i)
+                for (dem::Index i = 0; i < n_mine(); ++i)
                   {
                     const Vec3 &x = p.position[i];
                     const double r = p.radius[i];
@@ -1241,11 +1426,13 @@ namespace app
                       }
                     if (touches)
                       {
-                        ++count;
-                        mass += p.mass[i];
+                        count_mass[0] += 1.0;
+                        count_mass[1] += p.mass[i];
                       }
                   }
-                return "," + std::to_string(count) + "," + number(mass) + "," +
+                sum_over_ranks(count_mass);
+                return "," + std::to_string(static_cast<std::size_t>(count_mass[0])) + "," +
+                       number(count_mass[1]) + "," +
                        number(c.force.x()) + "," + number(c.force.y()) + "," +
                        number(c.force.z());
               }
@@ -1305,9 +1492,52 @@ namespace app
             for (const std::size_t k : deformable_)
               state_.solid_states.push_back(structures_[k].solid->save_state());
           }
-        if (writes_files_) // every rank made its state: the solids' are collective
+        if (domain_)
+          write_decomposed_checkpoint();
+        else if (writes_files_) // every rank made its state: the solids' are collective
           dem::write_checkpoint(checkpoint_path_.string(), s_, *stepper(), encode(state_));
         last_checkpoint_time_ = s_.time;
+      }
+
+      /// The stepper options of one process: a decomposed run's checkpoints are those of one
+      /// process, written and read through a stepper of one process on the whole System.
+      dem::StepperOptions one_process_options() const
+      {
+        dem::StepperOptions o = built_.options;
+        o.decomposition = nullptr;
+        o.n_threads = 1;
+        return o;
+      }
+
+      /**
+       * A decomposed run's checkpoint, the file one process would write: every rank's particles
+       * and their contact state (dem::ResumeState rows) are gathered on rank 0 in id order, which
+       * resumes a stepper of one process from them on the whole System and writes its
+       * checkpoint. Any number of ranks (or one process) restarts from it (restart()). Memory and
+       * time O(N) on rank 0.
+       */
+      void write_decomposed_checkpoint()
+      {
+        dem::ResumeState state = stepper()->resume_state();
+        const bool split = domain_->counts().redistributions > 0;
+        dem::System whole;
+        if (split)
+          {
+            parallel::GatheredParticles g =
+                parallel::gather_owned(MPI_COMM_WORLD, s_.particles, n_mine(), state.rows);
+            if (!writes_files_)
+              return;
+            whole = s_;
+            whole.particles = std::move(g.particles);
+            state.rows = std::move(g.rows);
+          }
+        else if (!writes_files_)
+          return;
+        else
+          whole = s_; // not stepped yet: every rank holds the whole System
+        std::unique_ptr<dem::Stepper> one = dem::make_stepper(whole, one_process_options());
+        one->resume_from(std::move(state));
+        dem::write_checkpoint(checkpoint_path_.string(), whole, *one, encode(state_));
       }
 
       void restart()
@@ -1333,7 +1563,21 @@ namespace app
         if (!stepper())
           throw dem::CheckpointError(dem::CheckpointError::Reason::scene_mismatch, file,
                                      "this scene has no particles to restore");
-        dem::read_checkpoint(file, s_, *stepper());
+        if (domain_)
+          {
+            // every rank reads the whole file through a stepper of one process, whatever
+            // number of ranks (or one process) wrote it, and the decomposed stepper resumes
+            // from its state: each rank keeps its share at the first step
+            dem::ResumeState resumed;
+            {
+              std::unique_ptr<dem::Stepper> one = dem::make_stepper(s_, one_process_options());
+              dem::read_checkpoint(file, s_, *one);
+              resumed = one->resume_state();
+            }
+            stepper()->resume_from(std::move(resumed));
+          }
+        else
+          dem::read_checkpoint(file, s_, *stepper());
         if (scheme_)
           {
             if (state.scheme_state.empty() || state.solid_states.empty())
@@ -1382,7 +1626,7 @@ namespace app
         r.status = RunResult::Status::interrupted;
         r.time = s_.time;
         r.steps = state_.step;
-        r.n_particles = s_.particles.n_particles();
+        r.n_particles = n_particles_total();
         r.message = "interrupted at t = " + short_number(s_.time) + " s (step " +
                     std::to_string(state_.step) + "); " +
                     (stepper() ? "checkpoint written to " + checkpoint_path_.string() +

@@ -18,6 +18,12 @@ namespace dem
   {
     std::ostringstream s;
     s.precision(6);
+    if (elsewhere)
+      {
+        s << "blow-up at t = " << time << " s on process " << process
+          << " of the decomposition, which holds the particle and its report";
+        return s.str();
+      }
     s << "blow-up at t = " << time << " s: particle " << particle;
     if (kind == Kind::non_finite)
       s << " has a non-finite position or velocity (NaN/Inf)";

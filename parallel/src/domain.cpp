@@ -7,6 +7,8 @@
 #include <dem/core/error.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -158,42 +160,101 @@ namespace parallel
       }
   }
 
+  namespace
+  {
+    /// Blocks of bytes of every rank, concatenated in rank order on `root` (empty elsewhere).
+    std::vector<std::byte> gather_bytes(MPI_Comm comm, const std::vector<std::byte> &mine,
+                                        const int root)
+    {
+      int me = 0, size = 1;
+      MPI_Comm_rank(comm, &me);
+      MPI_Comm_size(comm, &size);
+      const int count = static_cast<int>(mine.size());
+      std::vector<int> counts(size), displacements(size);
+      MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm);
+      std::vector<std::byte> all;
+      if (me == root)
+        {
+          std::size_t total = 0;
+          for (int q = 0; q < size; ++q)
+            {
+              displacements[q] = static_cast<int>(total);
+              total += static_cast<std::size_t>(counts[q]);
+            }
+          all.resize(total);
+        }
+      MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), displacements.data(),
+                  MPI_BYTE, root, comm);
+      return all;
+    }
+
+    /// The owned particles of every rank on `root`, in rank order, and the permutation that
+    /// puts them in ascending id.
+    dem::ParticleStore gather_in_rank_order(MPI_Comm comm, const dem::ParticleStore &p,
+                                            const dem::Index n_owned, const int root,
+                                            std::vector<dem::Index> &id_order)
+    {
+      std::vector<std::byte> mine;
+      mine.reserve(std::size_t(n_owned) * particle_record_bytes);
+      for (dem::Index i = 0; i < n_owned; ++i)
+        pack_particle(p, i, mine);
+      const std::vector<std::byte> all = gather_bytes(comm, mine, root);
+      dem::ParticleStore out;
+      for (std::size_t at = 0; at < all.size(); at += particle_record_bytes)
+        unpack_particle(all.data() + at, out);
+      id_order.resize(out.n_particles());
+      std::iota(id_order.begin(), id_order.end(), dem::Index{0});
+      std::sort(id_order.begin(), id_order.end(),
+                [&](const dem::Index a, const dem::Index b) { return out.id[a] < out.id[b]; });
+      return out;
+    }
+  } // namespace
+
   dem::ParticleStore gather_owned(MPI_Comm comm, const dem::ParticleStore &p,
                                   const dem::Index n_owned, const int root)
   {
-    int me = 0, size = 1;
-    MPI_Comm_rank(comm, &me);
-    MPI_Comm_size(comm, &size);
-    std::vector<std::byte> mine;
-    mine.reserve(std::size_t(n_owned) * particle_record_bytes);
-    for (dem::Index i = 0; i < n_owned; ++i)
-      pack_particle(p, i, mine);
-    const int count = static_cast<int>(mine.size());
-    std::vector<int> counts(size), displacements(size);
-    MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm);
-    std::vector<std::byte> all;
-    if (me == root)
-      {
-        std::size_t total = 0;
-        for (int q = 0; q < size; ++q)
-          {
-            displacements[q] = static_cast<int>(total);
-            total += static_cast<std::size_t>(counts[q]);
-          }
-        all.resize(total);
-      }
-    MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), displacements.data(),
-                MPI_BYTE, root, comm);
-    dem::ParticleStore out;
-    if (me != root)
-      return out;
-    for (std::size_t at = 0; at < all.size(); at += particle_record_bytes)
-      unpack_particle(all.data() + at, out);
-    std::vector<dem::Index> order(out.n_particles());
-    std::iota(order.begin(), order.end(), dem::Index{0});
-    std::sort(order.begin(), order.end(),
-              [&](const dem::Index a, const dem::Index b) { return out.id[a] < out.id[b]; });
+    std::vector<dem::Index> order;
+    dem::ParticleStore out = gather_in_rank_order(comm, p, n_owned, root, order);
     out.permute(order);
     return out;
+  }
+
+  GatheredParticles gather_owned(MPI_Comm comm, const dem::ParticleStore &p,
+                                 const dem::Index n_owned, const dem::ParticleRows &rows,
+                                 const int root)
+  {
+    if (rows.n_rows() != std::size_t(n_owned))
+      throw std::invalid_argument("gather_owned: " + std::to_string(rows.n_rows()) +
+                                  " rows for " + std::to_string(n_owned) + " owned particles");
+    GatheredParticles g;
+    std::vector<dem::Index> order;
+    g.particles = gather_in_rank_order(comm, p, n_owned, root, order);
+    // each row as its length (8 bytes) and its bytes
+    std::vector<std::byte> mine;
+    mine.reserve(rows.data.size() + 8 * rows.n_rows());
+    for (std::size_t k = 0; k < rows.n_rows(); ++k)
+      {
+        const std::span<const std::byte> r = rows.row(k);
+        const std::uint64_t length = r.size();
+        const auto *l = reinterpret_cast<const std::byte *>(&length);
+        mine.insert(mine.end(), l, l + sizeof length);
+        mine.insert(mine.end(), r.begin(), r.end());
+      }
+    const std::vector<std::byte> all = gather_bytes(comm, mine, root);
+    std::vector<std::pair<std::size_t, std::size_t>> spans; // (offset, length) in rank order
+    for (std::size_t at = 0; at < all.size();)
+      {
+        std::uint64_t length = 0;
+        std::memcpy(&length, all.data() + at, sizeof length);
+        at += sizeof length;
+        spans.emplace_back(at, std::size_t(length));
+        at += length;
+      }
+    if (spans.size() != std::size_t(g.particles.n_particles()))
+      throw std::logic_error("gather_owned: rows and particles of the ranks differ in number");
+    for (const dem::Index k : order)
+      g.rows.append(std::span<const std::byte>(all.data() + spans[k].first, spans[k].second));
+    g.particles.permute(order);
+    return g;
   }
 } // namespace parallel

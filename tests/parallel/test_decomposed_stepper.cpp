@@ -254,3 +254,175 @@ TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
   }
 }
 
+
+namespace
+{
+  /// Bitwise equality of every particle's state: `all` in id order against `r` (any slots).
+  void expect_bitwise(const dem::ParticleStore &all, const dem::ParticleStore &r,
+                      const char *what)
+  {
+    ASSERT_EQ(all.n_particles(), r.n_particles()) << what;
+    int mismatches = 0;
+    for (dem::Index i = 0; i < all.n_particles() && mismatches < 10; ++i)
+      {
+        const dem::Index k = r.slot_of(all.id[i]);
+        for (int d = 0; d < 3; ++d)
+          {
+            const bool same = all.position[i][d] == r.position[k][d] &&
+                              all.velocity[i][d] == r.velocity[k][d] &&
+                              all.angular_velocity[i][d] == r.angular_velocity[k][d] &&
+                              all.force[i][d] == r.force[k][d] && all.torque[i][d] == r.torque[k][d];
+            EXPECT_TRUE(same) << what << ": id " << all.id[i] << " component " << d << ": x "
+                              << all.position[i][d] << " vs " << r.position[k][d];
+            mismatches += !same;
+          }
+      }
+  }
+
+  /// A whole System at the state of `store` (every particle, any slot order): the drum's scene
+  /// with its particles, walls and time replaced.
+  dem::System drum_at(const Physics physics, const dem::ParticleStore &store,
+                      const dem::System &state)
+  {
+    dem::System s;
+    make_drum(s, physics);
+    s.particles = store;
+    s.walls = state.walls;
+    s.time = state.time;
+    return s;
+  }
+} // namespace
+
+// A run stopped after n steps and resumed from its ResumeState (the form a decomposed run
+// checkpoints) continues bit for bit, across any change of process count: decomposed to one
+// process and one process to decomposed, against one process throughout. Hertz–Mindlin with EPSD
+// springs: the most history per contact (ξ, q, the last normal force) and per wall.
+TEST(DecomposedStepper, ResumesBitwiseFromItsResumeStateOnAnotherNumberOfProcesses)
+{
+  const Physics physics = Physics::hertz_epsd;
+  const unsigned long first = 1500, second = 1000;
+  const int me = parallel_test::rank();
+
+  // one process throughout (every rank: the reference and the start of the third run)
+  dem::System reference;
+  make_drum(reference, physics);
+  std::unique_ptr<dem::Stepper> one = dem::make_stepper(reference, options(nullptr));
+  one->step(first);
+  dem::ResumeState at_first = one->resume_state();
+  ASSERT_TRUE(at_first.initialized);
+  ASSERT_EQ(at_first.rows.n_rows(), std::size_t(reference.particles.n_particles()));
+  const dem::System reference_at_first = reference;
+  one->step(second);
+  const double reference_elastic = one->contact_elastic_energy();
+  const dem::EnergyTally reference_tally = one->energy_tally();
+
+  // decomposed for `first` steps, gathered, resumed on one process (rank 0)
+  {
+    dem::System s;
+    make_drum(s, physics);
+    parallel::RcbDomain domain(MPI_COMM_WORLD);
+    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+    stepper->step(first);
+    const dem::ResumeState state = stepper->resume_state();
+    ASSERT_EQ(state.rows.n_rows(), std::size_t(stepper->n_owned_particles()));
+    parallel::GatheredParticles g = parallel::gather_owned(
+      MPI_COMM_WORLD, s.particles, stepper->n_owned_particles(), state.rows);
+    if (me == 0)
+      {
+        dem::System whole = drum_at(physics, g.particles, s);
+        std::unique_ptr<dem::Stepper> resumed = dem::make_stepper(whole, options(nullptr));
+        dem::ResumeState r = state;
+        r.rows = std::move(g.rows);
+        resumed->resume_from(std::move(r));
+        EXPECT_THROW(resumed->resume_from(dem::ResumeState{}), dem::InvalidParameter)
+          << "a second resume is refused";
+        resumed->step(second);
+        expect_bitwise(whole.particles, reference.particles, "decomposed, then one process");
+        EXPECT_EQ(resumed->n_contacts(), one->n_contacts());
+        EXPECT_NEAR(resumed->contact_elastic_energy(), reference_elastic,
+                    1e-12 * reference_elastic);
+        EXPECT_NEAR(resumed->energy_tally().normal_damping, reference_tally.normal_damping,
+                    1e-11 * reference_tally.normal_damping);
+        EXPECT_NEAR(resumed->energy_tally().friction, reference_tally.friction,
+                    1e-11 * reference_tally.friction);
+      }
+  }
+
+  // one process for `first` steps (above), resumed on the decomposition
+  {
+    dem::System s = reference_at_first;
+    parallel::RcbDomain domain(MPI_COMM_WORLD);
+    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+    dem::ResumeState wrong = at_first;
+    wrong.rows.start.pop_back();
+    EXPECT_THROW(stepper->resume_from(wrong), dem::InvalidParameter) << "a row per particle";
+    stepper->resume_from(at_first);
+    stepper->step(second);
+    const dem::ParticleStore all =
+      parallel::gather_owned(MPI_COMM_WORLD, s.particles, stepper->n_owned_particles());
+    const double elastic = stepper->contact_elastic_energy();
+    const std::size_t contacts = stepper->n_contacts();
+    const dem::EnergyTally tally = stepper->energy_tally();
+    if (me == 0)
+      {
+        expect_bitwise(all, reference.particles, "one process, then decomposed");
+        EXPECT_EQ(contacts, one->n_contacts());
+        EXPECT_NEAR(elastic, reference_elastic, 1e-12 * reference_elastic);
+        EXPECT_NEAR(tally.normal_damping, reference_tally.normal_damping,
+                    1e-11 * reference_tally.normal_damping);
+      }
+  }
+}
+
+// A blow-up that one rank finds stops every rank at the same point (none is left waiting in a
+// collective): the rank that holds the particle throws its report, every other one a report that
+// names that rank. Two cases: a sphere fired through the bed (found in the drift, before the
+// step's reduction) and a pair placed at 80 % overlap (found in the first force evaluation).
+TEST(DecomposedStepper, ABlowUpOnOneRankStopsEveryRankWithOneReport)
+{
+  const int me = parallel_test::rank(), size = parallel_test::size();
+  for (const bool overlap : {false, true})
+    {
+      dem::System s;
+      make_drum(s, Physics::linear_constant_torque);
+      const dem::ParticleId culprit = 137;
+      dem::ParticleStore &p = s.particles;
+      if (overlap)
+        {
+          const dem::Index a = p.slot_of(culprit), b = p.slot_of(culprit + 1);
+          p.position[b] = p.position[a] + dem::Vec3(0.2 * (p.radius[a] + p.radius[b]), 0, 0);
+        }
+      else
+        p.velocity[p.slot_of(culprit)] = dem::Vec3(0, 2e3, 0);
+      parallel::RcbDomain domain(MPI_COMM_WORLD);
+      std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+      double own = 0.0, elsewhere = 0.0, time = -1.0, process = -1.0;
+      dem::ParticleId reported = 0;
+      try
+        {
+          stepper->step(50);
+          ADD_FAILURE() << "no blow-up on rank " << me;
+        }
+      catch (const dem::BlowUp &e)
+        {
+          const dem::BlowUpReport &r = e.report();
+          (r.elsewhere ? elsewhere : own) += 1.0;
+          reported = r.elsewhere ? 0 : r.particle;
+          time = r.time;
+          process = r.process;
+        }
+      double counts[2] = {own, elsewhere};
+      MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+      double extremes[4] = {time, -time, process, -process};
+      MPI_Allreduce(MPI_IN_PLACE, extremes, 4, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+      EXPECT_EQ(counts[0], 1.0) << "one report with the particle (overlap case: " << overlap << ")";
+      EXPECT_EQ(counts[1], double(size - 1)) << "the others name its rank";
+      EXPECT_EQ(extremes[0], -extremes[1]) << "every rank at the same time";
+      EXPECT_EQ(extremes[2], -extremes[3]) << "every rank names the same process";
+      if (own > 0)
+        {
+          EXPECT_EQ(process, double(me));
+          EXPECT_TRUE(reported == culprit || (overlap && reported == culprit + 1)) << reported;
+        }
+    }
+}

@@ -27,8 +27,14 @@ namespace app
                              const std::function<void(std::ostream &)> &write);
 
   /// Particles as a VTK UnstructuredGrid of vertices, with point data id, radius, velocity,
-  /// angular_velocity, force, torque and material, written to `out`.
-  void write_particles_vtu(std::ostream &out, const dem::System &system);
+  /// angular_velocity, force, torque and material, written to `out`: the first `n_particles`
+  /// slots of the store (a decomposed run's piece: the particles this rank owns), all by default.
+  void write_particles_vtu(std::ostream &out, const dem::System &system,
+                           std::size_t n_particles = std::size_t(-1));
+
+  /// A parallel VTU (.pvtu) of particle pieces that write_particles_vtu() wrote (file names
+  /// relative to the .pvtu), one per rank of a decomposed run.
+  std::string particles_pvtu(const std::vector<std::string> &pieces);
 
   /**
    * Walls as a VTK UnstructuredGrid of polygons, with cell data wall (index), force and torque
@@ -47,11 +53,13 @@ namespace app
   {
     std::vector<dem::Vec3> position;
     std::vector<double> radius;
+    std::vector<std::uint64_t> id; ///< stable ids
   };
 
-  /// Reads the positions and radii of a VTU that write_particles_vtu() wrote (the exact
-  /// doubles: it writes 17 digits). Throws std::runtime_error naming the file for a missing
-  /// file or one without those arrays or with mismatched counts.
+  /// Reads the positions, radii and ids of a VTU that write_particles_vtu() wrote (the exact
+  /// doubles: it writes the shortest text that reads back the same), or of a .pvtu that
+  /// particles_pvtu() wrote (its pieces, in order, concatenated). Throws std::runtime_error
+  /// naming the file for a missing file or one without those arrays or with mismatched counts.
   ParticleSnapshot read_particles_vtu(const std::filesystem::path &file);
 
   /// Reads a PVD collection that pvd() wrote: (time, file) per snapshot, each file as the path

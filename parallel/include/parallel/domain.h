@@ -74,4 +74,20 @@ namespace parallel
    */
   dem::ParticleStore gather_owned(MPI_Comm comm, const dem::ParticleStore &p,
                                   const dem::Index n_owned, const int root = 0);
+
+  /// Every rank's owned particles and one row of bytes per owned particle, on one rank.
+  struct GatheredParticles
+  {
+    dem::ParticleStore particles; ///< in ascending stable id
+    dem::ParticleRows rows;       ///< row k belongs to particles slot k
+  };
+
+  /**
+   * Collective: gather_owned() with a row per owned particle (`rows` row i belongs to slot i of
+   * `p`, i < n_owned), gathered in the same (id) order: the decomposed stepper's
+   * dem::ResumeState::rows for a checkpoint. Empty on the other ranks.
+   */
+  GatheredParticles gather_owned(MPI_Comm comm, const dem::ParticleStore &p,
+                                 const dem::Index n_owned, const dem::ParticleRows &rows,
+                                 const int root = 0);
 } // namespace parallel

@@ -74,6 +74,12 @@ namespace dem
     double critical_time_step = 0.0; ///< the scene's stability limit [s]
     std::string governing_contact;   ///< which contact sets the critical step
     std::string cause;               ///< the likely cause, in words
+    /// On a decomposition (StepperOptions::decomposition): the process that found the failure,
+    /// which alone has its particle. 0 without a decomposition.
+    int process = 0;
+    /// True on every other process of a decomposition: only `time` and `process` are set, the
+    /// particle and the cause are in that process's report.
+    bool elsewhere = false;
 
     /// "particle 7", "wall 'floor'", or "none".
     std::string partner() const;

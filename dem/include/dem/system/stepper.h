@@ -5,9 +5,11 @@
 
 #include <dem/core/types.h>
 #include <dem/particles/particle_store.h>
+#include <dem/system/decomposition.h>
 #include <dem/system/energy.h>
 #include <dem/system/time_step.h>
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -54,10 +56,41 @@ namespace dem
      * order, so they differ from one process's in the last bits), pair_contacts() this process's
      * share (the pairs in the rows of its own particles), wall loads totals. Not yet available
      * with a decomposition (refused by make_stepper, naming the feature): mesh walls,
-     * pressure-controlled or held plane walls, liquid bridges, insert(), remove_if() and
-     * checkpoints.
+     * pressure-controlled or held plane walls, liquid bridges, insert() and remove_if().
+     * write_state() and read_state() are those of one process: a decomposed run checkpoints
+     * through resume_state() and resumes through resume_from().
+     *
+     * A BlowUp is collective too: every process throws it at the same point of the same step.
+     * The process whose particle failed throws its own report; the others throw one whose
+     * BlowUpReport::process names that process and whose cause says so.
      */
     DomainDecomposition *decomposition = nullptr;
+  };
+
+  /**
+   * What a stepper carries from one step to the next besides its System's arrays, in a form that
+   * depends neither on slots nor on the number of processes or threads: each particle's contact
+   * state as a row (per wall its last normal force, ξ and EPSD spring; per pair with any state
+   * the partner's stable id, the last normal force, ξ and q from the particle's side), and the
+   * energy tally's totals. The forces of the last evaluation are in the System (ParticleStore::
+   * force and torque). A decomposed run's checkpoint gathers it; a restart on any number of
+   * processes starts from it (Stepper::resume_from()). It holds no mesh-wall histories and no
+   * liquid bridges: steppers with either refuse it.
+   */
+  struct ResumeState
+  {
+    /// False: the stepper has not stepped (no force evaluated yet); nothing else is set.
+    bool initialized = false;
+    /// One row per particle, in the slot order of the store it was taken from (a decomposed
+    /// stepper: its owned particles, slots [0, n_owned_particles())).
+    ParticleRows rows;
+    EnergyTally tally; ///< the tally (totals over the processes)
+    /// The last evaluation's power sums, the first half of the next trapezoid (energy.h), in the
+    /// order of the stepper's PowerSums; with power_valid.
+    std::array<double, 10> last_power{};
+    bool power_valid = false;
+    std::uint64_t n_steps = 0;    ///< steps taken
+    std::uint64_t n_rebuilds = 0; ///< neighbour-list builds
   };
 
   /// Wall-clock seconds spent per phase since the stepper was made.
@@ -172,6 +205,22 @@ namespace dem
      * malformed (read_checkpoint() turns both into CheckpointError).
      */
     virtual void read_state(std::istream &in) = 0;
+
+    /// The state a restart on any number of processes continues from (ResumeState). Throws
+    /// InvalidParameter for a stepper with mesh walls or liquid bridges.
+    virtual ResumeState resume_state() const = 0;
+    /**
+     * Continues from `state` instead of starting afresh: call before the first step, with the
+     * System restored to the state's step (particles, forces and torques of the last
+     * evaluation, walls, time) and `state.rows` in the slot order of the System's store now (one
+     * per particle: a decomposed stepper too is given the whole set, as at its first step). The
+     * first step then evaluates no forces before its first kick: it integrates from the
+     * restored ones, so that the run continues bit for bit. A stepper of one process builds its
+     * list now; a decomposed one at its first step, when each process keeps its share with
+     * its rows. Throws InvalidParameter when called after a step, with a row count other than
+     * the number of particles, or for a stepper with mesh walls or liquid bridges.
+     */
+    virtual void resume_from(ResumeState state) = 0;
   };
 
   /// Validates the system, computes the critical step, refuses a Δt above it (the message states

@@ -21,6 +21,8 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <optional>
+#include <unordered_map>
 #include <omp.h>
 #include <sstream>
 #include <type_traits>
@@ -123,7 +125,9 @@ namespace dem
           else
             rebuild();
           const auto t1 = clock::now();
-          compute_forces_tracked();
+          if (!resumed_) // a resumed run integrates from the restored forces (resume_from())
+            collectively([&] { compute_forces_tracked(); });
+          resumed_ = false;
           unevaluated_from_ = p_.n_particles();
           times_.neighbor += seconds(t1 - t0);
           times_.force += seconds(clock::now() - t1);
@@ -152,7 +156,7 @@ namespace dem
               finite = finite && std::isfinite(d2);
             }
           if (!finite)
-            report_non_finite();
+            collectively([&] { report_non_finite(); });
           if (!servo_planes_.empty())
             servo_kick_drift();
           for (PlaneWall &w : system_.walls.planes)
@@ -172,12 +176,17 @@ namespace dem
           system_.time += dt_;
           if (!servo_planes_.empty())
             servo_predict();
-          check_displacements(max_step);
+          collectively([&] { check_displacements(max_step); });
           const auto t1 = clock::now();
           if (domain_)
             {
-              // every process rebuilds at the same steps: the largest displacement of all
-              domain_->max_over_ranks(std::span<double>(&max_disp2, 1));
+              // every process rebuilds at the same steps: the largest displacement of all; and
+              // every process stops at the same point when one found a blow-up
+              double agreed[2] = {pending_blow_up_ ? 0.0 : max_disp2, failure_bid()};
+              domain_->max_over_ranks(agreed);
+              if (agreed[1] > no_failure)
+                throw_agreed_blow_up(-agreed[1]);
+              max_disp2 = agreed[0];
               if (4.0 * max_disp2 > skin_ * skin_)
                 rebuild_decomposed(false);
               else
@@ -190,7 +199,7 @@ namespace dem
           else if (4.0 * max_disp2 > skin_ * skin_)
             rebuild();
           const auto t2 = clock::now();
-          compute_forces_tracked();
+          collectively([&] { compute_forces_tracked(); });
           unevaluated_from_ = p_.n_particles();
           const auto t3 = clock::now();
           const Index n_kicked = n_owned_; // a rebuild of a decomposition changes the owned set
@@ -210,6 +219,13 @@ namespace dem
           times_.neighbor += seconds(t2 - t1);
           times_.force += seconds(t3 - t2);
           ++n_steps_;
+        }
+      if (domain_) // a failure in the last evaluation stops every process before it returns
+        {
+          double bid = failure_bid();
+          domain_->max_over_ranks(std::span<double>(&bid, 1));
+          if (bid > no_failure)
+            throw_agreed_blow_up(-bid);
         }
     }
 
@@ -452,8 +468,8 @@ namespace dem
     void write_state(std::ostream &out) const override
     {
       if (domain_)
-        throw InvalidParameter("checkpoint of a decomposed run", 0.0,
-                               "not available yet: checkpoints need one process");
+        throw InvalidParameter("write_state() of a decomposed stepper", 0.0,
+                               "a decomposed run is checkpointed through resume_state()");
       using namespace checkpoint_io;
       write_string(out, Law::composition());
       write<double>(out, dt_);
@@ -514,8 +530,8 @@ namespace dem
     void read_state(std::istream &in) override
     {
       if (domain_)
-        throw InvalidParameter("restart of a decomposed run", 0.0,
-                               "not available yet: checkpoints need one process");
+        throw InvalidParameter("read_state() of a decomposed stepper", 0.0,
+                               "a decomposed run restarts through resume_from()");
       using namespace checkpoint_io;
       // everything that must match is checked before anything is changed
       expect_equal(read_string(in, "the law composition"), Law::composition(),
@@ -633,6 +649,223 @@ namespace dem
       // stepped before the restore kept stale loads on the other nodes)
       mesh_loads_cleared_ = false;
       mesh_loaded_nodes_.clear();
+    }
+
+    ResumeState resume_state() const override
+    {
+      refuse_resume("resume_state()");
+      ResumeState r;
+      r.tally = tally_;
+      r.last_power = power_values(last_power_);
+      r.power_valid = power_valid_;
+      r.n_steps = n_steps_;
+      r.n_rebuilds = times_.n_rebuilds;
+      if (resumed_rows_) // resumed, not stepped yet: the rows it was given (every particle)
+        {
+          r.initialized = true;
+          r.rows = *resumed_rows_;
+        }
+      else if (initialized_)
+        {
+          r.initialized = true;
+          r.rows = export_particle_state(n_owned_);
+        }
+      return r;
+    }
+
+    void resume_from(ResumeState state) override
+    {
+      refuse_resume("resume_from()");
+      if (initialized_ || resumed_)
+        throw InvalidParameter("resume_from() after the first step", double(n_steps_),
+                               "call it on a new stepper, before it steps");
+      tally_ = state.tally;
+      last_power_ = power_sums(state.last_power);
+      power_valid_ = state.power_valid;
+      n_steps_ = state.n_steps;
+      times_.n_rebuilds = state.n_rebuilds;
+      if (!state.initialized)
+        return; // the first step starts as a new stepper's would
+      const Index n = p_.n_particles();
+      if (state.rows.n_rows() != std::size_t(n))
+        throw InvalidParameter("resume_from(): rows of contact state", double(state.rows.n_rows()),
+                               "one per particle of the System: " + std::to_string(n));
+      resumed_ = true;
+      if (domain_) // each process keeps its share with its rows at the first step
+        {
+          resumed_rows_ = std::move(state.rows);
+          return;
+        }
+      // one process: the first step's build now (rebuild() re-sorts the slots), then each
+      // particle's state from its row, found by stable id
+      std::unordered_map<ParticleId, std::size_t> row_of_id;
+      row_of_id.reserve(n);
+      for (Index i = 0; i < n; ++i)
+        row_of_id.emplace(p_.id[i], i);
+      v_pred_ = p_.velocity;
+      w_pred_ = p_.angular_velocity;
+      rebuild();
+      std::vector<std::size_t> row_of_slot(n);
+      for (Index k = 0; k < n; ++k)
+        row_of_slot[k] = row_of_id.at(p_.id[k]);
+      import_particle_state(state.rows, row_of_slot);
+      initialized_ = true;
+      unevaluated_from_ = n;
+    }
+
+  private:
+    /// ResumeState holds no mesh-wall histories and no liquid bridges.
+    void refuse_resume(const std::string &call) const
+    {
+      if (!system_.walls.meshes.empty())
+        throw InvalidParameter(call + " with mesh walls", double(system_.walls.meshes.size()),
+                               "not available: their contact histories are not in its rows");
+      if constexpr (Law::has_cohesion)
+        throw InvalidParameter(call + " with liquid bridges (CAP = 1)", 1.0,
+                               "not available: the bridges are not in its rows");
+    }
+
+    /**
+     * Runs `detect` (a check that may throw BlowUp). Without a decomposition the BlowUp goes
+     * on; with one it is kept, the process goes on with the step's collectives, and every
+     * process throws at the next agreement (the displacement reduction of the next step, or the
+     * end of step()): a process that threw alone would leave the others waiting.
+     */
+    template <class Detect> void collectively(const Detect &detect)
+    {
+      if (!domain_)
+        return detect();
+      try
+        {
+          detect();
+        }
+      catch (const BlowUp &e)
+        {
+          if (!pending_blow_up_) // the first failure is the one to report
+            pending_blow_up_.emplace(e);
+        }
+    }
+
+    /// The bid of a process without a failure in the blow-up agreement.
+    static constexpr double no_failure = -std::numeric_limits<double>::infinity();
+
+    /// This process's bid in the blow-up agreement: −(time of its failure), else no_failure; the
+    /// largest bid is the earliest failure.
+    double failure_bid() const
+    {
+      return pending_blow_up_ ? -pending_blow_up_->report().time : no_failure;
+    }
+
+    /**
+     * Throws the agreed BlowUp, the earliest failure (at `time`) and of the processes that
+     * found one then the lowest rank (a second reduction, made only on a failure): that process
+     * throws its own report, the others one naming it.
+     */
+    [[noreturn]] void throw_agreed_blow_up(const double time)
+    {
+      const bool mine = pending_blow_up_ && pending_blow_up_->report().time == time;
+      double rank_bid = mine ? double(domain_->size() - domain_->rank()) : 0.0;
+      domain_->max_over_ranks(std::span<double>(&rank_bid, 1));
+      const int process = domain_->size() - static_cast<int>(rank_bid);
+      if (mine && process == domain_->rank())
+        {
+          BlowUpReport r = pending_blow_up_->report();
+          r.process = process;
+          pending_blow_up_.reset();
+          throw BlowUp(std::move(r));
+        }
+      BlowUpReport r;
+      r.time = time;
+      r.process = process;
+      r.elsewhere = true;
+      r.time_step = dt_;
+      r.critical_time_step = critical_.limit;
+      pending_blow_up_.reset();
+      throw BlowUp(std::move(r));
+    }
+
+    /**
+     * Sets the contact state from rows (export_particle_state()'s form): the walls of owned slot
+     * k from row row_of_slot[k], and each entry of the list from the records of an owned
+     * particle of its pair, keyed by the partner's stable id (ξ and q turned to the row
+     * particle's side). Entries without a record start with no state.
+     */
+    void import_particle_state(const ParticleRows &rows, const std::vector<std::size_t> &row_of_slot)
+    {
+      const Index n = p_.n_particles();
+      const Index n_own = static_cast<Index>(row_of_slot.size());
+      const unsigned int nw = system_.walls.n_walls();
+      wall_normal_force_.assign(std::size_t(n) * nw, 0.0);
+      if constexpr (Law::has_tangential)
+        wall_history_.assign(std::size_t(n) * nw, Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        wall_roll_.assign(std::size_t(n) * nw, Vec3::Zero());
+      std::vector<std::size_t> record_start(std::size_t(n_own) + 1, 0);
+      std::vector<PairRecord> records;
+      for (Index k = 0; k < n_own; ++k)
+        {
+          const std::span<const std::byte> row = rows.row(row_of_slot[k]);
+          std::size_t at = 0;
+          auto get = [&](void *data, const std::size_t bytes) {
+            if (at + bytes > row.size())
+              throw std::logic_error("a particle's row of contact state is truncated");
+            std::memcpy(data, row.data() + at, bytes);
+            at += bytes;
+          };
+          for (unsigned int w = 0; w < nw; ++w)
+            {
+              const std::size_t s = wall_slot(w, k);
+              get(&wall_normal_force_[s], sizeof(double));
+              if constexpr (Law::has_tangential)
+                get(wall_history_[s].data(), sizeof(Vec3));
+              if constexpr (Law::has_rolling_history)
+                get(wall_roll_[s].data(), sizeof(Vec3));
+            }
+          std::uint32_t count = 0;
+          get(&count, sizeof(count));
+          const std::size_t first = records.size();
+          for (std::uint32_t q = 0; q < count; ++q)
+            {
+              PairRecord r{0, 0.0, Vec3::Zero(), Vec3::Zero()};
+              get(&r.partner, sizeof(r.partner));
+              get(&r.normal_force, sizeof(double));
+              if constexpr (Law::has_tangential)
+                get(r.xi.data(), sizeof(Vec3));
+              if constexpr (Law::has_rolling_history)
+                get(r.roll.data(), sizeof(Vec3));
+              records.push_back(r);
+            }
+          std::sort(records.begin() + first, records.end(),
+                    [](const PairRecord &a, const PairRecord &b) { return a.partner < b.partner; });
+          record_start[k + 1] = records.size();
+        }
+      auto find = [&](const Index owner, const ParticleId partner) -> const PairRecord * {
+        const auto begin = records.begin() + record_start[owner];
+        const auto end = records.begin() + record_start[owner + 1];
+        const auto it = std::lower_bound(
+          begin, end, partner, [](const PairRecord &r, const ParticleId id) { return r.partner < id; });
+        return it != end && it->partner == partner ? &*it : nullptr;
+      };
+      normal_force_.assign(list_.n_entries(), 0.0);
+      if constexpr (Law::has_tangential)
+        history_.assign(list_.n_entries(), Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        roll_.assign(list_.n_entries(), Vec3::Zero());
+      for (Index a = 0; a < list_.n_rows(); ++a)
+        for (std::size_t k = list_.row_start[a]; k < list_.row_start[a + 1]; ++k)
+          {
+            const Index b = list_.neighbor[k];
+            // from a's records as they are, or from b's with ξ and q turned to a's side
+            const PairRecord *r = a < n_own ? find(a, p_.id[b]) : find(b, p_.id[a]);
+            if (!r)
+              continue;
+            const double sign = a < n_own ? 1.0 : -1.0;
+            normal_force_[k] = r->normal_force;
+            if constexpr (Law::has_tangential)
+              history_[k] = sign * r->xi;
+            if constexpr (Law::has_rolling_history)
+              roll_[k] = sign * r->roll;
+          }
     }
 
   private:
@@ -934,7 +1167,14 @@ namespace dem
     void rebuild_decomposed(const bool whole_copy)
     {
       const Index n_own = whole_copy ? p_.n_particles() : n_owned_;
-      ParticleRows rows = export_particle_state(n_own);
+      ParticleRows rows;
+      if (whole_copy && resumed_rows_) // a resumed run: the rows it was given (resume_from())
+        {
+          rows = std::move(*resumed_rows_);
+          resumed_rows_.reset();
+        }
+      else
+        rows = export_particle_state(n_own);
       std::vector<double> work(n_own, 1.0); // measured cost: the entries a particle is part of
       for (Index a = 0; a < list_.n_rows(); ++a)
         for (std::size_t k = list_.row_start[a]; k < list_.row_start[a + 1]; ++k)
@@ -965,83 +1205,12 @@ namespace dem
       domain_->renumber(order);
       p_.permute(order);
 
-      // the per-particle state: walls from the rows, nothing for ghosts
-      const unsigned int nw = system_.walls.n_walls();
-      wall_normal_force_.assign(std::size_t(n) * nw, 0.0);
-      if constexpr (Law::has_tangential)
-        wall_history_.assign(std::size_t(n) * nw, Vec3::Zero());
-      if constexpr (Law::has_rolling_history)
-        wall_roll_.assign(std::size_t(n) * nw, Vec3::Zero());
-      std::vector<std::size_t> record_start(std::size_t(n_owned_) + 1, 0);
-      std::vector<PairRecord> records;
-      for (Index k = 0; k < n_owned_; ++k)
-        {
-          const std::span<const std::byte> row = rows.row(order[k]);
-          std::size_t at = 0;
-          auto get = [&](void *data, const std::size_t bytes) {
-            if (at + bytes > row.size())
-              throw std::logic_error("a migrated particle's contact state is truncated");
-            std::memcpy(data, row.data() + at, bytes);
-            at += bytes;
-          };
-          for (unsigned int w = 0; w < nw; ++w)
-            {
-              const std::size_t s = wall_slot(w, k);
-              get(&wall_normal_force_[s], sizeof(double));
-              if constexpr (Law::has_tangential)
-                get(wall_history_[s].data(), sizeof(Vec3));
-              if constexpr (Law::has_rolling_history)
-                get(wall_roll_[s].data(), sizeof(Vec3));
-            }
-          std::uint32_t count = 0;
-          get(&count, sizeof(count));
-          const std::size_t first = records.size();
-          for (std::uint32_t q = 0; q < count; ++q)
-            {
-              PairRecord r{0, 0.0, Vec3::Zero(), Vec3::Zero()};
-              get(&r.partner, sizeof(r.partner));
-              get(&r.normal_force, sizeof(double));
-              if constexpr (Law::has_tangential)
-                get(r.xi.data(), sizeof(Vec3));
-              if constexpr (Law::has_rolling_history)
-                get(r.roll.data(), sizeof(Vec3));
-              records.push_back(r);
-            }
-          std::sort(records.begin() + first, records.end(),
-                    [](const PairRecord &a, const PairRecord &b) { return a.partner < b.partner; });
-          record_start[k + 1] = records.size();
-        }
-      auto find = [&](const Index owner, const ParticleId partner) -> const PairRecord * {
-        const auto begin = records.begin() + record_start[owner];
-        const auto end = records.begin() + record_start[owner + 1];
-        const auto it = std::lower_bound(
-          begin, end, partner, [](const PairRecord &r, const ParticleId id) { return r.partner < id; });
-        return it != end && it->partner == partner ? &*it : nullptr;
-      };
-
       NeighborList fresh;
       fresh.build(p_, list_skin(), n_threads_, n_owned_);
-      normal_force_.assign(fresh.n_entries(), 0.0);
-      if constexpr (Law::has_tangential)
-        history_.assign(fresh.n_entries(), Vec3::Zero());
-      if constexpr (Law::has_rolling_history)
-        roll_.assign(fresh.n_entries(), Vec3::Zero());
-      for (Index a = 0; a < fresh.n_rows(); ++a)
-        for (std::size_t k = fresh.row_start[a]; k < fresh.row_start[a + 1]; ++k)
-          {
-            const Index b = fresh.neighbor[k];
-            // from a's records as they are, or from b's with ξ and q turned to a's side
-            const PairRecord *r = a < n_owned_ ? find(a, p_.id[b]) : find(b, p_.id[a]);
-            if (!r)
-              continue;
-            const double sign = a < n_owned_ ? 1.0 : -1.0;
-            normal_force_[k] = r->normal_force;
-            if constexpr (Law::has_tangential)
-              history_[k] = sign * r->xi;
-            if constexpr (Law::has_rolling_history)
-              roll_[k] = sign * r->roll;
-          }
       adopt_list(std::move(fresh));
+      // the contact state from the rows (the owned particles'; ghosts hold none)
+      std::vector<std::size_t> row_of_slot(order.begin(), order.begin() + n_owned_);
+      import_particle_state(rows, row_of_slot);
       v_pred_.resize(n);
       w_pred_.resize(n);
       for (Index i = 0; i < n; ++i)
@@ -1236,6 +1405,32 @@ namespace dem
       }
     };
 
+    /// The terms of PowerSums in one order (reductions, ResumeState::last_power).
+    static std::array<double *, 10> power_terms(PowerSums &p)
+    {
+      static_assert(sizeof(PowerSums) == 10 * sizeof(double),
+                    "a term of PowerSums is missing from power_terms()");
+      return {&p.normal_damping, &p.tangential_damping, &p.rolling, &p.sliding, &p.wall,
+              &p.mesh_wall, &p.friction, &p.stiffness, &p.capillary, &p.rolling_friction};
+    }
+    static std::array<double, 10> power_values(PowerSums p)
+    {
+      std::array<double, 10> v;
+      const std::array<double *, 10> t = power_terms(p);
+      for (std::size_t k = 0; k < v.size(); ++k)
+        v[k] = *t[k];
+      return v;
+    }
+    static PowerSums power_sums(const std::array<double, 10> &v)
+    {
+      PowerSums p;
+      const std::array<double *, 10> t = power_terms(p);
+      for (std::size_t k = 0; k < v.size(); ++k)
+        *t[k] = v[k];
+      return p;
+    }
+
+
     /// Generalised dissipative forces on one particle from the last evaluation, by tally
     /// category: what the booked powers of that evaluation are the power of. They are booked with
     /// the predicted velocities the dashpots read, v_pred = v^{n+1/2} + ½Δt Fⁿ/m; once the kick
@@ -1376,17 +1571,9 @@ namespace dem
     /// Each term summed over the processes of the decomposition, in rank order.
     void sum_over_ranks(PowerSums &p) const
     {
-      double *terms[] = {&p.normal_damping, &p.tangential_damping, &p.rolling, &p.sliding,
-                         &p.wall, &p.mesh_wall, &p.friction, &p.stiffness, &p.capillary,
-                         &p.rolling_friction};
-      static_assert(sizeof(PowerSums) == sizeof(terms) / sizeof(terms[0]) * sizeof(double),
-                    "a term of PowerSums is missing from its reduction");
-      std::array<double, sizeof(terms) / sizeof(terms[0])> values;
-      for (std::size_t k = 0; k < values.size(); ++k)
-        values[k] = *terms[k];
+      std::array<double, 10> values = power_values(p);
       domain_->sum_over_ranks(values);
-      for (std::size_t k = 0; k < values.size(); ++k)
-        *terms[k] = values[k];
+      p = power_sums(values);
     }
 
     /// The force evaluation compiled with or without the energy tally, as set.
@@ -2854,6 +3041,12 @@ namespace dem
     double max_overlap_fraction_;
     bool parallel_;
     bool initialized_ = false;
+    /// resume_from() gave the state: the first step evaluates no forces before its kick
+    bool resumed_ = false;
+    /// A decomposed stepper's rows from resume_from(), for its first redistribution.
+    std::optional<ParticleRows> resumed_rows_;
+    /// A decomposed stepper's BlowUp, held until every process agrees to stop (collectively()).
+    std::optional<BlowUp> pending_blow_up_;
     EnergyTracking energy_;
     /// LeverArm: 0 for the radius, 1 for the contact point (a = r − share·d/2, walls r − share·d)
     double lever_overlap_share_;
