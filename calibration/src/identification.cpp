@@ -248,4 +248,31 @@ namespace calibration
       }
     return id;
   }
+
+  PairShift pair_shift(std::span<const ResponseSurface> surfaces, std::span<const Target> targets,
+                       const Identification &reference, const Point &pair)
+  {
+    if (surfaces.empty() || surfaces.size() != targets.size() ||
+        reference.effective_tolerance.size() != targets.size())
+      throw dem::InvalidParameter("pair shift: targets", double(targets.size()),
+                                  "one target and one judged tolerance per surface (" +
+                                    std::to_string(surfaces.size()) + " surfaces), at least one");
+    if (!std::isfinite(pair[0]) || !std::isfinite(pair[1]))
+      throw dem::InvalidParameter("pair shift: pair", std::isfinite(pair[0]) ? pair[1] : pair[0],
+                                  "a finite point");
+    PairShift s;
+    for (unsigned int q = 0; q < 2; ++q)
+      {
+        s.shift[q] = pair[q] - reference.pair[q];
+        const double extent = reference.valley_range[q][1] - reference.valley_range[q][0];
+        s.relative[q] = !reference.valley.empty() && extent > 0.0
+                          ? s.shift[q] / extent
+                          : std::numeric_limits<double>::quiet_NaN();
+      }
+    s.inside_valley = true;
+    for (std::size_t k = 0; k < targets.size(); ++k)
+      s.inside_valley = s.inside_valley && std::abs(surfaces[k](pair) - targets[k].value) <=
+                                             reference.effective_tolerance[k];
+    return s;
+  }
 } // namespace calibration

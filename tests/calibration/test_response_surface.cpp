@@ -229,3 +229,71 @@ TEST(Identification, WarnsWhenThePairIsIllDetermined)
   const std::vector<calibration::Target> bad = {{"drum angle", 30.0, 0.0}, {"x", 1.0, 1.0}};
   EXPECT_THROW(calibration::identify(s, bad), dem::InvalidParameter);
 }
+
+// The coarse-graining comparison's shift of a pair from a reference identification, on exact
+// planes (their leave-one-out error is round-off, so the judged tolerance is the given one):
+// f0 = 10 p0 = 5 ± 1.05 and f1 = 10 p1 = 3 ± 1.05 make the valley p0 in [0.395, 0.605], p1 in
+// [0.195, 0.405], i.e. the 101-point grid's 0.40 .. 0.60 and 0.20 .. 0.40 (extent 0.2 each),
+// around the pair (0.5, 0.3).
+TEST(Identification, PairShiftAgainstAHandMadeValley)
+{
+  ParameterBox box;
+  box.names = {"FRIC", "FRICR"};
+  auto f0 = [](const Point &p) { return 10.0 * p[0]; };
+  auto f1 = [](const Point &p) { return 10.0 * p[1]; };
+  const std::vector<ResponseSurface> s = {ResponseSurface(grid(box, 4, f0), box, 1, "a"),
+                                          ResponseSurface(grid(box, 4, f1), box, 1, "b")};
+  const std::vector<calibration::Target> t = {{"a", 5.0, 1.05}, {"b", 3.0, 1.05}};
+  const calibration::Identification ref = calibration::identify(s, t);
+  ASSERT_NEAR(ref.pair[0], 0.5, 1e-9);
+  ASSERT_NEAR(ref.pair[1], 0.3, 1e-9);
+  ASSERT_NEAR(ref.valley_range[0][0], 0.4, 1e-12);
+  ASSERT_NEAR(ref.valley_range[0][1], 0.6, 1e-12);
+  ASSERT_NEAR(ref.valley_range[1][0], 0.2, 1e-12);
+  ASSERT_NEAR(ref.valley_range[1][1], 0.4, 1e-12);
+
+  // the reference pair itself: no shift, inside
+  const calibration::PairShift same = calibration::pair_shift(s, t, ref, ref.pair);
+  EXPECT_NEAR(same.shift[0], 0.0, 1e-12);
+  EXPECT_NEAR(same.relative[1], 0.0, 1e-9);
+  EXPECT_TRUE(same.inside_valley);
+  // (0.55, 0.25): shift (0.05, -0.05) = (0.25, -0.25) of the extents; f = (5.5, 2.5) inside
+  const calibration::PairShift a = calibration::pair_shift(s, t, ref, {0.55, 0.25});
+  EXPECT_NEAR(a.shift[0], 0.05, 1e-9);
+  EXPECT_NEAR(a.shift[1], -0.05, 1e-9);
+  EXPECT_NEAR(a.relative[0], 0.25, 1e-8);
+  EXPECT_NEAR(a.relative[1], -0.25, 1e-8);
+  EXPECT_TRUE(a.inside_valley);
+  // (0.62, 0.3): 0.6 of the extent, but f0 = 6.2 misses 5 by 1.2 > 1.05: outside
+  const calibration::PairShift b = calibration::pair_shift(s, t, ref, {0.62, 0.3});
+  EXPECT_NEAR(b.relative[0], 0.6, 1e-8);
+  EXPECT_FALSE(b.inside_valley);
+
+  // a valley rotated by 45 deg: f0 = 10 (p0 + p1) = 8 ± 1.05, f1 = 10 (p0 - p1) = 2 ± 1.05, a
+  // square with its corners at p0 = 0.5 ± 0.105, p1 = 0.3 ± 0.105. (0.59, 0.39) lies inside its
+  // extent (0.40 .. 0.60, 0.20 .. 0.40) but f0 = 9.8 misses 8 by 1.8: outside the valley.
+  auto g0 = [](const Point &p) { return 10.0 * (p[0] + p[1]); };
+  auto g1 = [](const Point &p) { return 10.0 * (p[0] - p[1]); };
+  const std::vector<ResponseSurface> r = {ResponseSurface(grid(box, 4, g0), box, 1, "a"),
+                                          ResponseSurface(grid(box, 4, g1), box, 1, "b")};
+  const std::vector<calibration::Target> rt = {{"a", 8.0, 1.05}, {"b", 2.0, 1.05}};
+  const calibration::Identification rotated = calibration::identify(r, rt);
+  ASSERT_NEAR(rotated.valley_range[0][1], 0.6, 1e-12);
+  ASSERT_NEAR(rotated.valley_range[1][1], 0.4, 1e-12);
+  const calibration::PairShift corner = calibration::pair_shift(r, rt, rotated, {0.59, 0.39});
+  EXPECT_NEAR(corner.shift[0], 0.09, 1e-9);
+  EXPECT_NEAR(corner.relative[1], 0.45, 1e-8);
+  EXPECT_FALSE(corner.inside_valley);
+  EXPECT_TRUE(calibration::pair_shift(r, rt, rotated, {0.55, 0.35}).inside_valley); // f = (9, 2)
+
+  // no reference valley (a target out of reach): no relative shift, never inside
+  const std::vector<calibration::Target> far = {{"a", 50.0, 1.05}, {"b", 3.0, 1.05}};
+  const calibration::Identification none = calibration::identify(s, far);
+  ASSERT_TRUE(none.valley.empty());
+  const calibration::PairShift n = calibration::pair_shift(s, far, none, {0.5, 0.3});
+  EXPECT_TRUE(std::isnan(n.relative[0]) && std::isnan(n.relative[1]));
+  EXPECT_FALSE(n.inside_valley);
+  EXPECT_THROW(calibration::pair_shift(std::span(s).first(1), t, ref, {0.5, 0.3}),
+               dem::InvalidParameter);
+  EXPECT_THROW(calibration::pair_shift(s, t, ref, {std::nan(""), 0.3}), dem::InvalidParameter);
+}

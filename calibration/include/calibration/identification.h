@@ -81,4 +81,28 @@ namespace calibration
   Identification identify(std::span<const ResponseSurface> surfaces,
                           std::span<const Target> targets,
                           const IdentificationSettings &settings = {});
+
+  /// How far an identified pair lies from a reference identification: the coarse-graining
+  /// comparison of the paper (the same calibration at another scale factor moves the pair
+  /// unless the scaling laws hold).
+  struct PairShift
+  {
+    Point shift = {0.0, 0.0}; ///< pair − reference pair, per parameter, in its own units
+    /// shift / the reference valley's extent (max − min of Identification::valley_range) per
+    /// parameter; NaN where the reference valley is empty or has no extent in that parameter
+    Point relative = {0.0, 0.0};
+    /// The pair meets every reference target on the reference surfaces within the tolerance
+    /// the reference identification judged it with, |f_k(pair) − t_k| ≤ effective_tolerance_k:
+    /// the valley's own criterion, evaluated at the pair rather than on the valley's grid.
+    bool inside_valley = false;
+  };
+
+  /**
+   * The shift of `pair` from `reference.pair` (identify() of `surfaces` and `targets`), per
+   * parameter and relative to the reference valley's extent, and whether `pair` lies in that
+   * valley. Throws dem::InvalidParameter when the surfaces, targets and the reference's
+   * tolerances are not one per target, or the pair is not finite.
+   */
+  PairShift pair_shift(std::span<const ResponseSurface> surfaces, std::span<const Target> targets,
+                       const Identification &reference, const Point &pair);
 } // namespace calibration
