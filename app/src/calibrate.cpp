@@ -2,6 +2,7 @@
 #include <app/input_error.h>
 #include <app/output.h>
 #include <app/prm_text.h>
+#include <app/scene_builder.h>
 #include <app/scene_file.h>
 
 #include "run_jobs.h"
@@ -19,6 +20,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -32,6 +35,7 @@ namespace app
   namespace
   {
     namespace fs = std::filesystem;
+    using runs::format;
 
     enum class MeasureKind
     {
@@ -65,6 +69,9 @@ namespace app
       std::vector<ExperimentSpec> experiments;
       /// A twin experiment: the targets are the runs' own measurements at this pair.
       std::optional<calibration::Point> twin;
+      /// The coarse-graining comparison: the whole calibration once per factor, with every
+      /// experiment scene's Coarse graining/Scale factor replaced; empty: the scenes' own, once.
+      std::vector<double> scale_factors;
     };
 
     /// The contact entries a sweep may vary, with their valid ranges.
@@ -103,7 +110,8 @@ namespace app
       std::set<std::string> known_sections = {"Calibration", c + "Parameter 1", c + "Parameter 2"};
       std::set<std::string> known = {c + "Output directory", c + "Jobs",  c + "Design",
                                      c + "Grid points",      c + "Runs",  c + "Seed",
-                                     c + "Max degree",       c + "Twin pair"};
+                                     c + "Max degree",       c + "Twin pair",
+                                     c + "Scale factors"};
       for (int k = 1; k <= 2; ++k)
         for (const char *e : {"Entry", "Lower", "Upper"})
           known.insert(c + "Parameter " + std::to_string(k) + "/" + e);
@@ -152,6 +160,25 @@ namespace app
                              text_of(c + "Twin pair", ""), "not two numbers",
                              "p1, p2 inside the box (empty: no twin)");
           cfg.twin = calibration::Point{v[0], v[1]};
+        }
+      if (!t.text(c + "Scale factors").empty())
+        {
+          const std::string entry = c + "Scale factors";
+          const std::string range =
+            "positive finite factors, each once (e.g. 1, 2; not set: the scenes' own factor)";
+          cfg.scale_factors = t.numbers(entry, range);
+          for (std::size_t k = 0; k < cfg.scale_factors.size(); ++k)
+            {
+              const double f = cfg.scale_factors[k];
+              if (!(f > 0.0))
+                throw InputError(name, line_of(entry), entry, text_of(entry, ""),
+                                 "factor " + format(f) + " is not positive", range);
+              // the same printed factor names the same report folder: a repetition
+              for (std::size_t j = 0; j < k; ++j)
+                if (format(cfg.scale_factors[j]) == format(f))
+                  throw InputError(name, line_of(entry), entry, text_of(entry, ""),
+                                   "factor " + format(f) + " is repeated", range);
+            }
         }
       for (int k = 0; k < 2; ++k)
         {
@@ -276,6 +303,7 @@ namespace app
       std::size_t experiment = 0;
       calibration::Point p;
       bool twin = false; ///< the run at the twin pair, whose measurement is the target
+      std::size_t factor = 0; ///< index in Config::scale_factors (0 without them)
       runs::Job job;
       enum class State
       {
@@ -285,10 +313,9 @@ namespace app
       } state = State::pending;
       std::string failure;
       double value = 0.0, uncertainty = 0.0;
+      std::size_t n_particles = 0; ///< in the last snapshot measured
       std::vector<std::string> warnings;
     };
-
-    using runs::format;
 
     /// Measures a finished run from its particle snapshots.
     void measure(const ExperimentSpec &e, const Scene &scene, Run &run)
@@ -297,6 +324,7 @@ namespace app
       if (e.measure == MeasureKind::pile_angle)
         {
           const ParticleSnapshot s = read_particles_vtu(snapshots.back().second);
+          run.n_particles = s.position.size();
           calibration::PileSettings settings;
           // the heap's axis: its centroid on the floor
           dem::Vec3 c = dem::Vec3::Zero();
@@ -329,6 +357,7 @@ namespace app
           {
             const ParticleSnapshot s = read_particles_vtu(file);
             image.add_frame(s.position, s.radius);
+            run.n_particles = s.position.size();
           }
       if (image.n_frames() < 2)
         throw std::runtime_error("fewer than 2 snapshots after Measure from = " +
@@ -409,20 +438,451 @@ namespace app
         log << "demfem calibrate: warning: gnuplot did not make the PNGs (see " << (dir / "gnuplot.log").string()
             << "); the data and plots.gp are in " << dir.string() << "\n";
     }
+
+    /// One calibration's fit (at one scale factor): its surfaces, targets and identified pair.
+    struct Fit
+    {
+      std::vector<calibration::ResponseSurface> surfaces;
+      std::vector<calibration::Target> targets;
+      calibration::Identification id;
+      std::string failure; ///< why there is no pair; empty: identified
+    };
+
+    /// The response surfaces of the runs at scale factor `factor` and their identification.
+    /// The targets are the configured ones, or the measurements at the twin pair, whose runs
+    /// are those of the first factor: every factor is calibrated against the same targets.
+    /// `where` (" at scale factor f", empty without factors) goes into the logged failures.
+    Fit fit(const Config &cfg, const calibration::ParameterBox &box, const std::vector<Run> &runs,
+            const std::size_t factor, const std::string &where, std::ostream &log)
+    {
+      Fit out;
+      for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
+        {
+          const ExperimentSpec &e = cfg.experiments[k];
+          std::vector<calibration::Sample> samples;
+          double target = e.target;
+          for (const Run &r : runs)
+            if (r.experiment == k && r.state == Run::State::done)
+              {
+                if (r.twin)
+                  target = r.value;
+                else if (r.factor == factor)
+                  samples.push_back({r.p, r.value, r.uncertainty});
+              }
+          if (cfg.twin && std::none_of(runs.begin(), runs.end(), [&](const Run &r) {
+                return r.experiment == k && r.twin && r.state == Run::State::done;
+              }))
+            {
+              out.failure = e.name + ": the run at the twin pair failed: no target";
+              log << "demfem calibrate: " << e.name << where
+                  << ": the run at the twin pair failed: no target\n";
+              return out;
+            }
+          if (samples.size() < 5)
+            {
+              out.failure = e.name + ": only " + std::to_string(samples.size()) +
+                            " successful runs, at least 5 are needed for a response surface";
+              log << "demfem calibrate: " << e.name << where << ": only " << samples.size()
+                  << " successful runs, at least 5 are needed for a response surface; see the "
+                     "failures above\n";
+              return out;
+            }
+          const std::string quantity = e.measure == MeasureKind::pile_angle ? "pile angle [deg]"
+                                                                            : "drum angle [deg]";
+          out.surfaces.emplace_back(samples, box, cfg.max_degree, e.name + ": " + quantity);
+          out.targets.push_back({e.name + ": " + quantity, target, e.tolerance});
+        }
+      out.id = calibration::identify(out.surfaces, out.targets);
+      return out;
+    }
+
+    /// The report of one calibration and its plots in `dir`, from `runs` (those of its scale
+    /// factor); `note` (empty without scale factors) says which factor it is. Prints the
+    /// report's warnings and the pair to `log`.
+    void write_report(const fs::path &dir, const fs::path &config_file, const Config &cfg,
+                      const std::size_t n_points, const calibration::ParameterBox &box,
+                      const std::vector<Run> &runs, const Fit &fit, const std::string &note,
+                      const std::function<std::string(const Run &)> &describe, std::ostream &log)
+    {
+      const std::vector<calibration::ResponseSurface> &surfaces = fit.surfaces;
+      const std::vector<calibration::Target> &targets = fit.targets;
+      const calibration::Identification &id = fit.id;
+      fs::create_directories(dir);
+      std::ostringstream md;
+      md << "# Calibration report\n\nConfiguration: `" << config_file.string() << "`; design "
+         << (cfg.latin_hypercube ? "latin hypercube" : "grid") << ", " << n_points
+         << " points per experiment over " << box.names[0] << " in [" << format(box.lower[0])
+         << ", " << format(box.upper[0]) << "] and " << box.names[1] << " in ["
+         << format(box.lower[1]) << ", " << format(box.upper[1]) << "].\n\n";
+      if (!note.empty())
+        md << note << "\n\n";
+      if (cfg.twin)
+        {
+          const calibration::Point &tw = *cfg.twin;
+          bool inside = !id.valley.empty();
+          for (unsigned int d = 0; d < 2 && inside; ++d)
+            inside = tw[d] >= id.valley_range[d][0] && tw[d] <= id.valley_range[d][1];
+          md << "**Twin experiment**: the targets are this library's own measurements at "
+             << box.names[0] << " = " << format(tw[0]) << ", " << box.names[1] << " = "
+             << format(tw[1]) << ". The identified pair differs from it by "
+             << format(id.pair[0] - tw[0]) << " in " << box.names[0] << " and "
+             << format(id.pair[1] - tw[1]) << " in " << box.names[1] << "; the twin pair lies "
+             << (inside ? "inside" : "OUTSIDE") << " the valley's range.\n\n";
+        }
+      md << "## Identified pair\n\n";
+      if (cfg.experiments.size() >= 2)
+        md << "**" << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
+           << format(id.pair[1]) << "** (targets " << (id.targets_met ? "met" : "NOT met")
+           << "; iso-lines cross at " << format(id.crossing_angle_deg) << " deg).\n\n";
+      else
+        md << "One experiment determines no pair; the best point of its iso-line is "
+           << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
+           << format(id.pair[1]) << ".\n\n";
+      md << "| target | value | tolerance | judged with (tolerance and surface error) | surface at "
+            "the pair | misfit / judged |\n|---|---|---|---|---|---|\n";
+      for (std::size_t k = 0; k < targets.size(); ++k)
+        md << "| " << targets[k].quantity << " | " << format(targets[k].value) << " | "
+           << format(targets[k].tolerance) << " | " << format(id.effective_tolerance[k]) << " | "
+           << format(surfaces[k](id.pair)) << " | " << format(id.misfit[k]) << " |\n";
+      if (!id.valley.empty())
+        md << "\nValley of pairs meeting every target (" << id.valley.size() << " of "
+           << 101 * 101 << " grid points): " << box.names[0] << " " << format(id.valley_range[0][0])
+           << " .. " << format(id.valley_range[0][1]) << ", " << box.names[1] << " "
+           << format(id.valley_range[1][0]) << " .. " << format(id.valley_range[1][1]) << ".\n";
+      for (std::size_t k = 0; k < id.single_valleys.size(); ++k)
+        md << "\n" << cfg.experiments[k].name << " alone: " << id.single_valleys[k].size()
+           << " grid points meet its target (the one-experiment valley).\n";
+      std::vector<std::string> warnings = id.warnings;
+      for (const Run &r : runs)
+        for (const std::string &w : r.warnings)
+          warnings.push_back(describe(r) + ": " + w);
+      if (!warnings.empty())
+        {
+          md << "\n## Warnings\n\n";
+          for (const std::string &w : warnings)
+            {
+              md << "- " << w << "\n";
+              log << "demfem calibrate: warning: " << w << "\n";
+            }
+        }
+      md << "\n## Response surfaces\n\n| experiment | degree | RMS residual | leave-one-out RMS | runs |\n|---|---|---|---|---|\n";
+      for (std::size_t k = 0; k < surfaces.size(); ++k)
+        md << "| " << cfg.experiments[k].name << " | " << surfaces[k].degree() << " | "
+           << format(surfaces[k].residual_rms()) << " | " << format(surfaces[k].loo_rms()) << " | "
+           << surfaces[k].n_samples() << " |\n";
+      md << "\n![identification](identification.png)\n";
+      for (std::size_t k = 0; k < surfaces.size(); ++k)
+        md << "\n![" << cfg.experiments[k].name << "](surface_" << k + 1 << ".png)\n";
+      md << "\n## Runs\n\n| experiment | " << box.names[0] << " | " << box.names[1]
+         << " | measured | +- | status | folder |\n|---|---|---|---|---|---|---|\n";
+      for (const Run &r : runs)
+        md << "| " << cfg.experiments[r.experiment].name << " | " << format(r.p[0]) << " | "
+           << format(r.p[1]) << " | " << (r.state == Run::State::done ? format(r.value) : "-")
+           << " | " << (r.state == Run::State::done ? format(r.uncertainty) : "-") << " | "
+           << (r.state == Run::State::done ? std::string(r.job.cached ? "cached" : "run") + (r.twin ? " (twin pair: the target)" : "")
+                                           : "failed: " + r.failure)
+           << " | `" << r.job.directory.filename().string() << "` |\n";
+      write_file_atomically(dir / "report.md", md.str());
+      write_plots(fs::absolute(dir), cfg, surfaces, targets, runs, id, log);
+      log << "demfem calibrate: " << (cfg.experiments.size() >= 2 ? "identified " : "best point ")
+          << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
+          << format(id.pair[1]) << "; report: " << (dir / "report.md").string() << "\n";
+    }
+
+    /// What coarse graining makes of one experiment's scene at one factor.
+    struct ScaleInfo
+    {
+      /// S_n = D / r_max of eq. (4), the built scene's (scene_builder): D the scene's
+      /// characteristic length, r_max its largest radius at the factor; 0: the scene names no
+      /// characteristic length, S_n is undefined.
+      double scale_number = 0.0;
+      std::vector<std::string> warnings; ///< the builder's (S_n below 10)
+    };
+
+    /// Builds `scene` (its Scale factor replaced by `factor`) as a run would: its scale number,
+    /// and a scene that cannot be built at this factor (a fill the region cannot hold) is
+    /// refused before any run starts, the factor named.
+    ScaleInfo scale_info(const Scene &scene, const fs::path &scene_file, const fs::path &config,
+                         const double factor)
+    {
+      ScaleInfo info;
+      try
+        {
+          const BuiltScene built = build_scene(scene, scene_file);
+          info.scale_number = built.scale_number;
+          for (const std::string &w : built.warnings)
+            if (w.find("scale number") != std::string::npos)
+              info.warnings.push_back(w);
+        }
+      catch (const InputError &e)
+        {
+          throw InputError(e.file(), e.line(), e.parameter(), e.value(),
+                           e.problem() + " (at Coarse graining/Scale factor = " + format(factor) +
+                             " of Calibration/Scale factors in " + config.string() + ")",
+                           e.valid_range());
+        }
+      return info;
+    }
+
+    /// The folder of one scale factor's report, in the output directory.
+    std::string factor_folder(const double factor)
+    {
+      return "scale_" + format(factor);
+    }
+
+    /// The coarse-graining comparison (report.md in the output directory, with
+    /// coarse_graining.png): per scale factor the scale number and particle count of each
+    /// experiment, the identified pair and its shift from the first factor's pair, in the
+    /// parameters' units and relative to the first factor's valley, and whether it lies in that
+    /// valley (a warning when not). Returns the warnings.
+    std::vector<std::string>
+    write_coarse_graining(const fs::path &config_file, const Config &cfg, const std::size_t n_points,
+                          const calibration::ParameterBox &box, const std::vector<Run> &runs,
+                          const std::vector<Fit> &fits,
+                          const std::vector<std::vector<ScaleInfo>> &scale, std::ostream &log)
+    {
+      const std::vector<double> &factor = cfg.scale_factors;
+      const std::size_t n_e = cfg.experiments.size();
+      const std::string &x = box.names[0], &y = box.names[1];
+      std::string list;
+      for (const double f : factor)
+        list += (list.empty() ? "" : ", ") + format(f);
+      const std::string first = format(factor[0]);
+      const bool reference = fits[0].failure.empty();
+      std::vector<std::string> warnings;
+
+      std::ostringstream md;
+      md << "# Calibration report: coarse graining\n\nConfiguration: `" << config_file.string()
+         << "`; the same calibration (design " << (cfg.latin_hypercube ? "latin hypercube" : "grid")
+         << ", " << n_points << " points per experiment over " << x << " in ["
+         << format(box.lower[0]) << ", " << format(box.upper[0]) << "] and " << y << " in ["
+         << format(box.lower[1]) << ", " << format(box.upper[1])
+         << "]) at Coarse graining/Scale factor = " << list
+         << " in every experiment's scene: the radii of its particles scaled by the factor, "
+            "everything else as the scene has it. Each factor's own report (surfaces, runs, "
+            "warnings) is in its folder.\n\n";
+      if (cfg.twin)
+        md << "**Twin experiment**: the targets are this library's own measurements at " << x
+           << " = " << format((*cfg.twin)[0]) << ", " << y << " = " << format((*cfg.twin)[1])
+           << " at the first scale factor, " << first
+           << " (the \"real\" material); every factor is calibrated against them.\n\n";
+      md << "## Coarse graining\n\n| scale factor |";
+      for (const ExperimentSpec &e : cfg.experiments)
+        md << " S_n " << e.name << " |";
+      for (const ExperimentSpec &e : cfg.experiments)
+        md << " particles " << e.name << " |";
+      md << " " << x << " | " << y << " | targets met | shift " << x << " | shift " << y
+         << " | shift " << x << " / valley extent | shift " << y
+         << " / valley extent | in the valley of factor " << first << " | report |\n|---|";
+      for (std::size_t k = 0; k < 2 * n_e + 9; ++k)
+        md << "---|";
+      md << "\n";
+      std::vector<std::optional<calibration::PairShift>> shifts(factor.size());
+      std::vector<std::vector<std::array<std::size_t, 2>>> particles(
+        factor.size(), std::vector<std::array<std::size_t, 2>>(n_e, {0, 0}));
+      for (const Run &r : runs)
+        if (r.state == Run::State::done)
+          {
+            std::array<std::size_t, 2> &n = particles[r.factor][r.experiment];
+            n = n[1] == 0 ? std::array<std::size_t, 2>{r.n_particles, r.n_particles}
+                          : std::array<std::size_t, 2>{std::min(n[0], r.n_particles),
+                                                       std::max(n[1], r.n_particles)};
+          }
+      for (std::size_t q = 0; q < factor.size(); ++q)
+        {
+          const Fit &f = fits[q];
+          md << "| " << format(factor[q]) << " |";
+          for (std::size_t k = 0; k < n_e; ++k)
+            md << " " << (scale[q][k].scale_number > 0 ? format(scale[q][k].scale_number) : "undefined")
+               << " |";
+          for (std::size_t k = 0; k < n_e; ++k)
+            {
+              const auto &n = particles[q][k];
+              md << " "
+                 << (n[1] == 0 ? std::string("-")
+                               : n[0] == n[1] ? std::to_string(n[0])
+                                              : std::to_string(n[0]) + " .. " + std::to_string(n[1]))
+                 << " |";
+            }
+          if (!f.failure.empty())
+            {
+              md << " none | none | - | - | - | - | - | - | " << "- |\n";
+              continue;
+            }
+          md << " " << format(f.id.pair[0]) << " | " << format(f.id.pair[1]) << " | "
+             << (f.id.targets_met ? "yes" : "NO") << " |";
+          if (reference)
+            {
+              shifts[q] = calibration::pair_shift(fits[0].surfaces, fits[0].targets, fits[0].id,
+                                                  f.id.pair);
+              const calibration::PairShift &s = *shifts[q];
+              auto rel = [](const double v) { return std::isnan(v) ? std::string("-") : format(v); };
+              md << " " << format(s.shift[0]) << " | " << format(s.shift[1]) << " | "
+                 << rel(s.relative[0]) << " | " << rel(s.relative[1]) << " | "
+                 << (s.inside_valley ? "yes" : "NO") << " |";
+            }
+          else
+            md << " - | - | - | - | - |";
+          md << " [" << factor_folder(factor[q]) << "](" << factor_folder(factor[q])
+             << "/report.md) |\n";
+        }
+      md << "\nS_n = D/r (eq. 4): D the scene's characteristic length (Coarse graining/Length "
+            "name and Length), r its largest particle radius at the factor; the paper asks for "
+            "S_n >= 10. Particles: in the last snapshot of the factor's runs (least .. most).\n";
+      for (std::size_t k = 0; k < n_e; ++k)
+        if (scale[0][k].scale_number == 0.0)
+          md << "\nS_n of " << cfg.experiments[k].name
+             << " is undefined: its scene names no characteristic length D (set Coarse "
+                "graining/Length name and Length in "
+             << cfg.experiments[k].scene.filename().string() << ").\n";
+
+      // how far the pair moved
+      md << "\n";
+      for (std::size_t q = 0; q < factor.size(); ++q)
+        {
+          const std::string f = format(factor[q]);
+          if (!fits[q].failure.empty())
+            {
+              md << "At scale factor " << f << " no pair was identified: " << fits[q].failure
+                 << ".\n\n";
+              warnings.push_back("at scale factor " + f + " no pair: " + fits[q].failure);
+              continue;
+            }
+          if (q == 0 || !shifts[q])
+            continue;
+          const calibration::PairShift &s = *shifts[q];
+          const calibration::Identification &ref = fits[0].id;
+          md << "From scale factor " << first << " to " << f << " the identified pair moved by "
+             << x << " " << format(s.shift[0]) << " and " << y << " " << format(s.shift[1]);
+          if (ref.valley.empty())
+            md << " (the valley of scale factor " << first
+               << " is empty: no target met there, no extent to compare with)";
+          else
+            md << ", " << (std::isnan(s.relative[0]) ? std::string("-") : format(s.relative[0]))
+               << " and " << (std::isnan(s.relative[1]) ? std::string("-") : format(s.relative[1]))
+               << " of the extent of the valley of scale factor " << first << " (" << x << " "
+               << format(ref.valley_range[0][0]) << " .. " << format(ref.valley_range[0][1])
+               << ", " << y << " " << format(ref.valley_range[1][0]) << " .. "
+               << format(ref.valley_range[1][1]) << ")";
+          md << "; it lies " << (s.inside_valley ? "inside" : "OUTSIDE")
+             << " that valley (judged by its own criterion: every target met on the surfaces of "
+                "scale factor "
+             << first << " within the tolerance they were judged with).\n\n";
+          if (!s.inside_valley)
+            warnings.push_back(
+              "at scale factor " + f + " the identified pair (" + x + " = " +
+              format(fits[q].id.pair[0]) + ", " + y + " = " + format(fits[q].id.pair[1]) +
+              ") lies outside the valley of scale factor " + first +
+              ": coarse graining changed the calibrated parameters (the paper: unless the scaling "
+              "laws hold, the parameters found at one scale do not carry over to another; "
+              "calibrate at the scale factor the model will run with)");
+        }
+      md << "![coarse graining](coarse_graining.png)\n";
+
+      for (std::size_t q = 0; q < factor.size(); ++q)
+        for (std::size_t k = 0; k < n_e; ++k)
+          for (const std::string &w : scale[q][k].warnings)
+            warnings.push_back(cfg.experiments[k].name + " at scale factor " + format(factor[q]) +
+                               ": " + w);
+      // a fill by count keeps the count: the coarse-grained bulk is larger, not the same
+      for (std::size_t k = 0; k < n_e; ++k)
+        {
+          bool same = factor.size() >= 2;
+          for (std::size_t q = 0; q < factor.size() && same; ++q)
+            same = particles[q][k][1] > 0 && particles[q][k][0] == particles[q][k][1] &&
+                   particles[q][k][0] == particles[0][k][0];
+          if (same)
+            warnings.push_back(
+              cfg.experiments[k].name + ": " + std::to_string(particles[0][k][0]) +
+              " particles at every scale factor: its scene inserts a fixed count, so a larger "
+              "factor makes a larger bulk, not the same bulk of fewer particles (fill by solid "
+              "fraction or pour by mass to compare the same material)");
+        }
+      if (!warnings.empty())
+        {
+          md << "\n## Warnings\n\n";
+          for (const std::string &w : warnings)
+            {
+              md << "- " << w << "\n";
+              log << "demfem calibrate: warning: " << w << "\n";
+            }
+        }
+      fs::create_directories(cfg.output);
+      write_file_atomically(cfg.output / "report.md", md.str());
+
+      // the iso-lines of every factor over the first factor's valley
+      const fs::path dir = fs::absolute(cfg.output);
+      std::ofstream gp(dir / "coarse_graining.gp");
+      gp << "set terminal pngcairo size 1000,700\nset xlabel '" << x << "'\nset ylabel '" << y
+         << "'\nset xrange [" << box.lower[0] << ":" << box.upper[0] << "]\nset yrange ["
+         << box.lower[1] << ":" << box.upper[1] << "]\nset key outside\nset output "
+            "'coarse_graining.png'\nset title 'target iso-lines per scale factor (colour) and "
+            "experiment (dash); gray: the valley of factor "
+         << first << "'\nplot ";
+      const char *colours[] = {"'#000000'", "'#d62728'", "'#1f77b4'", "'#2ca02c'",
+                               "'#9467bd'", "'#ff7f0e'", "'#8c564b'", "'#e377c2'"};
+      std::string sep;
+      if (reference && !fits[0].id.valley.empty())
+        {
+          gp << "'" << factor_folder(factor[0]) << "/valley.dat' with points pt 7 ps 0.3 lc "
+             << "'gray' title 'valley, factor " << first << "'";
+          sep = ", ";
+        }
+      for (std::size_t q = 0; q < factor.size(); ++q)
+        if (fits[q].failure.empty())
+          {
+            const std::string folder = factor_folder(factor[q]);
+            const char *c = colours[q % 8];
+            for (std::size_t k = 0; k < n_e; ++k)
+              {
+                gp << sep << "'" << folder << "/surface_" << k + 1 << "_iso1.dat' with lines lw 2 "
+                   << "dt " << k + 1 << " lc rgb " << c << " title '" << cfg.experiments[k].name
+                   << ", factor " << format(factor[q]) << "'";
+                sep = ", ";
+              }
+            gp << sep << "'" << folder << "/pair.dat' with points pt 9 ps 2.5 lc rgb " << c
+               << " title 'pair, factor " << format(factor[q]) << "'";
+          }
+      gp << "\n";
+      gp.close();
+      const std::string cmd =
+        "cd '" + dir.string() + "' && gnuplot coarse_graining.gp > coarse_graining.log 2>&1";
+      if (sep.empty() || std::system(cmd.c_str()) != 0)
+        log << "demfem calibrate: warning: gnuplot did not make coarse_graining.png (see "
+            << (dir / "coarse_graining.log").string() << ")\n";
+
+      log << "demfem calibrate: coarse graining at scale factors " << list;
+      for (std::size_t q = 1; q < factor.size(); ++q)
+        if (shifts[q])
+          log << "; at " << format(factor[q]) << " the pair moved by " << x << " "
+              << format(shifts[q]->shift[0]) << ", " << y << " " << format(shifts[q]->shift[1])
+              << " (" << (shifts[q]->inside_valley ? "inside" : "OUTSIDE") << " the valley of "
+              << first << ")";
+      log << "; report: " << (cfg.output / "report.md").string() << "\n";
+      return warnings;
+    }
   } // namespace
 
   int calibrate(const fs::path &config_file, const fs::path &exe, std::ostream &log)
   {
     const Config cfg = read_config(config_file);
     const std::vector<calibration::Point> points = design_points(cfg);
+    // the coarse-graining comparison: the whole calibration once per factor
+    const bool coarse = !cfg.scale_factors.empty();
+    const std::size_t n_factors = coarse ? cfg.scale_factors.size() : 1;
 
     // every run's scene, checked before anything starts
     std::vector<Scene> scenes;
+    std::vector<std::vector<ScaleInfo>> scale(n_factors,
+                                              std::vector<ScaleInfo>(cfg.experiments.size()));
     std::vector<Run> runs;
-    auto describe = [&](const Run &r) {
+    auto at_factor = [&](const std::size_t q) {
+      return coarse ? " at scale factor " + format(cfg.scale_factors[q]) : std::string();
+    };
+    const std::function<std::string(const Run &)> describe = [&](const Run &r) {
       return cfg.experiments[r.experiment].name + " " + cfg.parameters[0].entry.substr(8) +
              " = " + format(r.p[0]) + ", " + cfg.parameters[1].entry.substr(8) + " = " +
-             format(r.p[1]);
+             format(r.p[1]) + at_factor(r.factor);
     };
     for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
       {
@@ -430,21 +890,33 @@ namespace app
         Scene base = read_scene_file(e.scene);
         runs::absolutize_files(base, e.scene);
         scenes.push_back(base);
-        std::vector<calibration::Point> at = points;
-        if (cfg.twin)
-          at.push_back(*cfg.twin);
-        for (std::size_t q = 0; q < at.size(); ++q)
+        for (std::size_t q = 0; q < n_factors; ++q)
           {
-            Run run;
-            run.experiment = k;
-            run.p = at[q];
-            run.twin = cfg.twin && q + 1 == at.size();
-            Scene s = base;
-            for (unsigned int d = 0; d < 2; ++d)
-              s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) =
-                run.p[d];
-            run.job = runs::make_job(s, cfg.output / "runs", e.name, describe(run));
-            runs.push_back(run);
+            Scene scaled = base;
+            if (coarse)
+              {
+                scaled.coarse_graining.scale_factor = cfg.scale_factors[q];
+                scale[q][k] = scale_info(scaled, e.scene, config_file, cfg.scale_factors[q]);
+              }
+            // the twin pair's runs are the first factor's: the targets of every factor
+            std::vector<calibration::Point> at = points;
+            const bool with_twin = cfg.twin && q == 0;
+            if (with_twin)
+              at.push_back(*cfg.twin);
+            for (std::size_t i = 0; i < at.size(); ++i)
+              {
+                Run run;
+                run.experiment = k;
+                run.factor = q;
+                run.p = at[i];
+                run.twin = with_twin && i + 1 == at.size();
+                Scene s = scaled;
+                for (unsigned int d = 0; d < 2; ++d)
+                  s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) =
+                    run.p[d];
+                run.job = runs::make_job(s, cfg.output / "runs", e.name, describe(run));
+                runs.push_back(run);
+              }
           }
       }
 
@@ -454,7 +926,9 @@ namespace app
       jobs.push_back(r.job);
     const std::size_t cached = std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
     log << "demfem calibrate: " << runs.size() << " runs (" << cfg.experiments.size()
-        << " experiment(s) x " << points.size() << " points" << (cfg.twin ? " + the twin pair" : "")
+        << " experiment(s) x " << points.size() << " points"
+        << (coarse ? " x " + std::to_string(n_factors) + " scale factors" : std::string())
+        << (cfg.twin ? (coarse ? " + the twin pair at the first" : " + the twin pair") : "")
         << "), " << cached << " cached, " << runs.size() - cached << " to run, " << cfg.jobs
         << " at once\n";
     if (runs::run_jobs(jobs, exe, cfg.jobs, "calibrate", log) == 130)
@@ -486,7 +960,7 @@ namespace app
             log << "demfem calibrate: warning: " << describe(r) << ": " << r.failure << "\n";
           }
 
-    // surfaces and identification
+    // surfaces and identification, per factor
     calibration::ParameterBox box;
     for (unsigned int d = 0; d < 2; ++d)
       {
@@ -494,121 +968,41 @@ namespace app
         box.upper[d] = cfg.parameters[d].upper;
         box.names[d] = cfg.parameters[d].entry.substr(8);
       }
-    std::vector<calibration::ResponseSurface> surfaces;
-    std::vector<calibration::Target> targets;
-    for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
-      {
-        const ExperimentSpec &e = cfg.experiments[k];
-        std::vector<calibration::Sample> samples;
-        double target = e.target;
-        for (const Run &r : runs)
-          if (r.experiment == k && r.state == Run::State::done)
-            {
-              if (r.twin)
-                target = r.value;
-              else
-                samples.push_back({r.p, r.value, r.uncertainty});
-            }
-        if (cfg.twin && std::none_of(runs.begin(), runs.end(), [&](const Run &r) {
-              return r.experiment == k && r.twin && r.state == Run::State::done;
-            }))
-          {
-            log << "demfem calibrate: " << e.name << ": the run at the twin pair failed: no target\n";
-            return 1;
-          }
-        if (samples.size() < 5)
-          {
-            log << "demfem calibrate: " << e.name << ": only " << samples.size()
-                << " successful runs, at least 5 are needed for a response surface; see the "
-                   "failures above\n";
-            return 1;
-          }
-        const std::string quantity = e.measure == MeasureKind::pile_angle ? "pile angle [deg]"
-                                                                          : "drum angle [deg]";
-        surfaces.emplace_back(samples, box, cfg.max_degree, e.name + ": " + quantity);
-        targets.push_back({e.name + ": " + quantity, target, e.tolerance});
-      }
-    const calibration::Identification id = calibration::identify(surfaces, targets);
+    std::vector<Fit> fits;
+    for (std::size_t q = 0; q < n_factors; ++q)
+      fits.push_back(fit(cfg, box, runs, q, at_factor(q), log));
 
-    // the report
-    fs::create_directories(cfg.output);
-    std::ostringstream md;
-    md << "# Calibration report\n\nConfiguration: `" << config_file.string() << "`; design "
-       << (cfg.latin_hypercube ? "latin hypercube" : "grid") << ", " << points.size()
-       << " points per experiment over " << box.names[0] << " in [" << format(box.lower[0])
-       << ", " << format(box.upper[0]) << "] and " << box.names[1] << " in ["
-       << format(box.lower[1]) << ", " << format(box.upper[1]) << "].\n\n";
-    if (cfg.twin)
+    // the report(s)
+    if (!coarse)
       {
-        const calibration::Point &tw = *cfg.twin;
-        bool inside = !id.valley.empty();
-        for (unsigned int d = 0; d < 2 && inside; ++d)
-          inside = tw[d] >= id.valley_range[d][0] && tw[d] <= id.valley_range[d][1];
-        md << "**Twin experiment**: the targets are this library's own measurements at "
-           << box.names[0] << " = " << format(tw[0]) << ", " << box.names[1] << " = "
-           << format(tw[1]) << ". The identified pair differs from it by "
-           << format(id.pair[0] - tw[0]) << " in " << box.names[0] << " and "
-           << format(id.pair[1] - tw[1]) << " in " << box.names[1] << "; the twin pair lies "
-           << (inside ? "inside" : "OUTSIDE") << " the valley's range.\n\n";
+        if (!fits[0].failure.empty())
+          return 1;
+        write_report(cfg.output, config_file, cfg, points.size(), box, runs, fits[0], "",
+                     describe, log);
+        return 0;
       }
-    md << "## Identified pair\n\n";
-    if (cfg.experiments.size() >= 2)
-      md << "**" << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
-         << format(id.pair[1]) << "** (targets " << (id.targets_met ? "met" : "NOT met")
-         << "; iso-lines cross at " << format(id.crossing_angle_deg) << " deg).\n\n";
-    else
-      md << "One experiment determines no pair; the best point of its iso-line is "
-         << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
-         << format(id.pair[1]) << ".\n\n";
-    md << "| target | value | tolerance | judged with (tolerance and surface error) | surface at "
-          "the pair | misfit / judged |\n|---|---|---|---|---|---|\n";
-    for (std::size_t k = 0; k < targets.size(); ++k)
-      md << "| " << targets[k].quantity << " | " << format(targets[k].value) << " | "
-         << format(targets[k].tolerance) << " | " << format(id.effective_tolerance[k]) << " | "
-         << format(surfaces[k](id.pair)) << " | " << format(id.misfit[k]) << " |\n";
-    if (!id.valley.empty())
-      md << "\nValley of pairs meeting every target (" << id.valley.size() << " of "
-         << 101 * 101 << " grid points): " << box.names[0] << " " << format(id.valley_range[0][0])
-         << " .. " << format(id.valley_range[0][1]) << ", " << box.names[1] << " "
-         << format(id.valley_range[1][0]) << " .. " << format(id.valley_range[1][1]) << ".\n";
-    for (std::size_t k = 0; k < id.single_valleys.size(); ++k)
-      md << "\n" << cfg.experiments[k].name << " alone: " << id.single_valleys[k].size()
-         << " grid points meet its target (the one-experiment valley).\n";
-    std::vector<std::string> warnings = id.warnings;
-    for (const Run &r : runs)
-      for (const std::string &w : r.warnings)
-        warnings.push_back(describe(r) + ": " + w);
-    if (!warnings.empty())
+    bool all = true;
+    for (std::size_t q = 0; q < n_factors; ++q)
       {
-        md << "\n## Warnings\n\n";
-        for (const std::string &w : warnings)
+        if (!fits[q].failure.empty())
           {
-            md << "- " << w << "\n";
-            log << "demfem calibrate: warning: " << w << "\n";
+            all = false;
+            continue;
           }
+        std::vector<Run> own;
+        std::copy_if(runs.begin(), runs.end(), std::back_inserter(own),
+                     [q](const Run &r) { return r.factor == q; });
+        std::string note = "Coarse graining/Scale factor = " + format(cfg.scale_factors[q]) +
+                           " in every experiment's scene: factor " + std::to_string(q + 1) +
+                           " of " + std::to_string(n_factors) +
+                           " of the coarse-graining comparison in [../report.md](../report.md).";
+        if (cfg.twin && q > 0)
+          note += " The targets are the measurements at the twin pair at the first scale factor, " +
+                  format(cfg.scale_factors[0]) + " (its runs are in its report).";
+        write_report(cfg.output / factor_folder(cfg.scale_factors[q]), config_file, cfg,
+                     points.size(), box, own, fits[q], note, describe, log);
       }
-    md << "\n## Response surfaces\n\n| experiment | degree | RMS residual | leave-one-out RMS | runs |\n|---|---|---|---|---|\n";
-    for (std::size_t k = 0; k < surfaces.size(); ++k)
-      md << "| " << cfg.experiments[k].name << " | " << surfaces[k].degree() << " | "
-         << format(surfaces[k].residual_rms()) << " | " << format(surfaces[k].loo_rms()) << " | "
-         << surfaces[k].n_samples() << " |\n";
-    md << "\n![identification](identification.png)\n";
-    for (std::size_t k = 0; k < surfaces.size(); ++k)
-      md << "\n![" << cfg.experiments[k].name << "](surface_" << k + 1 << ".png)\n";
-    md << "\n## Runs\n\n| experiment | " << box.names[0] << " | " << box.names[1]
-       << " | measured | +- | status | folder |\n|---|---|---|---|---|---|---|\n";
-    for (const Run &r : runs)
-      md << "| " << cfg.experiments[r.experiment].name << " | " << format(r.p[0]) << " | "
-         << format(r.p[1]) << " | " << (r.state == Run::State::done ? format(r.value) : "-")
-         << " | " << (r.state == Run::State::done ? format(r.uncertainty) : "-") << " | "
-         << (r.state == Run::State::done ? std::string(r.job.cached ? "cached" : "run") + (r.twin ? " (twin pair: the target)" : "")
-                                         : "failed: " + r.failure)
-         << " | `" << r.job.directory.filename().string() << "` |\n";
-    write_file_atomically(cfg.output / "report.md", md.str());
-    write_plots(fs::absolute(cfg.output), cfg, surfaces, targets, runs, id, log);
-    log << "demfem calibrate: " << (cfg.experiments.size() >= 2 ? "identified " : "best point ")
-        << box.names[0] << " = " << format(id.pair[0]) << ", " << box.names[1] << " = "
-        << format(id.pair[1]) << "; report: " << (cfg.output / "report.md").string() << "\n";
-    return 0;
+    write_coarse_graining(config_file, cfg, points.size(), box, runs, fits, scale, log);
+    return all ? 0 : 1;
   }
 } // namespace app
