@@ -5,14 +5,19 @@
 #include "common/run_demfem.h"
 #include "common/unique_dir.h"
 
+#include <app/output.h>
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <sys/wait.h>
 
@@ -217,6 +222,240 @@ TEST(Calibrate, BadConfigurationsNameFileLineAndRange)
   std::string err;
   EXPECT_EQ(calibrate(dir, "sweep.prm", err), 1);
   EXPECT_NE(err.find("missing.prm: no such file"), std::string::npos) << err;
+}
+
+// Calibration/Scale factors: a non-positive, non-finite or repeated factor is refused with the
+// file, line, entry and range; a scene that cannot be built at a factor (a fill by count whose
+// larger spheres the region cannot hold) is refused before any run, the factor named.
+TEST(Calibrate, BadScaleFactorsNameFileLineAndRange)
+{
+  const demfem_test::UniqueDir dir;
+  write(dir / "column.prm", column_scene);
+  const std::string range = "valid: positive finite factors, each once";
+  const std::pair<std::string, std::string> cases[] = {
+    {"1, 0", "sweep.prm:6: Calibration/Scale factors = 1, 0: factor 0 is not positive; " + range},
+    {"-2", "sweep.prm:6: Calibration/Scale factors = -2: factor -2 is not positive; " + range},
+    {"1, inf", "sweep.prm:6: Calibration/Scale factors = 1, inf: not a list of finite numbers; " + range},
+    {"1, nan", "sweep.prm:6: Calibration/Scale factors = 1, nan: not a list of finite numbers; " + range},
+    {"2, 1, 2.0", "sweep.prm:6: Calibration/Scale factors = 2, 1, 2.0: factor 2 is repeated; " + range},
+    {"1, x", "sweep.prm:6: Calibration/Scale factors = 1, x: not a list of finite numbers; " + range}};
+  for (const auto &[value, expected] : cases)
+    {
+      write(dir / "sweep.prm", config("  set Scale factors = " + value + "\n"));
+      std::string err;
+      EXPECT_EQ(calibrate(dir, "sweep.prm", err), 1) << value;
+      EXPECT_NE(err.find(expected), std::string::npos) << err;
+      EXPECT_FALSE(fs::exists(dir / "out")) << "nothing runs on a bad configuration";
+    }
+  // 200 spheres of 4-5 mm (factor 2) do not fit the fill cylinder: refused, naming the factor
+  write(dir / "sweep.prm", config("  set Scale factors = 1, 2\n"));
+  std::string err;
+  EXPECT_EQ(calibrate(dir, "sweep.prm", err), 1);
+  EXPECT_NE(err.find("Insertion 1/Count = 200: the random fill stopped"), std::string::npos) << err;
+  EXPECT_NE(err.find("(at Coarse graining/Scale factor = 2 of Calibration/Scale factors in sweep.prm)"),
+            std::string::npos)
+    << err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs"));
+}
+
+namespace
+{
+  /// The cells of a markdown table row "| a | b |" ({} when `line` is not a row).
+  std::vector<std::string> cells(const std::string &line)
+  {
+    std::vector<std::string> out;
+    if (line.rfind("| ", 0) != 0)
+      return out;
+    std::istringstream in(line.substr(1));
+    for (std::string c; std::getline(in, c, '|');)
+      {
+        const std::size_t a = c.find_first_not_of(' '), b = c.find_last_not_of(' ');
+        out.push_back(a == std::string::npos ? "" : c.substr(a, b - a + 1));
+      }
+    return out;
+  }
+
+  /// The row of `text`'s table whose first cell is `first` ({} when none).
+  std::vector<std::string> row(const std::string &text, const std::string &first)
+  {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+      if (const std::vector<std::string> c = cells(line); !c.empty() && c[0] == first)
+        return c;
+    return {};
+  }
+} // namespace
+
+// The same twin calibration at scale factors 1 and 1.5 of two collapsing columns (filled to a
+// solid fraction, so that the count falls as 1/f^3; the first names its diameter D = 3 cm):
+// each factor's runs are scenes of that factor with radii scaled by it, S_n = D / r_max =
+// 0.03 / (0.0025 f) is 12 and 8 (eq. 4), undefined for the second scene, both factors are
+// calibrated against the first factor's twin targets, and the coarse-graining table's shift is
+// the difference of the two factors' pairs, relative to the first factor's valley extent.
+TEST(Calibrate, TwoScaleFactorsShiftOfThePair)
+{
+  const demfem_test::UniqueDir dir;
+  std::string column = column_scene;
+  column.replace(column.find("  set Count           = 200\n"), 28,
+                 "  set Target          = solid_fraction\n  set Solid fraction  = 0.25\n");
+  std::string tall = column;
+  tall.replace(tall.find("set Random seed = 3"), 19, "set Random seed = 7");
+  tall.replace(tall.find("Cylinder radius = 0.015"), 23, "Cylinder radius = 0.013");
+  tall.replace(tall.find("Cylinder height = 0.05"), 22, "Cylinder height = 0.07");
+  column += "subsection Coarse graining\n  set Length name = column diameter\n  set Length = 0.03\nend\n";
+  write(dir / "column.prm", column);
+  write(dir / "tall.prm", tall);
+  write(dir / "cg.prm", R"(subsection Calibration
+  set Output directory = out
+  set Jobs = 2
+  set Grid points = 3
+  set Max degree = 1
+  set Twin pair = 0.6, 0.4
+  set Scale factors = 1, 1.5
+  subsection Parameter 1
+    set Entry = Contact/FRIC
+    set Lower = 0.3
+    set Upper = 0.9
+  end
+  subsection Parameter 2
+    set Entry = Contact/FRICR
+    set Lower = 0.2
+    set Upper = 0.6
+  end
+  subsection Experiment 1
+    set Name = column
+    set Scene = column.prm
+    set Measure = pile angle
+    set Bin width = 0.004
+    set Target = 0
+    set Tolerance = 2
+  end
+  subsection Experiment 2
+    set Name = tall
+    set Scene = tall.prm
+    set Measure = pile angle
+    set Bin width = 0.004
+    set Target = 0
+    set Tolerance = 2
+  end
+end
+)");
+  std::string err;
+  const int status = calibrate(dir, "cg.prm", err);
+  EXPECT_NE(err.find("38 runs (2 experiment(s) x 9 points x 2 scale factors + the twin pair at the "
+                     "first), 0 cached, 38 to run"),
+            std::string::npos)
+    << err;
+  const std::string report = slurp(dir / "out" / "report.md");
+  ASSERT_NE(report.find("\n## Coarse graining\n"), std::string::npos) << err << report;
+  const std::vector<std::string> header = row(report, "scale factor");
+  ASSERT_EQ(header.size(), 14u) << report;
+  EXPECT_EQ(header[5], "FRIC");
+  EXPECT_EQ(header[8], "shift FRIC");
+  EXPECT_EQ(header[10], "shift FRIC / valley extent");
+  const std::vector<std::string> one = row(report, "1"), other = row(report, "1.5");
+  ASSERT_EQ(one.size(), 14u) << report;
+  ASSERT_EQ(other.size(), 14u) << report;
+
+  // S_n = D / r_max with r_max = 2.5 mm x f; the second scene names no length
+  EXPECT_NEAR(std::stod(one[1]), 12.0, 1e-5);
+  EXPECT_NEAR(std::stod(other[1]), 8.0, 1e-5);
+  EXPECT_EQ(one[2], "undefined");
+  EXPECT_NE(report.find("S_n of tall is undefined: its scene names no characteristic length"),
+            std::string::npos);
+  EXPECT_NE(report.find("scale number S_n = D/r = 8 for column diameter"), std::string::npos)
+    << "the builder's warning below 10";
+  // a fill to a solid fraction: N ~ 1/f^3 (1.5^3 = 3.375), within the fill's last sphere
+  for (const int k : {3, 4})
+    {
+      const double n1 = std::stod(one[k]), n2 = std::stod(other[k]);
+      EXPECT_GT(n1, 150.0) << one[k];
+      EXPECT_NEAR(n1 / n2, 3.375, 0.2) << one[k] << " / " << other[k];
+    }
+
+  // each factor's runs: scenes of that factor, their spheres' radii 2 .. 2.5 mm times it
+  for (const auto &[factor, folder] : {std::pair{1.0, "scale_1"}, std::pair{1.5, "scale_1.5"}})
+    {
+      const std::string own = slurp(dir / "out" / folder / "report.md");
+      ASSERT_FALSE(own.empty()) << folder;
+      char setting[64];
+      std::snprintf(setting, sizeof setting, "  set Scale factor = %g\n", factor);
+      std::size_t n_runs = 0;
+      std::istringstream rows(own.substr(own.find("## Runs")));
+      for (std::string line; std::getline(rows, line);)
+        if (const std::vector<std::string> c = cells(line);
+            c.size() == 7 && c[6].size() > 2 && c[6].front() == '`' &&
+            c[5].rfind("failed: exit", 0) != 0)
+          {
+            const fs::path run = dir / "out" / "runs" / c[6].substr(1, c[6].size() - 2);
+            EXPECT_NE(slurp(run / "scene.prm").find(setting), std::string::npos) << run;
+            const auto snapshots = app::read_pvd(run / "particles.pvd");
+            const app::ParticleSnapshot s = app::read_particles_vtu(snapshots.back().second);
+            ASSERT_FALSE(s.radius.empty());
+            const auto [lo, hi] = std::minmax_element(s.radius.begin(), s.radius.end());
+            EXPECT_GE(*lo, 0.002 * factor * (1 - 1e-12)) << run;
+            EXPECT_LE(*hi, 0.0025 * factor * (1 + 1e-12)) << run;
+            ++n_runs;
+          }
+      // the first factor's table holds the twin runs too
+      EXPECT_EQ(n_runs, factor == 1.0 ? 20u : 18u) << own;
+      // the pair in the table is the factor's own report's
+      const std::string pair = "**FRIC = " + (factor == 1.0 ? one : other)[5] + ", FRICR = " +
+                               (factor == 1.0 ? one : other)[6] + "**";
+      EXPECT_NE(own.find(pair), std::string::npos) << pair << "\n" << own;
+    }
+  // both factors calibrated against the first factor's twin targets
+  const std::string r1 = slurp(dir / "out" / "scale_1" / "report.md");
+  const std::string r2 = slurp(dir / "out" / "scale_1.5" / "report.md");
+  for (const char *target : {"column: pile angle [deg]", "tall: pile angle [deg]"})
+    {
+      ASSERT_GE(row(r1, target).size(), 2u) << r1;
+      EXPECT_EQ(row(r1, target)[1], row(r2, target).at(1)) << target;
+    }
+
+  // the shift: the two pairs' difference, over the first factor's valley extent
+  const double d0 = std::stod(other[5]) - std::stod(one[5]);
+  const double d1 = std::stod(other[6]) - std::stod(one[6]);
+  EXPECT_NEAR(std::stod(other[8]), d0, 2e-6 * (1 + std::abs(d0)));
+  EXPECT_NEAR(std::stod(other[9]), d1, 2e-6 * (1 + std::abs(d1)));
+  EXPECT_EQ(one[8], "0");
+  EXPECT_EQ(one[9], "0");
+  EXPECT_EQ(one[12], "yes") << "the first pair lies in its own valley";
+  double v[4] = {};
+  const std::size_t at = r1.find("Valley of pairs meeting every target");
+  ASSERT_NE(at, std::string::npos) << r1;
+  const std::string valley = r1.substr(r1.find("): FRIC ", at) + 8);
+  ASSERT_EQ(std::sscanf(valley.c_str(), "%lf .. %lf, FRICR %lf .. %lf", &v[0], &v[1], &v[2], &v[3]), 4)
+    << valley;
+  for (const int q : {0, 1})
+    {
+      const double extent = v[2 * q + 1] - v[2 * q];
+      if (extent > 0)
+        EXPECT_NEAR(std::stod(other[10 + q]), (q == 0 ? d0 : d1) / extent,
+                    1e-4 * (1 + std::abs((q == 0 ? d0 : d1) / extent)));
+      else
+        EXPECT_EQ(other[10 + q], "-");
+    }
+  // outside the first factor's valley: warned, with the paper's caveat; inside: no warning
+  const bool warned = report.find("lies outside the valley of scale factor 1: coarse graining "
+                                  "changed the calibrated parameters") != std::string::npos;
+  EXPECT_EQ(warned, other[12] == "NO") << report;
+  EXPECT_TRUE(other[12] == "NO" || other[12] == "yes") << other[12];
+  if (other[12] == "yes") // inside the valley: within its extent (give or take a grid cell)
+    for (const int q : {0, 1})
+      {
+        const double p = std::stod(other[5 + q]), cell = (q == 0 ? 0.6 : 0.4) / 100;
+        EXPECT_GE(p, v[2 * q] - cell);
+        EXPECT_LE(p, v[2 * q + 1] + cell);
+      }
+  EXPECT_TRUE(fs::exists(dir / "out" / "coarse_graining.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "scale_1.5" / "identification.png"));
+  EXPECT_EQ(status, 0) << err;
+
+  // again: every run cached, the same report
+  ASSERT_EQ(calibrate(dir, "cg.prm", err), 0) << err;
+  EXPECT_NE(err.find("38 cached, 0 to run"), std::string::npos) << err;
+  EXPECT_EQ(slurp(dir / "out" / "report.md"), report);
 }
 
 // `demfem sweep`: the DEM critical fraction of the column against a fine reference, the
