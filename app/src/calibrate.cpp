@@ -487,8 +487,8 @@ namespace app
                      "failures above\n";
               return out;
             }
-          const std::string quantity = e.measure == MeasureKind::pile_angle ? "pile angle [deg]"
-                                                                            : "drum angle [deg]";
+          const std::string quantity =
+              e.measure == MeasureKind::pile_angle ? "pile angle [deg]" : "drum angle [deg]";
           out.surfaces.emplace_back(samples, box, cfg.max_degree, e.name + ": " + quantity);
           out.targets.push_back({e.name + ": " + quantity, target, e.tolerance});
         }
@@ -545,12 +545,13 @@ namespace app
            << format(targets[k].tolerance) << " | " << format(id.effective_tolerance[k]) << " | "
            << format(surfaces[k](id.pair)) << " | " << format(id.misfit[k]) << " |\n";
       if (!id.valley.empty())
-        md << "\nValley of pairs meeting every target (" << id.valley.size() << " of "
-           << 101 * 101 << " grid points): " << box.names[0] << " " << format(id.valley_range[0][0])
-           << " .. " << format(id.valley_range[0][1]) << ", " << box.names[1] << " "
+        md << "\nValley of pairs meeting every target (" << id.valley.size() << " of " << 101 * 101
+           << " grid points): " << box.names[0] << " " << format(id.valley_range[0][0]) << " .. "
+           << format(id.valley_range[0][1]) << ", " << box.names[1] << " "
            << format(id.valley_range[1][0]) << " .. " << format(id.valley_range[1][1]) << ".\n";
       for (std::size_t k = 0; k < id.single_valleys.size(); ++k)
-        md << "\n" << cfg.experiments[k].name << " alone: " << id.single_valleys[k].size()
+        md << "\n"
+           << cfg.experiments[k].name << " alone: " << id.single_valleys[k].size()
            << " grid points meet its target (the one-experiment valley).\n";
       std::vector<std::string> warnings = id.warnings;
       for (const Run &r : runs)
@@ -565,7 +566,8 @@ namespace app
               log << "demfem calibrate: warning: " << w << "\n";
             }
         }
-      md << "\n## Response surfaces\n\n| experiment | degree | RMS residual | leave-one-out RMS | runs |\n|---|---|---|---|---|\n";
+      md << "\n## Response surfaces\n\n| experiment | degree | RMS residual | leave-one-out RMS | "
+            "runs |\n|---|---|---|---|---|\n";
       for (std::size_t k = 0; k < surfaces.size(); ++k)
         md << "| " << cfg.experiments[k].name << " | " << surfaces[k].degree() << " | "
            << format(surfaces[k].residual_rms()) << " | " << format(surfaces[k].loo_rms()) << " | "
@@ -579,7 +581,8 @@ namespace app
         md << "| " << cfg.experiments[r.experiment].name << " | " << format(r.p[0]) << " | "
            << format(r.p[1]) << " | " << (r.state == Run::State::done ? format(r.value) : "-")
            << " | " << (r.state == Run::State::done ? format(r.uncertainty) : "-") << " | "
-           << (r.state == Run::State::done ? std::string(r.job.cached ? "cached" : "run") + (r.twin ? " (twin pair: the target)" : "")
+           << (r.state == Run::State::done ? std::string(r.job.cached ? "cached" : "run") +
+                                                 (r.twin ? " (twin pair: the target)" : "")
                                            : "failed: " + r.failure)
            << " | `" << r.job.directory.filename().string() << "` |\n";
       write_file_atomically(dir / "report.md", md.str());
@@ -618,7 +621,7 @@ namespace app
         {
           throw InputError(e.file(), e.line(), e.parameter(), e.value(),
                            e.problem() + " (at Coarse graining/Scale factor = " + format(factor) +
-                             " of Calibration/Scale factors in " + config.string() + ")",
+                               " of Calibration/Scale factors in " + config.string() + ")",
                            e.valid_range());
         }
       return info;
@@ -636,9 +639,9 @@ namespace app
     /// parameters' units and relative to the first factor's valley, and whether it lies in that
     /// valley (a warning when not). Returns the warnings.
     std::vector<std::string>
-    write_coarse_graining(const fs::path &config_file, const Config &cfg, const std::size_t n_points,
-                          const calibration::ParameterBox &box, const std::vector<Run> &runs,
-                          const std::vector<Fit> &fits,
+    write_coarse_graining(const fs::path &config_file, const Config &cfg,
+                          const std::size_t n_points, const calibration::ParameterBox &box,
+                          const std::vector<Run> &runs, const std::vector<Fit> &fits,
                           const std::vector<std::vector<ScaleInfo>> &scale, std::ostream &log)
     {
       const std::vector<double> &factor = cfg.scale_factors;
@@ -679,7 +682,7 @@ namespace app
       md << "\n";
       std::vector<std::optional<calibration::PairShift>> shifts(factor.size());
       std::vector<std::vector<std::array<std::size_t, 2>>> particles(
-        factor.size(), std::vector<std::array<std::size_t, 2>>(n_e, {0, 0}));
+          factor.size(), std::vector<std::array<std::size_t, 2>>(n_e, {0, 0}));
       for (const Run &r : runs)
         if (r.state == Run::State::done)
           {
@@ -693,30 +696,33 @@ namespace app
           const Fit &f = fits[q];
           md << "| " << format(factor[q]) << " |";
           for (std::size_t k = 0; k < n_e; ++k)
-            md << " " << (scale[q][k].scale_number > 0 ? format(scale[q][k].scale_number) : "undefined")
+            md << " "
+               << (scale[q][k].scale_number > 0 ? format(scale[q][k].scale_number) : "undefined")
                << " |";
           for (std::size_t k = 0; k < n_e; ++k)
             {
               const auto &n = particles[q][k];
               md << " "
-                 << (n[1] == 0 ? std::string("-")
-                               : n[0] == n[1] ? std::to_string(n[0])
-                                              : std::to_string(n[0]) + " .. " + std::to_string(n[1]))
+                 << (n[1] == 0      ? std::string("-")
+                     : n[0] == n[1] ? std::to_string(n[0])
+                                    : std::to_string(n[0]) + " .. " + std::to_string(n[1]))
                  << " |";
             }
           if (!f.failure.empty())
             {
-              md << " none | none | - | - | - | - | - | - | " << "- |\n";
+              md << " none | none | - | - | - | - | - | - | - |\n";
               continue;
             }
           md << " " << format(f.id.pair[0]) << " | " << format(f.id.pair[1]) << " | "
              << (f.id.targets_met ? "yes" : "NO") << " |";
           if (reference)
             {
-              shifts[q] = calibration::pair_shift(fits[0].surfaces, fits[0].targets, fits[0].id,
-                                                  f.id.pair);
+              shifts[q] =
+                  calibration::pair_shift(fits[0].surfaces, fits[0].targets, fits[0].id, f.id.pair);
               const calibration::PairShift &s = *shifts[q];
-              auto rel = [](const double v) { return std::isnan(v) ? std::string("-") : format(v); };
+              auto rel = [](const double v) {
+                return std::isnan(v) ? std::string("-") : format(v);
+              };
               md << " " << format(s.shift[0]) << " | " << format(s.shift[1]) << " | "
                  << rel(s.relative[0]) << " | " << rel(s.relative[1]) << " | "
                  << (s.inside_valley ? "yes" : "NO") << " |";
@@ -748,6 +754,22 @@ namespace app
               warnings.push_back("at scale factor " + f + " no pair: " + fits[q].failure);
               continue;
             }
+          {
+            const calibration::Identification &id = fits[q].id;
+            std::string edge;
+            for (unsigned int d = 0; d < 2; ++d)
+              if (const double w = box.upper[d] - box.lower[d];
+                  id.pair[d] <= box.lower[d] + 1e-9 * w || id.pair[d] >= box.upper[d] - 1e-9 * w)
+                edge += (edge.empty() ? "" : " and ") + box.names[d];
+            if (!edge.empty())
+              md << "At scale factor " << f << " the pair lies on the box's edge in " << edge
+                 << ": the best pair may lie beyond the box.\n\n";
+            for (std::size_t k = 0; k < n_e; ++k)
+              if (calibration::iso_line(fits[q].surfaces[k], fits[q].targets[k].value, 200).empty())
+                md << "At scale factor " << f << " the surface of " << cfg.experiments[k].name
+                   << " does not reach its target " << format(fits[q].targets[k].value)
+                   << " anywhere in the box: no iso-line (the pair is the least misfit).\n\n";
+          }
           if (q == 0 || !shifts[q])
             continue;
           const calibration::PairShift &s = *shifts[q];
@@ -761,8 +783,8 @@ namespace app
             md << ", " << (std::isnan(s.relative[0]) ? std::string("-") : format(s.relative[0]))
                << " and " << (std::isnan(s.relative[1]) ? std::string("-") : format(s.relative[1]))
                << " of the extent of the valley of scale factor " << first << " (" << x << " "
-               << format(ref.valley_range[0][0]) << " .. " << format(ref.valley_range[0][1])
-               << ", " << y << " " << format(ref.valley_range[1][0]) << " .. "
+               << format(ref.valley_range[0][0]) << " .. " << format(ref.valley_range[0][1]) << ", "
+               << y << " " << format(ref.valley_range[1][0]) << " .. "
                << format(ref.valley_range[1][1]) << ")";
           md << "; it lies " << (s.inside_valley ? "inside" : "OUTSIDE")
              << " that valley (judged by its own criterion: every target met on the surfaces of "
@@ -770,12 +792,13 @@ namespace app
              << first << " within the tolerance they were judged with).\n\n";
           if (!s.inside_valley)
             warnings.push_back(
-              "at scale factor " + f + " the identified pair (" + x + " = " +
-              format(fits[q].id.pair[0]) + ", " + y + " = " + format(fits[q].id.pair[1]) +
-              ") lies outside the valley of scale factor " + first +
-              ": coarse graining changed the calibrated parameters (the paper: unless the scaling "
-              "laws hold, the parameters found at one scale do not carry over to another; "
-              "calibrate at the scale factor the model will run with)");
+                "at scale factor " + f + " the identified pair (" + x + " = " +
+                format(fits[q].id.pair[0]) + ", " + y + " = " + format(fits[q].id.pair[1]) +
+                ") lies outside the valley of scale factor " + first +
+                ": coarse graining changed the calibrated parameters (the paper: unless the "
+                "scaling "
+                "laws hold, the parameters found at one scale do not carry over to another; "
+                "calibrate at the scale factor the model will run with)");
         }
       md << "![coarse graining](coarse_graining.png)\n";
 
@@ -793,10 +816,10 @@ namespace app
                    particles[q][k][0] == particles[0][k][0];
           if (same)
             warnings.push_back(
-              cfg.experiments[k].name + ": " + std::to_string(particles[0][k][0]) +
-              " particles at every scale factor: its scene inserts a fixed count, so a larger "
-              "factor makes a larger bulk, not the same bulk of fewer particles (fill by solid "
-              "fraction or pour by mass to compare the same material)");
+                cfg.experiments[k].name + ": " + std::to_string(particles[0][k][0]) +
+                " particles at every scale factor: its scene inserts a fixed count, so a larger "
+                "factor makes a larger bulk, not the same bulk of fewer particles (fill by solid "
+                "fraction or pour by mass to compare the same material)");
         }
       if (!warnings.empty())
         {
@@ -815,9 +838,10 @@ namespace app
       std::ofstream gp(dir / "coarse_graining.gp");
       gp << "set terminal pngcairo size 1000,700\nset xlabel '" << x << "'\nset ylabel '" << y
          << "'\nset xrange [" << box.lower[0] << ":" << box.upper[0] << "]\nset yrange ["
-         << box.lower[1] << ":" << box.upper[1] << "]\nset key outside\nset output "
+         << box.lower[1] << ":" << box.upper[1]
+         << "]\nset key outside\nset output "
             "'coarse_graining.png'\nset title 'target iso-lines per scale factor (colour) and "
-            "experiment (dash); gray: the valley of factor "
+            "experiment (line, dots); gray: the valley of factor "
          << first << "'\nplot ";
       const char *colours[] = {"'#000000'", "'#d62728'", "'#1f77b4'", "'#2ca02c'",
                                "'#9467bd'", "'#ff7f0e'", "'#8c564b'", "'#e377c2'"};
@@ -835,9 +859,14 @@ namespace app
             const char *c = colours[q % 8];
             for (std::size_t k = 0; k < n_e; ++k)
               {
-                gp << sep << "'" << folder << "/surface_" << k + 1 << "_iso1.dat' with lines lw 2 "
-                   << "dt " << k + 1 << " lc rgb " << c << " title '" << cfg.experiments[k].name
-                   << ", factor " << format(factor[q]) << "'";
+                // the iso-line is a set of short segments: the first experiment's drawn as a
+                // line, the others' ends as dots (a dash pattern restarts on every segment)
+                const char *dots[] = {"7", "5", "9"};
+                gp << sep << "'" << folder << "/surface_" << k + 1 << "_iso1.dat' with "
+                   << (k == 0 ? std::string("lines lw 2")
+                              : "points pt " + std::string(dots[(k - 1) % 3]) + " ps 0.4")
+                   << " lc rgb " << c << " title '" << cfg.experiments[k].name << ", factor "
+                   << format(factor[q]) << "'";
                 sep = ", ";
               }
             gp << sep << "'" << folder << "/pair.dat' with points pt 9 ps 2.5 lc rgb " << c
@@ -846,7 +875,7 @@ namespace app
       gp << "\n";
       gp.close();
       const std::string cmd =
-        "cd '" + dir.string() + "' && gnuplot coarse_graining.gp > coarse_graining.log 2>&1";
+          "cd '" + dir.string() + "' && gnuplot coarse_graining.gp > coarse_graining.log 2>&1";
       if (sep.empty() || std::system(cmd.c_str()) != 0)
         log << "demfem calibrate: warning: gnuplot did not make coarse_graining.png (see "
             << (dir / "coarse_graining.log").string() << ")\n";
@@ -880,9 +909,9 @@ namespace app
       return coarse ? " at scale factor " + format(cfg.scale_factors[q]) : std::string();
     };
     const std::function<std::string(const Run &)> describe = [&](const Run &r) {
-      return cfg.experiments[r.experiment].name + " " + cfg.parameters[0].entry.substr(8) +
-             " = " + format(r.p[0]) + ", " + cfg.parameters[1].entry.substr(8) + " = " +
-             format(r.p[1]) + at_factor(r.factor);
+      return cfg.experiments[r.experiment].name + " " + cfg.parameters[0].entry.substr(8) + " = " +
+             format(r.p[0]) + ", " + cfg.parameters[1].entry.substr(8) + " = " + format(r.p[1]) +
+             at_factor(r.factor);
     };
     for (std::size_t k = 0; k < cfg.experiments.size(); ++k)
       {
@@ -913,7 +942,7 @@ namespace app
                 Scene s = scaled;
                 for (unsigned int d = 0; d < 2; ++d)
                   s.contact.control.particle.*(entry_rules().at(cfg.parameters[d].entry).field) =
-                    run.p[d];
+                      run.p[d];
                 run.job = runs::make_job(s, cfg.output / "runs", e.name, describe(run));
                 runs.push_back(run);
               }
@@ -924,7 +953,8 @@ namespace app
     std::vector<runs::Job> jobs;
     for (const Run &r : runs)
       jobs.push_back(r.job);
-    const std::size_t cached = std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
+    const std::size_t cached =
+        std::count_if(jobs.begin(), jobs.end(), [](const runs::Job &j) { return j.cached; });
     log << "demfem calibrate: " << runs.size() << " runs (" << cfg.experiments.size()
         << " experiment(s) x " << points.size() << " points"
         << (coarse ? " x " + std::to_string(n_factors) + " scale factors" : std::string())
@@ -977,8 +1007,8 @@ namespace app
       {
         if (!fits[0].failure.empty())
           return 1;
-        write_report(cfg.output, config_file, cfg, points.size(), box, runs, fits[0], "",
-                     describe, log);
+        write_report(cfg.output, config_file, cfg, points.size(), box, runs, fits[0], "", describe,
+                     log);
         return 0;
       }
     bool all = true;

@@ -256,7 +256,7 @@ namespace calibration
         reference.effective_tolerance.size() != targets.size())
       throw dem::InvalidParameter("pair shift: targets", double(targets.size()),
                                   "one target and one judged tolerance per surface (" +
-                                    std::to_string(surfaces.size()) + " surfaces), at least one");
+                                      std::to_string(surfaces.size()) + " surfaces), at least one");
     if (!std::isfinite(pair[0]) || !std::isfinite(pair[1]))
       throw dem::InvalidParameter("pair shift: pair", std::isfinite(pair[0]) ? pair[1] : pair[0],
                                   "a finite point");
@@ -266,13 +266,13 @@ namespace calibration
         s.shift[q] = pair[q] - reference.pair[q];
         const double extent = reference.valley_range[q][1] - reference.valley_range[q][0];
         s.relative[q] = !reference.valley.empty() && extent > 0.0
-                          ? s.shift[q] / extent
-                          : std::numeric_limits<double>::quiet_NaN();
+                            ? s.shift[q] / extent
+                            : std::numeric_limits<double>::quiet_NaN();
       }
     s.inside_valley = true;
     for (std::size_t k = 0; k < targets.size(); ++k)
       s.inside_valley = s.inside_valley && std::abs(surfaces[k](pair) - targets[k].value) <=
-                                             reference.effective_tolerance[k];
+                                               reference.effective_tolerance[k];
     return s;
   }
 } // namespace calibration

@@ -233,12 +233,16 @@ TEST(Calibrate, BadScaleFactorsNameFileLineAndRange)
   write(dir / "column.prm", column_scene);
   const std::string range = "valid: positive finite factors, each once";
   const std::pair<std::string, std::string> cases[] = {
-    {"1, 0", "sweep.prm:6: Calibration/Scale factors = 1, 0: factor 0 is not positive; " + range},
-    {"-2", "sweep.prm:6: Calibration/Scale factors = -2: factor -2 is not positive; " + range},
-    {"1, inf", "sweep.prm:6: Calibration/Scale factors = 1, inf: not a list of finite numbers; " + range},
-    {"1, nan", "sweep.prm:6: Calibration/Scale factors = 1, nan: not a list of finite numbers; " + range},
-    {"2, 1, 2.0", "sweep.prm:6: Calibration/Scale factors = 2, 1, 2.0: factor 2 is repeated; " + range},
-    {"1, x", "sweep.prm:6: Calibration/Scale factors = 1, x: not a list of finite numbers; " + range}};
+      {"1, 0", "sweep.prm:6: Calibration/Scale factors = 1, 0: factor 0 is not positive; " + range},
+      {"-2", "sweep.prm:6: Calibration/Scale factors = -2: factor -2 is not positive; " + range},
+      {"1, inf",
+       "sweep.prm:6: Calibration/Scale factors = 1, inf: not a list of finite numbers; " + range},
+      {"1, nan",
+       "sweep.prm:6: Calibration/Scale factors = 1, nan: not a list of finite numbers; " + range},
+      {"2, 1, 2.0",
+       "sweep.prm:6: Calibration/Scale factors = 2, 1, 2.0: factor 2 is repeated; " + range},
+      {"1, x",
+       "sweep.prm:6: Calibration/Scale factors = 1, x: not a list of finite numbers; " + range}};
   for (const auto &[value, expected] : cases)
     {
       write(dir / "sweep.prm", config("  set Scale factors = " + value + "\n"));
@@ -252,9 +256,10 @@ TEST(Calibrate, BadScaleFactorsNameFileLineAndRange)
   std::string err;
   EXPECT_EQ(calibrate(dir, "sweep.prm", err), 1);
   EXPECT_NE(err.find("Insertion 1/Count = 200: the random fill stopped"), std::string::npos) << err;
-  EXPECT_NE(err.find("(at Coarse graining/Scale factor = 2 of Calibration/Scale factors in sweep.prm)"),
-            std::string::npos)
-    << err;
+  EXPECT_NE(
+      err.find("(at Coarse graining/Scale factor = 2 of Calibration/Scale factors in sweep.prm)"),
+      std::string::npos)
+      << err;
   EXPECT_FALSE(fs::exists(dir / "out" / "runs"));
 }
 
@@ -302,7 +307,8 @@ TEST(Calibrate, TwoScaleFactorsShiftOfThePair)
   tall.replace(tall.find("set Random seed = 3"), 19, "set Random seed = 7");
   tall.replace(tall.find("Cylinder radius = 0.015"), 23, "Cylinder radius = 0.013");
   tall.replace(tall.find("Cylinder height = 0.05"), 22, "Cylinder height = 0.07");
-  column += "subsection Coarse graining\n  set Length name = column diameter\n  set Length = 0.03\nend\n";
+  column +=
+      "subsection Coarse graining\n  set Length name = column diameter\n  set Length = 0.03\nend\n";
   write(dir / "column.prm", column);
   write(dir / "tall.prm", tall);
   write(dir / "cg.prm", R"(subsection Calibration
@@ -345,7 +351,7 @@ end
   EXPECT_NE(err.find("38 runs (2 experiment(s) x 9 points x 2 scale factors + the twin pair at the "
                      "first), 0 cached, 38 to run"),
             std::string::npos)
-    << err;
+      << err;
   const std::string report = slurp(dir / "out" / "report.md");
   ASSERT_NE(report.find("\n## Coarse graining\n"), std::string::npos) << err << report;
   const std::vector<std::string> header = row(report, "scale factor");
@@ -364,7 +370,7 @@ end
   EXPECT_NE(report.find("S_n of tall is undefined: its scene names no characteristic length"),
             std::string::npos);
   EXPECT_NE(report.find("scale number S_n = D/r = 8 for column diameter"), std::string::npos)
-    << "the builder's warning below 10";
+      << "the builder's warning below 10";
   // a fill to a solid fraction: N ~ 1/f^3 (1.5^3 = 3.375), within the fill's last sphere
   for (const int k : {3, 4})
     {
@@ -383,9 +389,9 @@ end
       std::size_t n_runs = 0;
       std::istringstream rows(own.substr(own.find("## Runs")));
       for (std::string line; std::getline(rows, line);)
-        if (const std::vector<std::string> c = cells(line);
-            c.size() == 7 && c[6].size() > 2 && c[6].front() == '`' &&
-            c[5].rfind("failed: exit", 0) != 0)
+        if (const std::vector<std::string> c = cells(line); c.size() == 7 && c[6].size() > 2 &&
+                                                            c[6].front() == '`' &&
+                                                            c[5].rfind("failed: exit", 0) != 0)
           {
             const fs::path run = dir / "out" / "runs" / c[6].substr(1, c[6].size() - 2);
             EXPECT_NE(slurp(run / "scene.prm").find(setting), std::string::npos) << run;
@@ -400,8 +406,8 @@ end
       // the first factor's table holds the twin runs too
       EXPECT_EQ(n_runs, factor == 1.0 ? 20u : 18u) << own;
       // the pair in the table is the factor's own report's
-      const std::string pair = "**FRIC = " + (factor == 1.0 ? one : other)[5] + ", FRICR = " +
-                               (factor == 1.0 ? one : other)[6] + "**";
+      const std::string pair = "**FRIC = " + (factor == 1.0 ? one : other)[5] +
+                               ", FRICR = " + (factor == 1.0 ? one : other)[6] + "**";
       EXPECT_NE(own.find(pair), std::string::npos) << pair << "\n" << own;
     }
   // both factors calibrated against the first factor's twin targets
@@ -425,8 +431,9 @@ end
   const std::size_t at = r1.find("Valley of pairs meeting every target");
   ASSERT_NE(at, std::string::npos) << r1;
   const std::string valley = r1.substr(r1.find("): FRIC ", at) + 8);
-  ASSERT_EQ(std::sscanf(valley.c_str(), "%lf .. %lf, FRICR %lf .. %lf", &v[0], &v[1], &v[2], &v[3]), 4)
-    << valley;
+  ASSERT_EQ(std::sscanf(valley.c_str(), "%lf .. %lf, FRICR %lf .. %lf", &v[0], &v[1], &v[2], &v[3]),
+            4)
+      << valley;
   for (const int q : {0, 1})
     {
       const double extent = v[2 * q + 1] - v[2 * q];
