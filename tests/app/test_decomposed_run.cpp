@@ -31,11 +31,43 @@ using demfem_test::slurp;
 
 namespace
 {
+  /// The physics of the drum.
+  enum class Case
+  {
+    linear,     ///< the LS-DYNA linear law, friction, constant-torque rolling resistance
+    hertz_epsd, ///< Hertz–Mindlin, friction, EPSD rolling springs
+    linear_stl  ///< linear, the front end wall an STL mesh (mesh.stl beside the scene)
+  };
+
+  /// The front end wall as an ASCII STL: the square |x|, |z| <= 0.05 at y = 0.015 in 8 triangles.
+  std::string front_stl()
+  {
+    std::ostringstream o;
+    o << "solid front\n";
+    const double y = 0.015, h = 0.05;
+    auto facet = [&](const double x0, const double z0, const double x1, const double z1,
+                     const double x2, const double z2) {
+      o << " facet normal 0 -1 0\n  outer loop\n";
+      for (const auto &[x, z] : {std::pair{x0, z0}, std::pair{x1, z1}, std::pair{x2, z2}})
+        o << "   vertex " << x << " " << y << " " << z << "\n";
+      o << "  endloop\n endfacet\n";
+    };
+    for (const double a : {-h, 0.0})
+      for (const double b : {-h, 0.0})
+        {
+          facet(a, b, a + h, b, a + h, b + h);
+          facet(a, b, a + h, b + h, a, b + h);
+        }
+    o << "endsolid front\n";
+    return o.str();
+  }
+
   /// A spinning drum of 400 polydisperse spheres between flat end walls: friction and rolling
   /// resistance (or Hertz–Mindlin with EPSD rolling springs), walls with their own friction, a
   /// probe of four spheres. 0.16 s is about 10 000 steps, with hundreds of rebuilds.
-  std::string drum_scene(const bool hertz)
+  std::string drum_scene(const Case physics)
   {
+    const bool hertz = physics == Case::hertz_epsd;
     const std::string contact =
       hertz ? "  set Normal law    = hertz\n  set Rolling model = epsd\n" : "";
     // a Hertz–Mindlin wall needs a material for E* and ν
@@ -84,7 +116,16 @@ subsection Plane wall 1
     set FRIC  = 0.3
   end
 end
-subsection Plane wall 2
+)" + (physics == Case::linear_stl ? std::string(R"(subsection Mesh wall 1
+  set Name     = front
+  set STL file = mesh.stl
+  subsection Coupling
+    set NDAMP = 0.7
+    set FRIC  = 0.3
+  end
+end
+)")
+                                     : R"(subsection Plane wall 2
   set Name   = front
   set Origin = 0, 0.015, 0
   set Normal = 0, -1, 0
@@ -93,7 +134,7 @@ subsection Plane wall 2
     set FRIC  = 0.3
   end
 end
-subsection Insertion 1
+)") + R"(subsection Insertion 1
   set Kind            = fill_cylinder
   set Material        = gravel
   set Cylinder base   = 0, -0.0125, 0
@@ -212,15 +253,22 @@ end
     return out;
   }
 
-  class DecomposedRun : public ::testing::TestWithParam<bool>
+  class DecomposedRun : public ::testing::TestWithParam<Case>
   {
+  protected:
+    /// The scene (and its STL) in `dir`.
+    void write_scene(const fs::path &dir) const
+    {
+      std::ofstream(dir / "drum.prm") << drum_scene(GetParam());
+      std::ofstream(dir / "mesh.stl") << front_stl();
+    }
   };
 } // namespace
 
 TEST_P(DecomposedRun, TwoAndThreeRanksWriteTheOneProcessResults)
 {
   const demfem_test::UniqueDir dir("decomposed_run");
-  std::ofstream(dir / "drum.prm") << drum_scene(GetParam());
+  write_scene(dir.path());
   std::string err;
   ASSERT_EQ(run(dir.path(), 1, "drum.prm --output-dir one", err), 0) << err;
   for (const int ranks : {2, 3})
@@ -258,7 +306,7 @@ TEST_P(DecomposedRun, TwoAndThreeRanksWriteTheOneProcessResults)
 TEST_P(DecomposedRun, CheckpointsRestartOnAnyNumberOfRanksBitForBit)
 {
   const demfem_test::UniqueDir dir("decomposed_restart");
-  std::ofstream(dir / "drum.prm") << drum_scene(GetParam());
+  write_scene(dir.path());
   std::string err;
   ASSERT_EQ(run(dir.path(), 1, "drum.prm --output-dir whole", err), 0) << err;
   const std::string reference = slurp(dir / "whole" / "tracked.csv");
@@ -289,13 +337,18 @@ TEST_P(DecomposedRun, CheckpointsRestartOnAnyNumberOfRanksBitForBit)
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(LinearAndHertz, DecomposedRun, ::testing::Bool(),
-                         [](const auto &info) { return info.param ? "HertzEpsd" : "Linear"; });
+INSTANTIATE_TEST_SUITE_P(Laws, DecomposedRun,
+                         ::testing::Values(Case::linear, Case::hertz_epsd, Case::linear_stl),
+                         [](const auto &info) {
+                           return info.param == Case::linear       ? "Linear"
+                                  : info.param == Case::hertz_epsd ? "HertzEpsd"
+                                                                   : "LinearStlEndWall";
+                         });
 
 TEST(DecomposedRunRefuses, WhatIsNotDecomposedYetNamingTheEntry)
 {
   const demfem_test::UniqueDir dir("decomposed_refusal");
-  std::string scene = drum_scene(false);
+  std::string scene = drum_scene(Case::linear);
   scene += R"(subsection Outlet 1
   set Name   = bottom
   set Point  = 0, 0, -0.03
@@ -316,7 +369,7 @@ end
 TEST(DecomposedRunRefuses, ABlowUpOnOneRankEndsEveryRankWithItsReport)
 {
   const demfem_test::UniqueDir dir("decomposed_blow_up");
-  std::string scene = drum_scene(false);
+  std::string scene = drum_scene(Case::linear);
   // close to the stability limit, with a tight overlap limit: a pair fails within 0.05 s
   const std::string from = "  set Critical fraction = 0.2\n";
   scene.replace(scene.find(from), from.size(),

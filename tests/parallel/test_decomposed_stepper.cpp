@@ -30,7 +30,10 @@ namespace
   {
     linear_frictionless,    ///< LS-DYNA linear law alone: 3 DOF, no history but the normal force
     linear_constant_torque, ///< LS-DYNA linear law, Coulomb, constant-torque rolling
-    hertz_epsd              ///< Hertz–Mindlin, Coulomb, EPSD rolling springs (one more history)
+    hertz_epsd,             ///< Hertz–Mindlin, Coulomb, EPSD rolling springs (one more history)
+    /// hertz_epsd with the front end wall a mesh of quads turning with the drum (several mesh
+    /// contacts per particle, their histories, moving nodes)
+    hertz_epsd_mesh
   };
 
   /// The drum of dem_test_threads, longer, so that the particles fill several sub-domains.
@@ -38,7 +41,8 @@ namespace
   {
     const unsigned glass = s.add_material({"glass", 1e7, 0.3, 2500.0});
     const unsigned steel = s.add_material({"steel", 2e8, 0.28, 7800.0});
-    if (physics == Physics::hertz_epsd)
+    const bool mesh = physics == Physics::hertz_epsd_mesh;
+    if (physics == Physics::hertz_epsd || mesh)
       {
         s.contact.normal = dem::NormalModel::hertz;
         s.contact.rolling_model = dem::RollingModel::epsd;
@@ -61,8 +65,28 @@ namespace
     drum.coupling = s.contact.particle;
     drum.coupling.fric = physics == Physics::linear_frictionless ? 0.0 : 0.6;
     s.walls.cylinders.push_back(drum);
+    if (mesh)
+      {
+        dem::MeshWall front;
+        front.name = "front";
+        front.coupling = s.contact.particle;
+        front.angular_velocity = drum.angular_velocity;
+        const int n = 8;
+        for (int j = 0; j <= n; ++j)
+          for (int i = 0; i <= n; ++i)
+            front.node_position.emplace_back(-R + 2.0 * R * i / n, -R + 2.0 * R * j / n, 0.0);
+        for (std::uint32_t j = 0; j < std::uint32_t(n); ++j)
+          for (std::uint32_t i = 0; i < std::uint32_t(n); ++i)
+            {
+              const std::uint32_t a = j * (n + 1) + i;
+              front.faces.push_back({{a, a + 1, a + n + 2, a + n + 1}, 4, -1});
+            }
+        s.walls.meshes.push_back(front);
+      }
     for (const double z : {0.0, L})
       {
+        if (mesh && z == 0.0)
+          continue;
         dem::PlaneWall cap =
           dem::PlaneWall::infinite(dem::Vec3(0, 0, z), dem::Vec3(0, 0, z == 0.0 ? 1.0 : -1.0));
         cap.name = z == 0.0 ? "front" : "back";
@@ -96,6 +120,30 @@ namespace
     return o;
   }
 
+  /// Bitwise equality of every particle's state: `all` in id order against `r` (any slots).
+  void expect_bitwise(const dem::ParticleStore &all, const dem::ParticleStore &r,
+                      const char *what)
+  {
+    ASSERT_EQ(all.n_particles(), r.n_particles()) << what;
+    int mismatches = 0;
+    for (dem::Index i = 0; i < all.n_particles() && mismatches < 10; ++i)
+      {
+        const dem::Index k = r.slot_of(all.id[i]);
+        for (int d = 0; d < 3; ++d)
+          {
+            const bool same = all.position[i][d] == r.position[k][d] &&
+                              all.velocity[i][d] == r.velocity[k][d] &&
+                              all.angular_velocity[i][d] == r.angular_velocity[k][d] &&
+                              all.force[i][d] == r.force[k][d] && all.torque[i][d] == r.torque[k][d];
+            EXPECT_TRUE(same) << what << ": id " << all.id[i] << " component " << d << ": x "
+                              << all.position[i][d] << " vs " << r.position[k][d] << ", v "
+                              << all.velocity[i][d] << " vs " << r.velocity[k][d] << ", w "
+                              << all.angular_velocity[i][d] << " vs " << r.angular_velocity[k][d];
+            mismatches += !same;
+          }
+      }
+  }
+
   /// The decomposed run (with `threads` threads per rank) against one process on one thread.
   void expect_same_as_one_process(const Physics physics, const unsigned long n_steps,
                                   const unsigned int threads = 1)
@@ -127,6 +175,7 @@ namespace
     // the wall loads, the tally and the elastic energy: sums of each rank's share in rank order,
     // so equal to round-off; the contact count exactly
     const dem::Vec3 drum_force = s.walls.cylinders[0].force;
+    const dem::Vec3 mesh_force = s.walls.meshes.empty() ? dem::Vec3::Zero() : s.walls.meshes[0].force;
     const dem::EnergyTally tally = stepper->energy_tally();
     const double elastic = stepper->contact_elastic_energy();
     const std::size_t contacts = stepper->n_contacts();
@@ -145,29 +194,20 @@ namespace
                 static_cast<unsigned long>(sent_total), static_cast<unsigned long>(ghosts_total),
                 reference->n_contacts(), one.time,
                 drum_force.x(), drum_force.y(), drum_force.z());
-    int mismatches = 0;
-    const dem::ParticleStore &r = one.particles;
-    for (dem::Index i = 0; i < n_total && mismatches < 10; ++i)
-      {
-        ASSERT_EQ(all.id[i], dem::ParticleId(i));
-        const dem::Index k = r.slot_of(all.id[i]);
-        for (int d = 0; d < 3; ++d)
-          {
-            const bool same = all.position[i][d] == r.position[k][d] &&
-                              all.velocity[i][d] == r.velocity[k][d] &&
-                              all.angular_velocity[i][d] == r.angular_velocity[k][d] &&
-                              all.force[i][d] == r.force[k][d] && all.torque[i][d] == r.torque[k][d];
-            EXPECT_TRUE(same) << "id " << all.id[i] << " component " << d << ": x "
-                              << all.position[i][d] << " vs " << r.position[k][d] << ", v "
-                              << all.velocity[i][d] << " vs " << r.velocity[k][d] << ", w "
-                              << all.angular_velocity[i][d] << " vs " << r.angular_velocity[k][d];
-            mismatches += !same;
-          }
-      }
+    for (dem::Index i = 0; i < n_total; ++i)
+      ASSERT_EQ(all.id[i], dem::ParticleId(i)) << "gathered in id order";
+    expect_bitwise(all, one.particles, "decomposed against one process");
     for (int d = 0; d < 3; ++d)
       EXPECT_NEAR(drum_force[d], one.walls.cylinders[0].force[d],
                   1e-12 * one.walls.cylinders[0].force.norm())
         << "the drum's load, summed over the ranks";
+    if (!one.walls.meshes.empty())
+      {
+        const dem::Vec3 f = one.walls.meshes[0].force;
+        EXPECT_GT(std::abs(f.z()), 0.0) << "the bed presses on the mesh end wall";
+        for (int d = 0; d < 3; ++d)
+          EXPECT_NEAR(mesh_force[d], f[d], 1e-12 * f.norm()) << "the mesh wall's load";
+      }
     EXPECT_EQ(contacts, reference->n_contacts());
     EXPECT_NEAR(elastic, reference->contact_elastic_energy(),
                 1e-12 * reference->contact_elastic_energy());
@@ -222,6 +262,11 @@ TEST(DecomposedStepper, HertzMindlinWithEpsdRollingSpringsIsBitwiseTheOneProcess
   expect_same_as_one_process(Physics::hertz_epsd, 4000);
 }
 
+TEST(DecomposedStepper, HertzMindlinOnAMeshWallIsBitwiseTheOneProcessRun)
+{
+  expect_same_as_one_process(Physics::hertz_epsd_mesh, 3000);
+}
+
 TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
 {
   parallel::RcbDomain domain(MPI_COMM_WORLD);
@@ -257,28 +302,6 @@ TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
 
 namespace
 {
-  /// Bitwise equality of every particle's state: `all` in id order against `r` (any slots).
-  void expect_bitwise(const dem::ParticleStore &all, const dem::ParticleStore &r,
-                      const char *what)
-  {
-    ASSERT_EQ(all.n_particles(), r.n_particles()) << what;
-    int mismatches = 0;
-    for (dem::Index i = 0; i < all.n_particles() && mismatches < 10; ++i)
-      {
-        const dem::Index k = r.slot_of(all.id[i]);
-        for (int d = 0; d < 3; ++d)
-          {
-            const bool same = all.position[i][d] == r.position[k][d] &&
-                              all.velocity[i][d] == r.velocity[k][d] &&
-                              all.angular_velocity[i][d] == r.angular_velocity[k][d] &&
-                              all.force[i][d] == r.force[k][d] && all.torque[i][d] == r.torque[k][d];
-            EXPECT_TRUE(same) << what << ": id " << all.id[i] << " component " << d << ": x "
-                              << all.position[i][d] << " vs " << r.position[k][d];
-            mismatches += !same;
-          }
-      }
-  }
-
   /// A whole System at the state of `store` (every particle, any slot order): the drum's scene
   /// with its particles, walls and time replaced.
   dem::System drum_at(const Physics physics, const dem::ParticleStore &store,
@@ -296,10 +319,11 @@ namespace
 // A run stopped after n steps and resumed from its ResumeState (the form a decomposed run
 // checkpoints) continues bit for bit, across any change of process count: decomposed to one
 // process and one process to decomposed, against one process throughout. Hertz–Mindlin with EPSD
-// springs: the most history per contact (ξ, q, the last normal force) and per wall.
+// springs and a mesh end wall: the most history per contact (ξ, q, the last normal force), per
+// analytic wall and per mesh contact (point, ξ, q, weight, normal force).
 TEST(DecomposedStepper, ResumesBitwiseFromItsResumeStateOnAnotherNumberOfProcesses)
 {
-  const Physics physics = Physics::hertz_epsd;
+  const Physics physics = Physics::hertz_epsd_mesh;
   const unsigned long first = 1500, second = 1000;
   const int me = parallel_test::rank();
 

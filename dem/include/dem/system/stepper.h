@@ -54,9 +54,13 @@ namespace dem
      * over its partners in ascending stable id. The energy tally, n_contacts() and
      * contact_elastic_energy() are then totals over the processes (collective calls; sums in rank
      * order, so they differ from one process's in the last bits), pair_contacts() this process's
-     * share (the pairs in the rows of its own particles), wall loads totals. Not yet available
-     * with a decomposition (refused by make_stepper, naming the feature): mesh walls,
-     * pressure-controlled or held plane walls, liquid bridges, insert() and remove_if().
+     * share (the pairs in the rows of its own particles), wall loads totals. Mesh walls are
+     * whole on every process (each process moves them as one would, or the code that owns a
+     * surface sets it on every process) and each process evaluates its own particles' contacts
+     * with them: their force and torque are totals, MeshWall::node_load holds this process's
+     * share (a coupling sums it over the processes). Not yet available with a decomposition
+     * (refused by make_stepper, naming the feature): pressure-controlled or held plane walls,
+     * liquid bridges, insert() and remove_if().
      * write_state() and read_state() are those of one process: a decomposed run checkpoints
      * through resume_state() and resumes through resume_from().
      *
@@ -74,8 +78,9 @@ namespace dem
    * the partner's stable id, the last normal force, ξ and q from the particle's side), and the
    * energy tally's totals. The forces of the last evaluation are in the System (ParticleStore::
    * force and torque). A decomposed run's checkpoint gathers it; a restart on any number of
-   * processes starts from it (Stepper::resume_from()). It holds no mesh-wall histories and no
-   * liquid bridges: steppers with either refuse it.
+   * processes starts from it (Stepper::resume_from()). The rows hold the mesh-wall contacts too
+   * (per mesh the contact points, ξ, q, Euler weights and normal forces); they hold no liquid
+   * bridges: steppers with them refuse it.
    */
   struct ResumeState
   {
@@ -207,7 +212,7 @@ namespace dem
     virtual void read_state(std::istream &in) = 0;
 
     /// The state a restart on any number of processes continues from (ResumeState). Throws
-    /// InvalidParameter for a stepper with mesh walls or liquid bridges.
+    /// InvalidParameter for a stepper with liquid bridges.
     virtual ResumeState resume_state() const = 0;
     /**
      * Continues from `state` instead of starting afresh: call before the first step, with the
@@ -218,7 +223,7 @@ namespace dem
      * restored ones, so that the run continues bit for bit. A stepper of one process builds its
      * list now; a decomposed one at its first step, when each process keeps its share with
      * its rows. Throws InvalidParameter when called after a step, with a row count other than
-     * the number of particles, or for a stepper with mesh walls or liquid bridges.
+     * the number of particles, or for a stepper with liquid bridges.
      */
     virtual void resume_from(ResumeState state) = 0;
   };

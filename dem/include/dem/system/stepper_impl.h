@@ -704,22 +704,25 @@ namespace dem
         row_of_id.emplace(p_.id[i], i);
       v_pred_ = p_.velocity;
       w_pred_ = p_.angular_velocity;
+      for (MeshWall &m : system_.walls.meshes)
+        m.update_broad_phase(max_radius_); // as after the step the state was taken at
       rebuild();
       std::vector<std::size_t> row_of_slot(n);
       for (Index k = 0; k < n; ++k)
         row_of_slot[k] = row_of_id.at(p_.id[k]);
       import_particle_state(state.rows, row_of_slot);
+      update_mesh_reach(); // with the contacts the rows brought
+      // the nodal loads were restored with the System: the next evaluation clears them in full
+      mesh_loads_cleared_ = false;
+      mesh_loaded_nodes_.clear();
       initialized_ = true;
       unevaluated_from_ = n;
     }
 
   private:
-    /// ResumeState holds no mesh-wall histories and no liquid bridges.
+    /// ResumeState holds no liquid bridges.
     void refuse_resume(const std::string &call) const
     {
-      if (!system_.walls.meshes.empty())
-        throw InvalidParameter(call + " with mesh walls", double(system_.walls.meshes.size()),
-                               "not available: their contact histories are not in its rows");
       if constexpr (Law::has_cohesion)
         throw InvalidParameter(call + " with liquid bridges (CAP = 1)", 1.0,
                                "not available: the bridges are not in its rows");
@@ -800,6 +803,16 @@ namespace dem
         wall_history_.assign(std::size_t(n) * nw, Vec3::Zero());
       if constexpr (Law::has_rolling_history)
         wall_roll_.assign(std::size_t(n) * nw, Vec3::Zero());
+      const std::size_t n_meshes = system_.walls.meshes.size();
+      const std::size_t n_mesh_slots = std::size_t(n) * n_meshes * mesh_history_slots;
+      mesh_history_point_.assign(n_mesh_slots, Vec3::Zero());
+      if constexpr (Law::has_tangential)
+        mesh_history_xi_.assign(n_mesh_slots, Vec3::Zero());
+      if constexpr (Law::has_rolling_history)
+        mesh_history_roll_.assign(n_mesh_slots, Vec3::Zero());
+      mesh_history_weight_.assign(n_mesh_slots, 0);
+      mesh_history_normal_force_.assign(n_mesh_slots, 0.0);
+      mesh_history_count_.assign(std::size_t(n) * n_meshes, 0);
       std::vector<std::size_t> record_start(std::size_t(n_own) + 1, 0);
       std::vector<PairRecord> records;
       for (Index k = 0; k < n_own; ++k)
@@ -820,6 +833,26 @@ namespace dem
                 get(wall_history_[s].data(), sizeof(Vec3));
               if constexpr (Law::has_rolling_history)
                 get(wall_roll_[s].data(), sizeof(Vec3));
+            }
+          for (std::size_t m = 0; m < n_meshes; ++m)
+            {
+              const std::size_t pm = std::size_t(k) * n_meshes + m;
+              unsigned char contacts = 0;
+              get(&contacts, 1);
+              if (contacts > mesh_history_slots)
+                throw std::logic_error("a particle's row holds more mesh contacts than slots");
+              mesh_history_count_[pm] = contacts;
+              for (std::size_t q = 0; q < contacts; ++q)
+                {
+                  const std::size_t h = pm * mesh_history_slots + q;
+                  get(mesh_history_point_[h].data(), sizeof(Vec3));
+                  if constexpr (Law::has_tangential)
+                    get(mesh_history_xi_[h].data(), sizeof(Vec3));
+                  if constexpr (Law::has_rolling_history)
+                    get(mesh_history_roll_[h].data(), sizeof(Vec3));
+                  get(&mesh_history_weight_[h], sizeof(signed char));
+                  get(&mesh_history_normal_force_[h], sizeof(double));
+                }
             }
           std::uint32_t count = 0;
           get(&count, sizeof(count));
@@ -1053,8 +1086,6 @@ namespace dem
         throw InvalidParameter(what + " on a decomposition over processes", value,
                                "not available yet: run it on one process");
       };
-      if (!system_.walls.meshes.empty())
-        refuse("mesh walls", double(system_.walls.meshes.size()));
       if (!servo_planes_.empty())
         refuse("pressure-controlled or held plane walls", double(servo_planes_.size()));
       if constexpr (Law::has_cohesion)
@@ -1077,14 +1108,31 @@ namespace dem
                    (Law::has_rolling_history ? sizeof(Vec3) : 0));
     }
 
+    /// Bytes of one mesh contact record in a particle's row: contact point, ξ, q, Euler weight,
+    /// last normal force.
+    static constexpr std::size_t mesh_record_bytes =
+      sizeof(Vec3) + (Law::has_tangential ? sizeof(Vec3) : 0) +
+      (Law::has_rolling_history ? sizeof(Vec3) : 0) + sizeof(signed char) + sizeof(double);
+
+    /// Bytes of particle i's mesh block: per mesh its contact count and records.
+    std::size_t mesh_state_bytes(const Index i) const
+    {
+      const std::size_t n_meshes = system_.walls.meshes.size();
+      std::size_t bytes = 0;
+      for (std::size_t m = 0; m < n_meshes; ++m)
+        bytes += 1 + mesh_history_count_[std::size_t(i) * n_meshes + m] * mesh_record_bytes;
+      return bytes;
+    }
+
     /// Bytes of one pair record in a particle's row.
     static constexpr std::size_t pair_record_bytes =
       sizeof(ParticleId) + sizeof(double) + (Law::has_tangential ? sizeof(Vec3) : 0) +
       (Law::has_rolling_history ? sizeof(Vec3) : 0);
 
-    /// One row per slot [0, n_own): the wall block, the number of pair records (uint32) and the
-    /// records of the pairs with any state, from the particle's side. Written in place: two
-    /// passes over the list (count, then fill), no allocation per particle.
+    /// One row per slot [0, n_own): the analytic-wall block, the mesh block (per mesh wall the
+    /// contact count and its records), the number of pair records (uint32) and the records of
+    /// the pairs with any state, from the particle's side. Written in place: two passes over
+    /// the list (count, then fill), no allocation per particle.
     ParticleRows export_particle_state(const Index n_own) const
     {
       const unsigned int nw = system_.walls.n_walls();
@@ -1110,7 +1158,8 @@ namespace dem
       rows.start.assign(std::size_t(n_own) + 1, 0);
       const std::size_t head = wall_state_bytes() + sizeof(std::uint32_t);
       for (Index i = 0; i < n_own; ++i)
-        rows.start[i + 1] = rows.start[i] + head + count[i] * pair_record_bytes;
+        rows.start[i + 1] =
+          rows.start[i] + head + mesh_state_bytes(i) + count[i] * pair_record_bytes;
       rows.data.resize(rows.start.back());
       std::vector<std::size_t> cursor(n_own);
       auto put = [&](std::size_t &at, const void *data, const std::size_t bytes) {
@@ -1128,6 +1177,24 @@ namespace dem
                 put(at, wall_history_[s].data(), sizeof(Vec3));
               if constexpr (Law::has_rolling_history)
                 put(at, wall_roll_[s].data(), sizeof(Vec3));
+            }
+          const std::size_t n_meshes = system_.walls.meshes.size();
+          for (std::size_t m = 0; m < n_meshes; ++m)
+            {
+              const std::size_t pm = std::size_t(i) * n_meshes + m;
+              const unsigned char contacts = mesh_history_count_[pm];
+              put(at, &contacts, 1);
+              for (std::size_t q = 0; q < contacts; ++q)
+                {
+                  const std::size_t k = pm * mesh_history_slots + q;
+                  put(at, mesh_history_point_[k].data(), sizeof(Vec3));
+                  if constexpr (Law::has_tangential)
+                    put(at, mesh_history_xi_[k].data(), sizeof(Vec3));
+                  if constexpr (Law::has_rolling_history)
+                    put(at, mesh_history_roll_[k].data(), sizeof(Vec3));
+                  put(at, &mesh_history_weight_[k], sizeof(signed char));
+                  put(at, &mesh_history_normal_force_[k], sizeof(double));
+                }
             }
           put(at, &count[i], sizeof(std::uint32_t));
           cursor[i] = at;
@@ -2793,7 +2860,7 @@ namespace dem
     {
       Index worst = 0;
       double worst_ratio = -1.0;
-      for (Index i = 0; i < p_.n_particles(); ++i)
+      for (Index i = 0; i < n_owned_; ++i)
         {
           const double ratio = dt_ * p_.velocity[i].norm() / p_.radius[i];
           if (ratio > worst_ratio)
@@ -2846,8 +2913,7 @@ namespace dem
     void check_crossings() const
     {
       const double unseen = 2.0 * (1.0 - max_overlap_fraction_);
-      const Index n = p_.n_particles();
-      for (Index i = 0; i < n; ++i)
+      for (Index i = 0; i < n_owned_; ++i) // a ghost is checked by its owner
         {
           const Vec3 &x = p_.position[i], &v = p_.velocity[i];
           const double r = p_.radius[i];
