@@ -23,6 +23,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -526,7 +527,7 @@ namespace app
       /// The decomposition of a scene without deformable structures on several ranks (null on
       /// one rank and for coupled scenes); made before the stepper, which it must outlive.
       std::unique_ptr<parallel::RcbDomain> domain_;
-      dem::Index n_total_ = 0; ///< particles of a decomposed run (it inserts and removes none)
+      dem::Index n_total_ = 0; ///< particles of the run over all ranks (kept on a decomposition)
 
       // ---------------------------------------------------------- the decomposition
 
@@ -543,12 +544,19 @@ namespace app
                                " MPI ranks",
                            "run this scene on one process (without mpirun), or without it");
         };
-        for (std::size_t i = 0; i < scene.insertions.size(); ++i)
-          if (scene.insertions[i].kind == InsertionSpec::Kind::pour)
-            refuse("Insertion " + std::to_string(i + 1) + "/Kind", "pour",
-                   "insertion during the run (a pour)");
-        if (!scene.outlets.empty())
-          refuse("Outlet 1/Name", scene.outlets.front().name, "removal at outlets");
+        for (std::size_t i = 0; i < scene.planes.size(); ++i)
+          {
+            const std::string wall = "Plane wall " + std::to_string(i + 1) + "/Servo/";
+            if (scene.planes[i].servo.mass > 0)
+              refuse(wall + "Mass", short_number(scene.planes[i].servo.mass),
+                     "a pressure-controlled (servo) wall");
+            if (scene.planes[i].servo.release_time > 0)
+              refuse(wall + "Release time", short_number(scene.planes[i].servo.release_time),
+                     "a wall held still until a release time");
+          }
+        if (scene.contact.control.cap != 0)
+          refuse("Contact/CAP", std::to_string(scene.contact.control.cap),
+                 "liquid bridges (CAP = 1)");
       }
 
       /// Every particle of the run (all ranks).
@@ -876,7 +884,8 @@ namespace app
           while (std::isfinite(p.pour.next_time()) &&
                  step_of(p.pour.next_time(), dt_) <= state_.step)
             {
-              const auto batch = p.pour.batch(positions(), s_.particles.radius, built_.random);
+              const auto [centres, radii] = positions_and_radii();
+              const auto batch = p.pour.batch(centres, radii, built_.random);
               std::vector<dem::NewParticle> fresh;
               for (const ParticleRecord &r : batch)
                 {
@@ -904,13 +913,16 @@ namespace app
                 for (const dem::NewParticle &q : fresh)
                   ids.push_back(s_.particles.id[s_.add_particle(q.position, q.radius, q.material,
                                                                 q.velocity, q.convention)]);
+              n_total_ += static_cast<dem::Index>(ids.size());
               std::unordered_map<dem::ParticleId, std::size_t> batch_index;
               for (std::size_t k = 0; k < ids.size(); ++k)
                 batch_index[ids[k]] = k;
+              // each particle's mass from the rank that owns it (exact: the others add 0)
               std::vector<double> mass(ids.size(), 0.0);
-              for (dem::Index i = 0; i < s_.particles.n_particles(); ++i)
+              for (dem::Index i = 0; i < n_mine(); ++i)
                 if (const auto it = batch_index.find(s_.particles.id[i]); it != batch_index.end())
                   mass[it->second] = s_.particles.mass[i];
+              sum_over_ranks(mass);
               for (std::size_t k = 0; k < fresh.size(); ++k)
                 {
                   const dem::NewParticle &q = fresh[k];
@@ -929,13 +941,48 @@ namespace app
           stepper_or_null();
       }
 
-      std::vector<Vector3> positions() const
+      /// The centres and radii of every particle of the run, for a pour's overlap check: on a
+      /// decomposition every rank's own, gathered on every rank in id order (the same batch
+      /// everywhere: the pour draws from the same random state).
+      std::pair<std::vector<Vector3>, std::vector<double>> positions_and_radii() const
       {
         std::vector<Vector3> x;
-        x.reserve(s_.particles.n_particles());
-        for (const Vec3 &p : s_.particles.position)
-          x.push_back({p.x(), p.y(), p.z()});
-        return x;
+        std::vector<double> r;
+        const dem::ParticleStore &p = s_.particles;
+        if (!domain_)
+          {
+            x.reserve(p.n_particles());
+            for (const Vec3 &c : p.position)
+              x.push_back({c.x(), c.y(), c.z()});
+            return {x, p.radius};
+          }
+        // (id, x, y, z, r) per particle, as doubles (ids below 2^53)
+        std::vector<double> mine;
+        for (dem::Index i = 0; i < n_mine(); ++i)
+          mine.insert(mine.end(), {double(p.id[i]), p.position[i].x(), p.position[i].y(),
+                                   p.position[i].z(), p.radius[i]});
+        const int count = static_cast<int>(mine.size());
+        std::vector<int> counts(domain_->size()), offsets(domain_->size());
+        MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+        int total = 0;
+        for (int q = 0; q < domain_->size(); ++q)
+          {
+            offsets[q] = total;
+            total += counts[q];
+          }
+        std::vector<double> all(static_cast<std::size_t>(total));
+        MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
+                       MPI_DOUBLE, MPI_COMM_WORLD);
+        std::vector<std::size_t> order(all.size() / 5);
+        std::iota(order.begin(), order.end(), std::size_t(0));
+        std::sort(order.begin(), order.end(),
+                  [&](const std::size_t a, const std::size_t b) { return all[5 * a] < all[5 * b]; });
+        for (const std::size_t k : order)
+          {
+            x.push_back({all[5 * k + 1], all[5 * k + 2], all[5 * k + 3]});
+            r.push_back(all[5 * k + 4]);
+          }
+        return {x, r};
       }
 
       void write_due_outputs()
@@ -1229,29 +1276,34 @@ namespace app
       {
         for (const OutletSpec &o : scene_.outlets)
           {
-            if (state_.step % o.every_n_steps != 0 || s_.particles.n_particles() == 0)
+            if (state_.step % o.every_n_steps != 0 || n_particles_total() == 0)
               continue;
             const Vec3 x0(o.point.x, o.point.y, o.point.z);
             const Vec3 n = Vec3(o.normal.x, o.normal.y, o.normal.z).normalized();
             const dem::ParticleStore &p = s_.particles;
             auto gone = [&](const dem::Index i) { return (p.position[i] - x0).dot(n) < 0.0; };
-            double energy = 0.0;
-            std::size_t count = 0;
-            for (dem::Index i = 0; i < p.n_particles(); ++i)
+            // the count and energy over the ranks (each its own particles), so that every rank
+            // takes the same decision
+            std::array<double, 2> energy_count = {0.0, 0.0};
+            for (dem::Index i = 0; i < n_mine(); ++i)
               if (gone(i) && p.inverse_mass[i] != 0)
                 {
-                  ++count;
-                  energy += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                            0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i] -
-                            p.mass[i] * s_.gravity.dot(p.position[i]);
+                  energy_count[1] += 1.0;
+                  energy_count[0] += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                                     0.5 * p.angular_velocity[i].squaredNorm() / p.inverse_inertia[i] -
+                                     p.mass[i] * s_.gravity.dot(p.position[i]);
                 }
+            sum_over_ranks(energy_count);
+            double energy = energy_count[0];
+            const std::size_t count = static_cast<std::size_t>(energy_count[1]);
             if (count == 0)
               continue;
             if (dem::Stepper *st = stepper())
               {
                 // the contact springs of the removed particles leave with them
                 const double elastic_before = st->contact_elastic_energy();
-                st->remove_if(gone);
+                // (collective on a decomposition: the number removed over all ranks)
+                n_total_ -= static_cast<dem::Index>(st->remove_if(gone));
                 energy += elastic_before - st->contact_elastic_energy();
               }
             state_.removed_energy += energy;
@@ -1476,12 +1528,15 @@ namespace app
         for (const ScheduledPour &p : built_.pours)
           state_.pours.push_back(p.pour.state());
         // where the added particles are now, so that a restart's first grid is the right size
+        // (on a decomposition they stay where they were inserted: most are on other ranks)
         std::map<dem::ParticleId, std::size_t> slot;
-        if (!state_.added.empty())
+        if (!state_.added.empty() && !domain_)
           for (std::size_t i = 0; i < s_.particles.n_particles(); ++i)
             slot[s_.particles.id[i]] = i;
         for (AddedParticle &a : state_.added)
           {
+            if (domain_)
+              break;
             const Vec3 &x = s_.particles.position[slot[a.id]];
             a.position[0] = x.x(), a.position[1] = x.y(), a.position[2] = x.z();
           }

@@ -345,22 +345,78 @@ INSTANTIATE_TEST_SUITE_P(Laws, DecomposedRun,
                                                                    : "LinearStlEndWall";
                          });
 
-TEST(DecomposedRunRefuses, WhatIsNotDecomposedYetNamingTheEntry)
+// A pour into the spinning drum and an outlet at its bottom: insertion and removal during the
+// run on 2 and 3 ranks write the one-process probe bytes, particle counts and snapshot.
+TEST(DecomposedRunPourAndOutlet, TwoAndThreeRanksWriteTheOneProcessResults)
 {
-  const demfem_test::UniqueDir dir("decomposed_refusal");
+  const demfem_test::UniqueDir dir("decomposed_pour");
   std::string scene = drum_scene(Case::linear);
-  scene += R"(subsection Outlet 1
-  set Name   = bottom
-  set Point  = 0, 0, -0.03
-  set Normal = 0, 0, 1
+  scene += R"(subsection Insertion 2
+  set Kind         = pour
+  set Material     = gravel
+  set Inlet centre = 0, 0, 0.02
+  set Inlet half u = 0.012
+  set Inlet half v = 0.01
+  set Velocity     = 0, 0, -0.3
+  set Rate kind    = particles
+  set Rate         = 1500
+  set Stop time    = 0.1
+  subsection Size distribution
+    set Kind        = normal
+    set Mean radius = 0.002
+    set Std dev     = 0.0002
+    set Min radius  = 0.0018
+    set Max radius  = 0.0022
+  end
+end
+subsection Outlet 1
+  set Name          = bottom
+  set Point         = 0, 0, -0.034
+  set Normal        = 0, 0, 1
+  set Every n steps = 50
 end
 )";
   std::ofstream(dir / "drum.prm") << scene;
   std::string err;
+  ASSERT_EQ(run(dir.path(), 1, "drum.prm --output-dir one", err), 0) << err;
+  std::vector<std::string> h;
+  const auto rows = read_csv(dir / "one" / "diagnostics.csv", h);
+  const std::size_t n_col = std::find(h.begin(), h.end(), "n_particles") - h.begin();
+  const std::size_t inserted_col = std::find(h.begin(), h.end(), "inserted_energy") - h.begin();
+  ASSERT_LT(inserted_col, h.size());
+  bool grew = false, shrank = false;
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    {
+      grew = grew || rows[k][n_col] > rows[k - 1][n_col];
+      shrank = shrank || rows[k][n_col] < rows[k - 1][n_col];
+    }
+  EXPECT_TRUE(grew) << "the pour inserted particles";
+  EXPECT_TRUE(shrank) << "the outlet removed particles";
+  EXPECT_GT(rows.back()[inserted_col], 0.0);
+  for (const int ranks : {2, 3})
+    {
+      const std::string out = "ranks_" + std::to_string(ranks);
+      ASSERT_EQ(run(dir.path(), ranks, "drum.prm --output-dir " + out, err), 0) << err;
+      EXPECT_EQ(slurp(dir / out / "tracked.csv"), slurp(dir / "one" / "tracked.csv")) << ranks;
+      expect_same_diagnostics(dir / "one" / "diagnostics.csv", dir / out / "diagnostics.csv");
+      EXPECT_TRUE(last_snapshot(dir / "one") == last_snapshot(dir / out)) << ranks;
+    }
+}
+
+TEST(DecomposedRunRefuses, WhatIsNotDecomposedYetNamingTheEntry)
+{
+  const demfem_test::UniqueDir dir("decomposed_refusal");
+  std::string scene = drum_scene(Case::linear);
+  const std::string back = "  set Name   = back\n";
+  scene.replace(scene.find(back), back.size(),
+                back + "  subsection Servo\n    set Pressure = 100\n    set Mass = 0.1\n    set Area = 0.0024\n"
+                       "  end\n");
+  std::ofstream(dir / "drum.prm") << scene;
+  std::string err;
   EXPECT_EQ(run(dir.path(), 2, "drum.prm --output-dir o", err), 1);
   EXPECT_NE(err.find("drum.prm:"), std::string::npos) << err;
-  EXPECT_NE(err.find("Outlet 1/Name = bottom: removal at outlets is not available yet on a "
-                     "decomposition over 2 MPI ranks"),
+  EXPECT_NE(err.find("Plane wall 1/Servo/Mass = 0.1: a pressure-controlled (servo) wall is not "
+                     "available yet on a decomposition over 2 MPI ranks"),
             std::string::npos)
     << err;
   EXPECT_FALSE(fs::exists(dir / "o" / "diagnostics.csv")) << "nothing written";

@@ -287,16 +287,6 @@ TEST(DecomposedStepper, WhatIsNotDecomposedYetIsRefusedByName)
           << e.what();
       }
   }
-  {
-    dem::System s;
-    make_drum(s, Physics::linear_constant_torque);
-    std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
-    stepper->step(1);
-    dem::NewParticle q;
-    q.radius = 0.002;
-    EXPECT_THROW(stepper->insert(std::span<const dem::NewParticle>(&q, 1)), dem::InvalidParameter);
-    EXPECT_THROW(stepper->remove_if([](dem::Index) { return true; }), dem::InvalidParameter);
-  }
 }
 
 
@@ -448,5 +438,59 @@ TEST(DecomposedStepper, ABlowUpOnOneRankStopsEveryRankWithOneReport)
           EXPECT_EQ(process, double(me));
           EXPECT_TRUE(reported == culprit || (overlap && reported == culprit + 1)) << reported;
         }
+    }
+}
+
+// Insertion and removal on a decomposition (collective: every rank inserts the same batch, each
+// removes its own particles) continue bit for bit as on one process: 30 spheres poured into the
+// spinning drum after 1000 steps, the spheres with x > 0.03 m removed after 1500 more, 1000 more
+// steps. Also: a batch that would need a smaller step is refused on every rank.
+TEST(DecomposedStepper, InsertionAndRemovalAreBitwiseTheOneProcessRun)
+{
+  const Physics physics = Physics::hertz_epsd_mesh;
+  std::vector<dem::NewParticle> batch;
+  for (int k = 0; k < 30; ++k)
+    {
+      dem::NewParticle q;
+      q.position = dem::Vec3(-0.015 + 0.006 * (k % 6), 0.03, 0.008 + 0.009 * (k / 6));
+      q.radius = 0.0022 + 0.0001 * (k % 3);
+      q.material = k % 2;
+      q.velocity = dem::Vec3(0.1, -0.5, 0.0);
+      batch.push_back(q);
+    }
+  auto far_right = [](const dem::ParticleStore &p) {
+    return [&p](const dem::Index i) { return p.position[i].x() > 0.03; };
+  };
+  // one process
+  dem::System one;
+  make_drum(one, physics);
+  std::unique_ptr<dem::Stepper> reference = dem::make_stepper(one, options(nullptr));
+  reference->step(1000);
+  const std::vector<dem::ParticleId> reference_ids = reference->insert(batch);
+  reference->step(1500);
+  const std::size_t reference_removed = reference->remove_if(far_right(one.particles));
+  reference->step(1000);
+
+  dem::System s;
+  make_drum(s, physics);
+  parallel::RcbDomain domain(MPI_COMM_WORLD);
+  std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+  stepper->step(1000);
+  std::vector<dem::NewParticle> too_small = batch;
+  too_small[7].radius = 1e-5; // a Rayleigh time far below the step in use
+  EXPECT_THROW(stepper->insert(too_small), dem::InvalidParameter);
+  EXPECT_EQ(stepper->insert(batch), reference_ids) << "the same ids on every rank";
+  stepper->step(1500);
+  EXPECT_EQ(stepper->remove_if(far_right(s.particles)), reference_removed)
+    << "the number removed over all ranks";
+  EXPECT_GT(reference_removed, 20u);
+  stepper->step(1000);
+  const dem::ParticleStore all =
+    parallel::gather_owned(MPI_COMM_WORLD, s.particles, stepper->n_owned_particles());
+  const std::size_t contacts = stepper->n_contacts();
+  if (parallel_test::rank() == 0)
+    {
+      expect_bitwise(all, one.particles, "inserted and removed, decomposed");
+      EXPECT_EQ(contacts, reference->n_contacts());
     }
 }

@@ -231,9 +231,27 @@ namespace dem
 
     std::vector<ParticleId> insert(std::span<const NewParticle> batch) override
     {
+      for (std::size_t k = 0; k < batch.size(); ++k)
+        if (batch[k].material >= system_.materials.size())
+          throw InvalidParameter("material of inserted particle " + std::to_string(k),
+                                 double(batch[k].material),
+                                 "0 <= material < " + std::to_string(system_.materials.size()));
       if (domain_)
-        throw InvalidParameter("insertion on a decomposition", double(batch.size()),
-                               "not available yet: a decomposed run inserts no particles");
+        {
+          // every process checks the same step against the same size ranges (collective)
+          const CriticalTimeStep now = critical_time_step_with(batch);
+          if (dt_ > now.limit)
+            throw InvalidParameter("inserted particles", dt_, too_large_step(now));
+          if (initialized_) // every process inserts the batch; the first keeps it until it moves
+            {
+              const auto t0 = std::chrono::steady_clock::now();
+              std::vector<ParticleId> ids;
+              rebuild_decomposed(false, batch, &ids);
+              times_.neighbor += seconds(std::chrono::steady_clock::now() - t0);
+              return ids;
+            }
+          // before the first step every process holds the whole System: as one process
+        }
       const Index n0 = p_.n_particles();
       std::vector<ParticleId> ids;
       ids.reserve(batch.size());
@@ -253,16 +271,9 @@ namespace dem
               p_.force[k] = p_.mass[k] * system_.gravity; // free flight until the next evaluation
               ids.push_back(p_.id[k]);
             }
-          const CriticalTimeStep now = dem::critical_time_step(system_);
-          if (dt_ > now.limit)
-            {
-              std::ostringstream range;
-              range.precision(6);
-              range << "dt <= " << now.limit << " s, the critical step with the inserted "
-                    << "particles (" << now.governing << "); the step in use is " << dt_
-                    << " s, chosen for the particles present when the stepper was made";
-              throw InvalidParameter("inserted particles", dt_, range.str());
-            }
+          if (!domain_) // checked above on a decomposition
+            if (const CriticalTimeStep now = dem::critical_time_step(system_); dt_ > now.limit)
+              throw InvalidParameter("inserted particles", dt_, too_large_step(now));
         }
       catch (...)
         {
@@ -319,9 +330,17 @@ namespace dem
 
     std::size_t remove_if(const std::function<bool(Index)> &remove) override
     {
-      if (domain_)
-        throw InvalidParameter("removal on a decomposition", 0.0,
-                               "not available yet: a decomposed run removes no particles");
+      if (domain_ && initialized_) // collective: each process its own particles
+        {
+          const auto t0 = std::chrono::steady_clock::now();
+          double removed = double(rebuild_decomposed(false, {}, nullptr, &remove));
+          domain_->sum_over_ranks(std::span<double>(&removed, 1));
+          if (removed > 0)
+            power_valid_ = false; // the last powers included the removed particles' contacts
+          times_.neighbor += seconds(std::chrono::steady_clock::now() - t0);
+          return static_cast<std::size_t>(removed);
+        }
+      // before the first step every process holds the whole System: as one process
       const Index n0 = p_.n_particles();
       std::vector<Index> keep;
       keep.reserve(n0);
@@ -1078,6 +1097,60 @@ namespace dem
         w_pred_[i] = p_.angular_velocity[i] + (half * p_.inverse_inertia[i]) * p_.torque[i];
     }
 
+    /// The valid range of InvalidParameter("inserted particles").
+    std::string too_large_step(const CriticalTimeStep &now) const
+    {
+      std::ostringstream range;
+      range.precision(6);
+      range << "dt <= " << now.limit << " s, the critical step with the inserted particles ("
+            << now.governing << "); the step in use is " << dt_
+            << " s, chosen for the particles present when the stepper was made";
+      return range.str();
+    }
+
+    /**
+     * Collective on a decomposition: the critical step of every process's particles with
+     * `batch` added. It depends only on each material's radius ranges (movable and fixed,
+     * time_step.cpp), so the ranges are reduced over the processes and the step is that of a
+     * System holding one particle per range end: the same on every process, and the step of
+     * the whole set.
+     */
+    CriticalTimeStep critical_time_step_with(std::span<const NewParticle> batch) const
+    {
+      const std::size_t n_mat = system_.materials.size();
+      // per material: −movable min, movable max, −fixed min, fixed max (max-reduced)
+      const double none = -std::numeric_limits<double>::infinity();
+      std::vector<double> range(4 * n_mat, none);
+      auto add = [&](const unsigned int m, const double r, const bool fixed) {
+        double *g = &range[4 * m + (fixed ? 2 : 0)];
+        g[0] = std::max(g[0], -r);
+        g[1] = std::max(g[1], r);
+      };
+      // before the first step every process holds them all: the first counts them
+      if (initialized_ || domain_->rank() == 0)
+        for (Index i = 0; i < n_owned_; ++i)
+          add(p_.material[i], p_.radius[i], p_.inverse_mass[i] == 0.0);
+      for (const NewParticle &q : batch)
+        add(q.material, q.radius, false);
+      domain_->max_over_ranks(range);
+      System ends;
+      ends.materials = system_.materials;
+      ends.contact = system_.contact;
+      ends.walls = system_.walls;
+      ends.gravity = system_.gravity;
+      double far = 0.0;
+      for (unsigned int m = 0; m < n_mat; ++m)
+        for (int fixed = 0; fixed < 2; ++fixed)
+          for (const double r : {-range[4 * m + 2 * fixed], range[4 * m + 2 * fixed + 1]})
+            if (std::isfinite(r) && r > 0.0)
+              {
+                const Index k = ends.add_particle(Vec3(far += 1e3, 0, 0), r, m);
+                if (fixed)
+                  ends.particles.inverse_mass[k] = ends.particles.inverse_inertia[k] = 0.0;
+              }
+      return dem::critical_time_step(ends);
+    }
+
     /// Throws InvalidParameter for what a decomposed stepper cannot do yet (StepperOptions::
     /// decomposition), naming it.
     void refuse_on_a_decomposition() const
@@ -1231,7 +1304,9 @@ namespace dem
      * from the records of an owned particle of the pair, keyed by the partner's stable id.
      * `whole_copy`: the first call, where every process holds the whole System.
      */
-    void rebuild_decomposed(const bool whole_copy)
+    Index rebuild_decomposed(const bool whole_copy, std::span<const NewParticle> batch = {},
+                             std::vector<ParticleId> *batch_ids = nullptr,
+                             const std::function<bool(Index)> *remove = nullptr)
     {
       const Index n_own = whole_copy ? p_.n_particles() : n_owned_;
       ParticleRows rows;
@@ -1251,11 +1326,58 @@ namespace dem
             if (const Index b = list_.neighbor[k]; b < n_own)
               work[b] += 1.0;
           }
-      if (p_.n_particles() > n_own) // the ghosts are rebuilt
+      // the ghosts are rebuilt; remove_if(): the owned particles it removes go
+      std::vector<Index> keep;
+      keep.reserve(n_own);
+      for (Index i = 0; i < n_own; ++i)
+        if (!remove || !(*remove)(i))
+          keep.push_back(i);
+      const Index n_removed = n_own - static_cast<Index>(keep.size());
+      if (p_.n_particles() > Index(keep.size()))
         {
-          std::vector<Index> keep(n_own);
-          std::iota(keep.begin(), keep.end(), Index(0));
           p_.select(keep);
+          if (n_removed > 0)
+            {
+              ParticleRows kept;
+              std::vector<double> kept_work;
+              for (const Index i : keep)
+                {
+                  kept.append(rows.row(i));
+                  kept_work.push_back(work[i]);
+                }
+              rows = std::move(kept);
+              work = std::move(kept_work);
+            }
+        }
+      if (!batch.empty()) // insert(): every process adds the batch (the same ids everywhere),
+        {                 // the first keeps it with empty contact state, redistribute() moves it
+          const Index n_kept = p_.n_particles();
+          for (const NewParticle &q : batch)
+            {
+              const Index k = system_.add_particle(q.position, q.radius, q.material, q.velocity,
+                                                   q.convention);
+              p_.angular_velocity[k] = q.angular_velocity;
+              p_.force[k] = p_.mass[k] * system_.gravity; // free flight until the next evaluation
+              batch_ids->push_back(p_.id[k]);
+              max_radius_ = std::max(max_radius_, q.radius);
+              min_radius_ = std::min(min_radius_, q.radius);
+            }
+          if (domain_->rank() == 0)
+            {
+              const std::vector<std::byte> empty(wall_state_bytes() + system_.walls.meshes.size() +
+                                                 sizeof(std::uint32_t));
+              for (std::size_t k = 0; k < batch.size(); ++k)
+                {
+                  rows.append(empty);
+                  work.push_back(1.0);
+                }
+            }
+          else
+            {
+              std::vector<Index> first(n_kept);
+              std::iota(first.begin(), first.end(), Index(0));
+              p_.select(first);
+            }
         }
       n_owned_ = domain_->redistribute(p_, rows, work, max_radius_ + list_skin(), whole_copy);
       const Index n = p_.n_particles();
@@ -1292,6 +1414,8 @@ namespace dem
       update_plane_reach();
       update_mesh_reach();
       ++times_.n_rebuilds;
+      unevaluated_from_ = n; // (a batch is among the slots now: not told apart in blow-up causes)
+      return n_removed;
     }
 
     /// Takes a freshly built list (its histories already carried over) and sizes the arrays of
