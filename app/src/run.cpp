@@ -332,17 +332,17 @@ namespace app
       {
         dt_ = built_.options.time_step;
         built_.options.energy = dem::EnergyTracking::on;
-        // every rank steps the whole DEM (issue 16 is to decompose it): an automatic thread count
-        // takes one thread per rank on several ranks, as the structure's kernel does, where each
-        // would otherwise start a team of all the cores (2 ranks x 2 threads on 2 cores)
+        // an automatic thread count takes one thread per rank on several ranks, as the
+        // structure's kernel does, where each would otherwise start a team of all the cores
+        // (2 ranks x 2 threads on 2 cores)
         if (built_.options.n_threads == 0 && fem_plugin::world::size() > 1)
           built_.options.n_threads = 1;
         for (std::size_t k = 0; k < structures_.size(); ++k)
           if (structures_[k].spec->model == StructureSpec::Model::deformable)
             deformable_.push_back(k);
-        // on several ranks a scene without a deformable structure is decomposed in space; a
-        // coupled scene replicates the DEM on every rank beside its distributed solid
-        if (fem_plugin::world::size() > 1 && deformable_.empty())
+        // on several ranks the DEM is decomposed in space (a coupled scene's solids are
+        // distributed by their own partition; the scheme sums the surface loads over the ranks)
+        if (fem_plugin::world::size() > 1)
           {
             refuse_what_is_not_decomposed(scene, scene_file, source);
             domain_ = std::make_unique<parallel::RcbDomain>(MPI_COMM_WORLD);
@@ -520,12 +520,12 @@ namespace app
       /// The deformable structures' one scheme; scheme structure j is structures_[deformable_[j]].
       std::unique_ptr<coupling::StaggeredScheme> scheme_;
       std::vector<std::size_t> deformable_;
-      /// Rank 0 writes the files; on several MPI ranks a coupled scene runs the whole DEM (the
-      /// same one) on each and its part of the structures, which write their pieces of the VTU
-      /// themselves; a decomposed one writes a piece of the particle snapshots per rank.
+      /// Rank 0 writes the files; on several MPI ranks each rank writes its piece of the
+      /// particle snapshots (its own particles) and of each structure's VTU (its part of the
+      /// solid).
       const bool writes_files_ = fem_plugin::world::rank() == 0;
-      /// The decomposition of a scene without deformable structures on several ranks (null on
-      /// one rank and for coupled scenes); made before the stepper, which it must outlive.
+      /// The decomposition of the DEM on several ranks (null on one); made before the stepper,
+      /// which it must outlive.
       std::unique_ptr<parallel::RcbDomain> domain_;
       dem::Index n_total_ = 0; ///< particles of the run over all ranks (kept on a decomposition)
 
@@ -682,6 +682,8 @@ namespace app
             o.existing_wall = static_cast<long>(surface_wall(k));
             o.size_probe = &sizes;
             o.over_limit = coupling::OverLimit::refuse;
+            // a restart restores the first forces (restart())
+            o.evaluate_first_forces = options_.restart.empty();
             plugins.push_back(structures_[k].solid.get());
             options.push_back(o);
           }
@@ -1110,33 +1112,6 @@ namespace app
           write_file_atomically(directory_ / name, particles_pvtu(pieces));
       }
 
-      /// On several MPI ranks every rank runs the same DEM: any difference between them (a
-      /// reduction that did not give every rank the same bits) would make them take different
-      /// decisions and the run meaningless. Compares a hash of the particles' positions and
-      /// velocities with rank 0's and stops the run on a difference.
-      void check_ranks_agree() const
-      {
-        if (fem_plugin::world::size() == 1 || domain_) // decomposed: each rank has its own
-          return;
-        std::uint64_t h = 1469598103934665603ull; // FNV-1a over the bits
-        const dem::ParticleStore &p = s_.particles;
-        for (std::size_t i = 0; i < p.n_particles(); ++i)
-          for (const Vec3 *v : {&p.position[i], &p.velocity[i]})
-            for (int c = 0; c < 3; ++c)
-              {
-                std::uint64_t bits;
-                const double x = (*v)[c];
-                std::memcpy(&bits, &x, sizeof bits);
-                h = (h ^ bits) * 1099511628211ull;
-              }
-        if (fem_plugin::world::any(fem_plugin::world::from_rank_0(h) != h))
-          throw std::runtime_error(
-              "the MPI ranks' copies of the DEM differ at t = " + short_number(s_.time) +
-              " s (step " + std::to_string(state_.step) +
-              "): every rank runs the whole DEM on the structures' surfaces, which must reach "
-              "every rank with the same bits; run on one rank and report this");
-      }
-
       /// Translational and rotational kinetic and potential energy of the movable particles
       /// (summed over the ranks of a decomposition).
       std::array<double, 3> particle_energies() const
@@ -1157,7 +1132,6 @@ namespace app
 
       void append_diagnostics()
       {
-        check_ranks_agree();
         last_diagnostics_step_ = state_.step;
         const auto [kt, kr, pe] = particle_energies();
         const double elastic = stepper() ? stepper()->contact_elastic_energy() : 0.0;

@@ -1,8 +1,11 @@
 #include <coupling/load_mapping.h>
 #include <coupling/staggered_scheme.h>
 
+#include <dem/system/decomposition.h>
+
 #include <dem/core/error.h>
 #include <dem/system/checkpoint.h>
+#include <dem/system/decomposition.h>
 #include <dem/system/system.h>
 #include <dem/system/time_step.h>
 #include <dem/walls/mesh_wall.h>
@@ -194,6 +197,7 @@ namespace coupling
         n_substeps_ = static_cast<unsigned long>(std::max(1.0, std::ceil(ratio * (1.0 - 1e-12))));
         stepper_options_ = dem_options;
         stepper_options_.time_step = structure_step_ / double(n_substeps_);
+        evaluate_first_forces_ = common.evaluate_first_forces;
         if (!empty)
           make_stepper();
       }
@@ -208,7 +212,9 @@ namespace coupling
   void StaggeredScheme::make_stepper()
   {
     stepper_ = dem::make_stepper(system_, stepper_options_);
-    stepper_->step(0); // first forces, with the surface at its current position
+    if (evaluate_first_forces_)
+      stepper_->step(0); // first forces, with the surface at its current position
+    evaluate_first_forces_ = true; // a later stepper (after a pour's first batch) does
   }
 
   std::vector<dem::ParticleId> StaggeredScheme::insert(std::span<const dem::NewParticle> particles)
@@ -298,6 +304,24 @@ namespace coupling
                 c.energy.step_work_on_particles += power * dt_d;
               }
           }
+
+        // on a decomposition each process loaded the faces with its own particles' contacts:
+        // the loads and the faces' work are summed over the processes (in rank order, the same
+        // bits on every one), so that every process hands its structure the same whole load
+        if (dem::DomainDecomposition *d = stepper_options_.decomposition; d && stepper_)
+          for (Coupled &c : coupled_)
+            {
+              std::vector<double> sums(3 * c.sum_load.size() + 1);
+              for (std::size_t i = 0; i < c.sum_load.size(); ++i)
+                for (int q = 0; q < 3; ++q)
+                  sums[3 * i + q] = c.sum_load[i][q];
+              sums.back() = c.energy.step_work_on_particles;
+              d->sum_over_ranks(sums);
+              for (std::size_t i = 0; i < c.sum_load.size(); ++i)
+                for (int q = 0; q < 3; ++q)
+                  c.sum_load[i][q] = sums[3 * i + q];
+              c.energy.step_work_on_particles = sums.back();
+            }
 
         // 3. the averaged loads to each structure; 4. it advances
         for (Coupled &c : coupled_)

@@ -494,3 +494,38 @@ TEST(DecomposedStepper, InsertionAndRemovalAreBitwiseTheOneProcessRun)
       EXPECT_EQ(contacts, reference->n_contacts());
     }
 }
+
+// Ranks that hold no particle (one sphere bouncing on a floor, on up to 4 ranks) step, take part
+// in every collective and give the one-process bits.
+TEST(DecomposedStepper, RanksWithoutParticlesStepWithTheOthers)
+{
+  auto make = [](dem::System &s) {
+    const unsigned glass = s.add_material({"glass", 1e7, 0.3, 2500.0});
+    s.contact.particle.ndamp = 0.3;
+    s.contact.particle.fric = 0.4;
+    s.gravity = dem::Vec3(0, 0, -9.81);
+    dem::PlaneWall floor = dem::PlaneWall::infinite(dem::Vec3::Zero(), dem::Vec3::UnitZ());
+    floor.name = "floor";
+    floor.coupling = s.contact.particle;
+    s.walls.planes.push_back(floor);
+    s.add_particle(dem::Vec3(0.001, 0, 0.004), 0.002, glass, dem::Vec3(0.3, 0, -0.5));
+  };
+  dem::System one;
+  make(one);
+  std::unique_ptr<dem::Stepper> reference = dem::make_stepper(one, options(nullptr));
+  reference->step(3000);
+  dem::System s;
+  make(s);
+  parallel::RcbDomain domain(MPI_COMM_WORLD);
+  std::unique_ptr<dem::Stepper> stepper = dem::make_stepper(s, options(&domain));
+  stepper->step(3000);
+  const dem::ParticleStore all =
+    parallel::gather_owned(MPI_COMM_WORLD, s.particles, stepper->n_owned_particles());
+  const double elastic = stepper->contact_elastic_energy();
+  if (parallel_test::rank() == 0)
+    {
+      expect_bitwise(all, one.particles, "one sphere");
+      EXPECT_EQ(elastic, reference->contact_elastic_energy());
+      EXPECT_LT(one.particles.position[0].z(), 0.0021) << "it has come to rest on the floor";
+    }
+}

@@ -61,6 +61,10 @@ namespace coupling
     /// of a pour, placed far away): the coupled stable step is estimated for them too. Null: the
     /// particles present when the scheme is made.
     const dem::System *size_probe = nullptr;
+    /// Scheme-wide: the stepper the scheme makes evaluates its first forces at once (step(0)).
+    /// False for a restart, which restores them (dem::read_checkpoint() or, on a decomposition,
+    /// dem::Stepper::resume_from(), which needs a stepper that has not stepped).
+    bool evaluate_first_forces = true;
   };
 
   /**
@@ -163,6 +167,12 @@ namespace coupling
      * on the scheme-wide fields (over_limit, hertz_reference_overlap, size_probe); the first
      * one's are used. The structures' loads and works are kept apart; their surfaces are mesh
      * walls of the one System and the one Stepper.
+     *
+     * With `dem_options.decomposition` the DEM is decomposed over processes (every process
+     * makes the scheme from the same whole System, and every process's plugin gives the whole
+     * surface): each process loads the faces with its own particles' contacts, and after the
+     * sub-steps the summed loads and the faces' work are reduced over the processes (one sum
+     * per structure step, in rank order), so every plugin is handed the same whole load.
      */
     StaggeredScheme(dem::System &system, std::span<StructurePlugin *const> plugins,
                     const dem::StepperOptions &dem_options,
@@ -255,6 +265,7 @@ namespace coupling
     dem::StepperOptions stepper_options_; ///< with the sub-step as its absolute time step
     double structure_step_ = 0.0;
     unsigned long n_substeps_ = 1;
+    bool evaluate_first_forces_ = true; ///< StaggeredOptions::evaluate_first_forces
     unsigned long n_steps_ = 0;
     double time_ = 0.0;
   };

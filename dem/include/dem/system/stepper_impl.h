@@ -725,10 +725,20 @@ namespace dem
       w_pred_ = p_.angular_velocity;
       for (MeshWall &m : system_.walls.meshes)
         m.update_broad_phase(max_radius_); // as after the step the state was taken at
+      // the list as the stopped run last built it: at the reference positions of its rows (so
+      // that write_state()'s list hash is that of those positions, and the rebuild schedule
+      // goes on as it would have)
+      std::vector<Vec3> now = p_.position;
+      for (Index i = 0; i < n; ++i)
+        std::memcpy(p_.position[i].data(), state.rows.row(i).data(), sizeof(Vec3));
       rebuild();
       std::vector<std::size_t> row_of_slot(n);
       for (Index k = 0; k < n; ++k)
-        row_of_slot[k] = row_of_id.at(p_.id[k]);
+        {
+          row_of_slot[k] = row_of_id.at(p_.id[k]);
+          p_.position[k] = now[row_of_slot[k]];
+        }
+      times_.n_rebuilds = state.n_rebuilds; // that build was the stopped run's
       import_particle_state(state.rows, row_of_slot);
       update_mesh_reach(); // with the contacts the rows brought
       // the nodal loads were restored with the System: the next evaluation clears them in full
@@ -812,7 +822,8 @@ namespace dem
      * particle of its pair, keyed by the partner's stable id (ξ and q turned to the row
      * particle's side). Entries without a record start with no state.
      */
-    void import_particle_state(const ParticleRows &rows, const std::vector<std::size_t> &row_of_slot)
+    void import_particle_state(const ParticleRows &rows, const std::vector<std::size_t> &row_of_slot,
+                               std::vector<Vec3> *reference = nullptr)
     {
       const Index n = p_.n_particles();
       const Index n_own = static_cast<Index>(row_of_slot.size());
@@ -844,6 +855,10 @@ namespace dem
             std::memcpy(data, row.data() + at, bytes);
             at += bytes;
           };
+          Vec3 x_build;
+          get(x_build.data(), sizeof(Vec3));
+          if (reference)
+            (*reference)[k] = x_build;
           for (unsigned int w = 0; w < nw; ++w)
             {
               const std::size_t s = wall_slot(w, k);
@@ -1229,7 +1244,7 @@ namespace dem
             }
       ParticleRows rows;
       rows.start.assign(std::size_t(n_own) + 1, 0);
-      const std::size_t head = wall_state_bytes() + sizeof(std::uint32_t);
+      const std::size_t head = sizeof(Vec3) + wall_state_bytes() + sizeof(std::uint32_t);
       for (Index i = 0; i < n_own; ++i)
         rows.start[i + 1] =
           rows.start[i] + head + mesh_state_bytes(i) + count[i] * pair_record_bytes;
@@ -1242,6 +1257,9 @@ namespace dem
       for (Index i = 0; i < n_own; ++i)
         {
           std::size_t at = rows.start[i];
+          // where the particle was at the last build: the rebuild schedule resumes from it
+          const Vec3 &reference = std::size_t(i) < x_at_build_.size() ? x_at_build_[i] : p_.position[i];
+          put(at, reference.data(), sizeof(Vec3));
           for (unsigned int w = 0; w < nw; ++w)
             {
               const std::size_t s = wall_slot(w, i);
@@ -1310,7 +1328,8 @@ namespace dem
     {
       const Index n_own = whole_copy ? p_.n_particles() : n_owned_;
       ParticleRows rows;
-      if (whole_copy && resumed_rows_) // a resumed run: the rows it was given (resume_from())
+      const bool resuming = whole_copy && resumed_rows_.has_value();
+      if (resuming) // a resumed run: the rows it was given (resume_from())
         {
           rows = std::move(*resumed_rows_);
           resumed_rows_.reset();
@@ -1364,10 +1383,12 @@ namespace dem
             }
           if (domain_->rank() == 0)
             {
-              const std::vector<std::byte> empty(wall_state_bytes() + system_.walls.meshes.size() +
-                                                 sizeof(std::uint32_t));
-              for (std::size_t k = 0; k < batch.size(); ++k)
+              // its position as its reference, then no wall or pair state
+              std::vector<std::byte> empty(sizeof(Vec3) + wall_state_bytes() +
+                                           system_.walls.meshes.size() + sizeof(std::uint32_t));
+              for (Index k = n_kept; k < p_.n_particles(); ++k)
                 {
+                  std::memcpy(empty.data(), p_.position[k].data(), sizeof(Vec3));
                   rows.append(empty);
                   work.push_back(1.0);
                 }
@@ -1386,8 +1407,11 @@ namespace dem
                                std::to_string(rows.n_rows()) + " state rows for " +
                                std::to_string(n_owned_) + " owned particles");
 
-      // owned particles along the Z-curve, ghosts after them in their (id) order
-      std::vector<Index> order = NeighborList::space_filling_order(p_, grid_cell_size(p_, skin_));
+      // owned particles along the Z-curve, ghosts after them in their (id) order (a process
+      // may hold no particle at all)
+      std::vector<Index> order =
+        n == 0 ? std::vector<Index>{}
+               : NeighborList::space_filling_order(p_, grid_cell_size(p_, skin_));
       const auto ghosts = std::stable_partition(order.begin(), order.end(),
                                                 [&](const Index k) { return k < n_owned_; });
       std::sort(ghosts, order.end());
@@ -1395,11 +1419,15 @@ namespace dem
       p_.permute(order);
 
       NeighborList fresh;
-      fresh.build(p_, list_skin(), n_threads_, n_owned_);
+      if (n > 0)
+        fresh.build(p_, list_skin(), n_threads_, n_owned_);
+      else
+        fresh.row_start = fresh.column_start = {0};
       adopt_list(std::move(fresh));
       // the contact state from the rows (the owned particles'; ghosts hold none)
       std::vector<std::size_t> row_of_slot(order.begin(), order.begin() + n_owned_);
-      import_particle_state(rows, row_of_slot);
+      std::vector<Vec3> reference(n_owned_);
+      import_particle_state(rows, row_of_slot, &reference);
       v_pred_.resize(n);
       w_pred_.resize(n);
       for (Index i = 0; i < n; ++i)
@@ -1411,9 +1439,15 @@ namespace dem
         else
           predict(i);
       x_at_build_ = p_.position;
+      if (resuming) // the schedule of the run that was stopped: its last build's positions
+        std::copy(reference.begin(), reference.end(), x_at_build_.begin());
+      // the planes in reach of the build positions (the reach holds within skin/2 of them)
+      p_.position.swap(x_at_build_);
       update_plane_reach();
+      p_.position.swap(x_at_build_);
       update_mesh_reach();
-      ++times_.n_rebuilds;
+      if (!resuming) // a resumed run's first redistribution is not a build the stopped run made
+        ++times_.n_rebuilds;
       unevaluated_from_ = n; // (a batch is among the slots now: not told apart in blow-up causes)
       return n_removed;
     }
