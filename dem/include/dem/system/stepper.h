@@ -73,10 +73,11 @@ namespace dem
 
   /**
    * What a stepper carries from one step to the next besides its System's arrays, in a form that
-   * depends neither on slots nor on the number of processes or threads: each particle's contact
-   * state as a row (per wall its last normal force, ξ and EPSD spring; per pair with any state
-   * the partner's stable id, the last normal force, ξ and q from the particle's side), and the
-   * energy tally's totals. The forces of the last evaluation are in the System (ParticleStore::
+   * depends neither on slots nor on the number of processes or threads: each particle's row
+   * (its position at the last neighbour-list build, so that a resumed run rebuilds at the steps
+   * the stopped one would have; per wall its last normal force, ξ and EPSD spring; per pair with
+   * any state the partner's stable id, the last normal force, ξ and q from the particle's side),
+   * and the energy tally's totals. The forces of the last evaluation are in the System (ParticleStore::
    * force and torque). A decomposed run's checkpoint gathers it; a restart on any number of
    * processes starts from it (Stepper::resume_from()). The rows hold the mesh-wall contacts too
    * (per mesh the contact points, ξ, q, Euler weights and normal forces); they hold no liquid
